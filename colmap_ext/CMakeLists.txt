@@ -1,0 +1,8 @@
+add_library(colmap_ext
+  camera_models.cc
+  database.cc
+  database_writer.cc
+  model.cc
+  model_io.cc
+)
+target_link_libraries(colmap_ext PUBLIC Eigen3::Eigen SQLite::SQLite3)

@@ -1,0 +1,6 @@
+# mapper/ holds several libraries so that network/ can link the scene types
+# below it without a cycle: scene <- sfm <- sim;  scene <- network <- pipeline.
+add_subdirectory(scene)
+add_subdirectory(sfm)
+add_subdirectory(sim)
+add_subdirectory(pipeline)

@@ -1,0 +1,12 @@
+add_executable(deepaat
+  main.cc
+  database_info_command.cc
+  mapper_command.cc
+  predict_command.cc
+  simulate_command.cc
+  evaluate_command.cc
+  bundle_adjuster_command.cc
+  train_command.cc
+)
+target_link_libraries(deepaat PRIVATE colmap_ext deepaat_scene deepaat_sfm deepaat_pipeline deepaat_sim deepaat_network CLI11::CLI11 ${TCMALLOC_LIBRARY})
+install(TARGETS deepaat RUNTIME DESTINATION bin)

@@ -1,0 +1,120 @@
+// `deepaat simulate --output_path DIR [--num_images N] [--seed S] [options]`:
+// a synthetic UAV survey as a COLMAP database with exact ground truth
+// (docs/simulator.md).
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <string>
+
+#include "mapper/cli/commands.h"
+#include "mapper/sim/survey.h"
+#include "mapper/sim/survey_writer.h"
+
+namespace deepaat {
+
+int RunSimulate(int argc, char** argv) {
+  CLI::App app("Simulate a UAV survey: DIR/database.db (COLMAP 3.8), DIR/reference/ (truth, "
+               "ENU), DIR/labels.txt, DIR/gps.txt, DIR/flight_plan.png",
+               "deepaat simulate");
+  SimulationOptions options;
+  options.verbose = true;
+  std::string output_path;
+  sim::WriteSurveyOptions write_options;
+  app.add_option("--output_path", output_path, "Output folder (must not exist or be empty)")
+      ->required();
+  app.add_option("--num_images", options.num_images)->capture_default_str();
+  app.add_option("--seed", options.seed)->capture_default_str();
+  app.add_option("--num_threads", options.num_threads)->capture_default_str();
+  app.add_option("--write_plot", write_options.write_plot, "Write flight_plan.png (0/1)")
+      ->capture_default_str();
+
+  TerrainOptions& terrain = options.terrain;
+  app.add_option("--Terrain.hill_height_m", terrain.hill_height_m)->capture_default_str();
+  app.add_option("--Terrain.hill_width_m", terrain.hill_width_m)->capture_default_str();
+  app.add_option("--Terrain.roughness_m", terrain.roughness_m)->capture_default_str();
+  app.add_option("--Terrain.building_density_per_ha", terrain.building_density_per_ha)
+      ->capture_default_str();
+  app.add_option("--Terrain.building_min_size_m", terrain.building_min_size_m)->capture_default_str();
+  app.add_option("--Terrain.building_max_size_m", terrain.building_max_size_m)->capture_default_str();
+  app.add_option("--Terrain.building_min_height_m", terrain.building_min_height_m)
+      ->capture_default_str();
+  app.add_option("--Terrain.building_max_height_m", terrain.building_max_height_m)
+      ->capture_default_str();
+  app.add_option("--Terrain.point_density_per_m2", terrain.point_density_per_m2,
+                 "0 = from Features.num_keypoints")
+      ->capture_default_str();
+  app.add_option("--Terrain.resolution_m", terrain.resolution_m)->capture_default_str();
+
+  FlightOptions& flight = options.flight;
+  app.add_option("--Flight.altitude_agl_m", flight.altitude_agl_m)->capture_default_str();
+  app.add_option("--Flight.forward_overlap", flight.forward_overlap)->capture_default_str();
+  app.add_option("--Flight.side_overlap", flight.side_overlap)->capture_default_str();
+  app.add_option("--Flight.heading_deg", flight.heading_deg)->capture_default_str();
+  app.add_option("--Flight.num_strips", flight.num_strips, "0 = square block")->capture_default_str();
+  app.add_option("--Flight.roll_pitch_jitter_deg", flight.roll_pitch_jitter_deg)
+      ->capture_default_str();
+  app.add_option("--Flight.yaw_jitter_deg", flight.yaw_jitter_deg)->capture_default_str();
+  app.add_option("--Flight.position_jitter_m", flight.position_jitter_m)->capture_default_str();
+  app.add_option("--Flight.altitude_jitter_m", flight.altitude_jitter_m)->capture_default_str();
+  app.add_option("--Flight.oblique_angle_deg", flight.oblique_angle_deg)->capture_default_str();
+  app.add_option("--Flight.crossing_grid", flight.crossing_grid)->capture_default_str();
+  app.add_option("--Flight.speed_m_s", flight.speed_m_s)->capture_default_str();
+  app.add_option("--Flight.turn_time_s", flight.turn_time_s)->capture_default_str();
+  app.add_option("--Flight.images_per_flight", flight.images_per_flight)->capture_default_str();
+
+  CameraOptions& camera = options.camera;
+  app.add_option("--Camera.width", camera.width)->capture_default_str();
+  app.add_option("--Camera.height", camera.height)->capture_default_str();
+  app.add_option("--Camera.focal_length_px", camera.focal_length_px)->capture_default_str();
+  app.add_option("--Camera.radial_k", camera.radial_k)->capture_default_str();
+  app.add_option("--Camera.principal_point_std_px", camera.principal_point_std_px)
+      ->capture_default_str();
+  app.add_option("--Camera.prior_focal_error", camera.prior_focal_error)->capture_default_str();
+
+  GpsOptions& gps = options.gps;
+  app.add_option("--Gps.bias_horizontal_m", gps.bias_horizontal_m)->capture_default_str();
+  app.add_option("--Gps.bias_vertical_m", gps.bias_vertical_m)->capture_default_str();
+  app.add_option("--Gps.noise_horizontal_m", gps.noise_horizontal_m)->capture_default_str();
+  app.add_option("--Gps.noise_vertical_m", gps.noise_vertical_m)->capture_default_str();
+  app.add_option("--Gps.correlation_time_s", gps.correlation_time_s)->capture_default_str();
+  app.add_option("--Gps.rtk", gps.rtk)->capture_default_str();
+  app.add_option("--Gps.rtk_horizontal_m", gps.rtk_horizontal_m)->capture_default_str();
+  app.add_option("--Gps.rtk_vertical_m", gps.rtk_vertical_m)->capture_default_str();
+  app.add_option("--Gps.origin_latitude_deg", gps.origin_latitude_deg)->capture_default_str();
+  app.add_option("--Gps.origin_longitude_deg", gps.origin_longitude_deg)->capture_default_str();
+  app.add_option("--Gps.origin_altitude_m", gps.origin_altitude_m)->capture_default_str();
+
+  FeatureOptions& features = options.features;
+  app.add_option("--Features.num_keypoints", features.num_keypoints)->capture_default_str();
+  app.add_option("--Features.clutter_fraction", features.clutter_fraction)->capture_default_str();
+  app.add_option("--Features.detection_probability", features.detection_probability)
+      ->capture_default_str();
+  app.add_option("--Features.keypoint_noise_px", features.keypoint_noise_px)->capture_default_str();
+  app.add_option("--Features.max_incidence_deg", features.max_incidence_deg)->capture_default_str();
+  app.add_option("--Features.descriptor_noise", features.descriptor_noise)->capture_default_str();
+  app.add_option("--Features.outlier_descriptor_noise", features.outlier_descriptor_noise)
+      ->capture_default_str();
+
+  MatchingOptions& matching = options.matching;
+  app.add_option("--Matching.max_num_neighbors", matching.max_num_neighbors)->capture_default_str();
+  app.add_option("--Matching.max_distance_m", matching.max_distance_m)->capture_default_str();
+  app.add_option("--Matching.match_recall", matching.match_recall)->capture_default_str();
+  app.add_option("--Matching.outlier_ratio", matching.outlier_ratio)->capture_default_str();
+  app.add_option("--Matching.repeated_texture_fraction", matching.repeated_texture_fraction)
+      ->capture_default_str();
+  app.add_option("--Matching.clutter_outlier_fraction", matching.clutter_outlier_fraction)
+      ->capture_default_str();
+  app.add_option("--Matching.rejected_ratio", matching.rejected_ratio)->capture_default_str();
+  app.add_option("--Matching.max_epipolar_error_px", matching.max_epipolar_error_px)
+      ->capture_default_str();
+  app.add_option("--Matching.min_outlier_error_px", matching.min_outlier_error_px)
+      ->capture_default_str();
+  app.add_option("--Matching.min_num_inliers", matching.min_num_inliers)->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  const sim::SimulatedSurvey survey = sim::SimulateSurvey(options);
+  sim::WriteSurvey(survey, output_path, write_options);
+  return 0;
+}
+
+}  // namespace deepaat

@@ -1,0 +1,15 @@
+add_library(deepaat_pipeline
+  image_graph.cc
+  clustering.cc
+  pose_initializer.cc
+  gps_pose_initializer.cc
+  rotation_averaging.cc
+  network_pose_initializer.cc
+  initial_reconstruction.cc
+  image_checks.cc
+  point_colors.cc
+  model_output.cc
+  mapper.cc
+)
+target_link_libraries(deepaat_pipeline PUBLIC
+  deepaat_scene deepaat_sfm deepaat_network Eigen3::Eigen opencv_core opencv_imgcodecs opencv_calib3d)

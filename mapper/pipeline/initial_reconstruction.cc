@@ -1,0 +1,72 @@
+#include "mapper/pipeline/initial_reconstruction.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+namespace deepaat {
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+InitialReconstructionOptions::InitialReconstructionOptions() {
+  triangulation.max_reproj_error_px = 1e4;
+  triangulation.min_tri_angle_deg = 1.0;
+  triangulation.robust = false;
+}
+
+double MedianPointError(SparseModel* model) {
+  model->UpdatePointErrors();
+  std::vector<double> errors;
+  errors.reserve(model->points3D.size());
+  for (const ModelPoint3D& point : model->points3D) errors.push_back(point.error);
+  if (errors.empty()) return 0.0;
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  return errors[errors.size() / 2];
+}
+
+SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& initial,
+                                       const InitialReconstructionOptions& options,
+                                       const GpsPriors* gps, bool run_coarse_adjustment,
+                                       InitialReconstructionSummary* summary) {
+  auto start = std::chrono::steady_clock::now();
+  SparseModel model = TriangulateScene(scene, initial.poses, &initial.keep, options.triangulation,
+                                       &summary->triangulation);
+  summary->triangulation_time_s += SecondsSince(start);
+  summary->initial_median_error_px = summary->final_median_error_px = MedianPointError(&model);
+  std::printf("  initial triangulation: %zu points, %zu observations, median error %.2f px\n",
+              summary->triangulation.num_points, summary->triangulation.num_observations,
+              summary->initial_median_error_px);
+  if (!run_coarse_adjustment) return model;
+
+  for (int round = 0; round < options.max_coarse_rounds; ++round) {
+    if (summary->final_median_error_px <= options.target_median_error_px) break;
+    if (model.points3D.empty()) break;
+    BundleAdjustmentOptions ba = options.bundle_adjustment;
+    ba.loss_scale_px =
+        std::clamp(summary->final_median_error_px, 1.0, options.max_loss_scale_px);
+    start = std::chrono::steady_clock::now();
+    const BundleAdjustmentSummary adjusted = BundleAdjust(ba, gps, &model);
+    summary->adjustment_time_s += SecondsSince(start);
+    summary->coarse_adjustments.push_back(adjusted);
+    start = std::chrono::steady_clock::now();
+    RetriangulateScene(scene, &initial.keep, options.triangulation, &model);
+    summary->triangulation_time_s += SecondsSince(start);
+    const double previous = summary->final_median_error_px;
+    summary->final_median_error_px = MedianPointError(&model);
+    std::printf("  coarse BA round %d (loss scale %.1f px): %s; median error %.2f px\n", round + 1,
+                ba.loss_scale_px, adjusted.ToString().c_str(), summary->final_median_error_px);
+    std::fflush(stdout);
+    if (!adjusted.success ||
+        summary->final_median_error_px > (1.0 - options.min_relative_improvement) * previous) {
+      break;
+    }
+  }
+  return model;
+}
+
+}  // namespace deepaat

@@ -1,0 +1,49 @@
+#pragma once
+// From initial poses to a first reconstruction that the global refinement
+// can start from: every track triangulated from the initial poses with
+// lenient checks (initial poses may be tens of pixels off), then coarse
+// bundle adjustment rounds whose robust loss scale follows the current
+// median error, each followed by re-triangulation, until the median
+// reprojection error is small.
+#include <vector>
+
+#include "colmap_ext/model.h"
+#include "mapper/pipeline/pose_initializer.h"
+#include "mapper/sfm/bundle_adjustment.h"
+#include "mapper/sfm/triangulation.h"
+
+namespace deepaat {
+
+struct InitialReconstructionOptions {
+  InitialReconstructionOptions();
+  TriangulationOptions triangulation;          // lenient thresholds
+  BundleAdjustmentOptions bundle_adjustment;   // loss scale set per round
+  int max_coarse_rounds = 4;
+  // Coarse rounds stop once the median point error is below this, or when
+  // a round improved it by less than min_relative_improvement (outlier
+  // observations keep the median of per-point means above the noise).
+  double target_median_error_px = 1.0;
+  double min_relative_improvement = 0.2;
+  double max_loss_scale_px = 64.0;
+};
+
+struct InitialReconstructionSummary {
+  TriangulationStats triangulation;
+  std::vector<BundleAdjustmentSummary> coarse_adjustments;
+  double initial_median_error_px = 0.0;
+  double final_median_error_px = 0.0;
+  double triangulation_time_s = 0.0;
+  double adjustment_time_s = 0.0;
+};
+
+// Median of the points' mean reprojection errors (recomputed).
+double MedianPointError(SparseModel* model);
+
+// gps may be nullptr (no prior in the coarse rounds). If
+// run_coarse_adjustment is false, only the triangulation is done.
+SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& initial,
+                                       const InitialReconstructionOptions& options,
+                                       const GpsPriors* gps, bool run_coarse_adjustment,
+                                       InitialReconstructionSummary* summary);
+
+}  // namespace deepaat

@@ -1,0 +1,110 @@
+#include "mapper/pipeline/model_output.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "colmap_ext/error.h"
+#include "mapper/sfm/similarity_alignment.h"
+
+namespace deepaat {
+namespace fs = std::filesystem;
+
+OutputFrame OutputFrameFromName(const std::string& name) {
+  if (name == "ENU" || name == "enu") return OutputFrame::kEnu;
+  if (name == "ECEF" || name == "ecef") return OutputFrame::kEcef;
+  throw Error("unknown output frame '" + name + "' (expected ENU or ECEF)");
+}
+
+void CheckOutputPath(const std::string& output_path) {
+  std::error_code ec;
+  if (!fs::is_directory(output_path, ec)) {
+    throw Error("output path " + output_path + " is not an existing folder (create it first)");
+  }
+  if (fs::exists(fs::path(output_path) / "0", ec)) {
+    throw Error("output path " + output_path + " already holds a model folder 0 (remove it or " +
+                "choose another --output_path)");
+  }
+}
+
+std::vector<SparseModel> SplitModel(const SparseModel& model,
+                                    const std::vector<std::vector<uint32_t>>& image_id_groups,
+                                    size_t min_num_images) {
+  std::unordered_map<uint32_t, size_t> group_of;
+  for (size_t g = 0; g < image_id_groups.size(); ++g) {
+    for (uint32_t id : image_id_groups[g]) group_of[id] = g;
+  }
+  std::vector<SparseModel> parts(image_id_groups.size());
+  std::vector<std::unordered_set<uint32_t>> camera_ids(parts.size());
+  for (const ModelImage& image : model.images) {
+    const auto it = group_of.find(image.image_id);
+    if (it == group_of.end()) continue;
+    parts[it->second].images.push_back(image);
+    camera_ids[it->second].insert(image.camera_id);
+  }
+  for (const ModelPoint3D& point : model.points3D) {
+    const auto it = group_of.find(point.track.front().image_id);
+    if (it != group_of.end()) parts[it->second].points3D.push_back(point);
+  }
+  for (size_t g = 0; g < parts.size(); ++g) {
+    for (const Camera& camera : model.cameras) {
+      if (camera_ids[g].count(camera.camera_id)) parts[g].cameras.push_back(camera);
+    }
+  }
+  std::vector<SparseModel> kept;
+  for (SparseModel& part : parts) {
+    if (part.images.size() < std::max<size_t>(min_num_images, 1) || part.points3D.empty()) continue;
+    part.RebuildIndex();
+    kept.push_back(std::move(part));
+  }
+  std::stable_sort(kept.begin(), kept.end(), [](const SparseModel& a, const SparseModel& b) {
+    return a.images.size() > b.images.size();
+  });
+  return kept;
+}
+
+std::vector<std::string> WriteModels(const std::vector<SparseModel>& models,
+                                     const EnuFrame& frame, const std::string& output_path,
+                                     const ModelOutputOptions& options) {
+  const fs::path staging =
+      fs::path(output_path) / (".deepaat_partial_" + std::to_string(::getpid()));
+  std::error_code ec;
+  fs::remove_all(staging, ec);
+  fs::create_directories(staging, ec);
+  if (ec) throw Error("cannot create " + staging.string() + ": " + ec.message());
+  std::vector<std::string> written;
+  try {
+    for (size_t k = 0; k < models.size(); ++k) {
+      const fs::path target = fs::path(output_path) / std::to_string(k);
+      if (fs::exists(target)) throw Error("output folder " + target.string() + " already exists");
+      const fs::path folder = staging / std::to_string(k);
+      fs::create_directories(folder);
+      if (options.frame == OutputFrame::kEcef) {
+        SparseModel ecef = models[k];
+        Sim3 enu_to_ecef;
+        enu_to_ecef.R = frame.EnuToEcefRotation();
+        enu_to_ecef.t = frame.EnuToEcef(Eigen::Vector3d::Zero());
+        TransformModel(enu_to_ecef, &ecef);
+        WriteModel(ecef, folder.string(), options.format);
+      } else {
+        WriteModel(models[k], folder.string(), options.format);
+        frame.Write((folder / "origin.txt").string());
+      }
+      fs::rename(folder, target);  // atomic on one file system
+      written.push_back(target.string());
+    }
+  } catch (const fs::filesystem_error& error) {
+    fs::remove_all(staging, ec);
+    throw Error(std::string("writing the model failed: ") + error.what());
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
+  fs::remove_all(staging, ec);
+  return written;
+}
+
+}  // namespace deepaat

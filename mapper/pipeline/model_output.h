@@ -1,0 +1,44 @@
+#pragma once
+// Writing the mapper's result as COLMAP does: one model per connected
+// component of the match graph, OUT/0 the largest, then OUT/1, ... Models
+// are in local ENU metres with the geodetic origin in OUT/k/origin.txt
+// (EnuFrame side file), or in ECEF on request. Every model folder is
+// written under a hidden staging folder in OUT and renamed into place, so
+// an interrupted run leaves no partial OUT/k.
+#include <string>
+#include <vector>
+
+#include "colmap_ext/model.h"
+#include "colmap_ext/model_io.h"
+#include "mapper/scene/enu_frame.h"
+
+namespace deepaat {
+
+enum class OutputFrame { kEnu, kEcef };
+OutputFrame OutputFrameFromName(const std::string& name);  // "ENU" / "ECEF"
+
+struct ModelOutputOptions {
+  ModelFormat format = ModelFormat::kBinary;
+  OutputFrame frame = OutputFrame::kEnu;
+  size_t min_num_images = 2;  // smaller components are not written
+};
+
+// Throws deepaat::Error unless OUT is an existing folder without a model
+// folder OUT/0 (checked before any work, so nothing is computed in vain).
+void CheckOutputPath(const std::string& output_path);
+
+// One model per group of image ids (the connected components), ordered by
+// registered images, largest first; groups with fewer than min_num_images
+// registered images, or without points, are dropped. Points follow their images (a track
+// never crosses components).
+std::vector<SparseModel> SplitModel(const SparseModel& model,
+                                    const std::vector<std::vector<uint32_t>>& image_id_groups,
+                                    size_t min_num_images);
+
+// Writes models[k] to OUT/k (converted to ECEF if asked), plus origin.txt.
+// Returns the folders written.
+std::vector<std::string> WriteModels(const std::vector<SparseModel>& models,
+                                     const EnuFrame& frame, const std::string& output_path,
+                                     const ModelOutputOptions& options);
+
+}  // namespace deepaat

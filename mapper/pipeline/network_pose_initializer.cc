@@ -1,0 +1,81 @@
+#include "mapper/pipeline/network_pose_initializer.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+namespace deepaat {
+namespace {
+
+NetworkOptions ToNetworkOptions(const PoseInitOptions& options) {
+  NetworkOptions network;
+  network.num_threads = options.num_threads > 0
+                            ? options.num_threads
+                            : int(std::max(1u, std::thread::hardware_concurrency()));
+  network.inlier_threshold = options.inlier_threshold;
+  return network;
+}
+
+std::string WeightsPath(const PoseInitOptions& options) {
+  return options.weights_path.empty() ? DefaultWeightsPath() : options.weights_path;
+}
+
+}  // namespace
+
+NetworkPoseInitializer::NetworkPoseInitializer(const PoseInitOptions& options)
+    : options_(options),
+      weights_path_(WeightsPath(options)),
+      network_(ToNetworkOptions(options), weights_path_) {}
+
+std::string NetworkPoseInitializer::Describe() const {
+  return "DeepAAT network (" + network_.Describe() + ", " + weights_path_ + ")";
+}
+
+void NetworkPoseInitializer::InitializeCluster(const Scene& scene,
+                                               const std::vector<uint32_t>& cluster,
+                                               InitialPoses* initial) {
+  const ClusterInput input = BuildClusterInput(scene, cluster);
+  if (input.NumObservations() == 0) return;  // no shared track: images stay uninitialised
+  const ClusterPrediction prediction = network_.Predict(input);
+  std::vector<Eigen::Matrix3d> rotations = prediction.rotations;
+  if (options_.max_rotation_disagreement_deg > 0) {
+    if (image_tracks_.size() != scene.images.size()) image_tracks_ = BuildImageTrackIndex(scene);
+    RotationAveragingOptions averaging = options_.rotation_averaging;
+    averaging.num_threads = options_.num_threads;
+    std::vector<Eigen::Matrix3d> averaged;
+    std::vector<bool> valid;
+    AverageClusterRotations(scene, image_tracks_, input.image_indices, averaging,
+                            prediction.rotations, &averaged, &valid);
+    size_t replaced = 0;
+    for (size_t m = 0; m < rotations.size(); ++m) {
+      const double angle =
+          Eigen::AngleAxisd(rotations[m] * averaged[m].transpose()).angle() * 180.0 / M_PI;
+      if (valid[m] && angle > options_.max_rotation_disagreement_deg) {
+        rotations[m] = averaged[m];
+        ++replaced;
+      }
+    }
+    if (replaced > 0) {
+      std::printf("  %zu of %zu predicted rotations disagree with the pairs by > %.1f deg: "
+                  "replaced\n",
+                  replaced, rotations.size(), options_.max_rotation_disagreement_deg);
+    }
+  }
+  for (size_t m = 0; m < input.NumCameras(); ++m) {
+    ImagePose& pose = initial->poses[input.image_indices[m]];
+    pose.R = rotations[m];
+    pose.t = -rotations[m] * prediction.centers[m];
+    pose.registered = true;
+  }
+  for (size_t i = 0; i < input.NumObservations(); ++i) {
+    const ClusterObservation& obs = input.observations[i];
+    ++initial->num_scored_observations;
+    if (!prediction.IsInlier(i)) {
+      initial->keep[obs.track_index][obs.observation_index] = 0;
+      ++initial->num_outliers;
+    }
+  }
+}
+
+}  // namespace deepaat

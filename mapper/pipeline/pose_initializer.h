@@ -1,0 +1,62 @@
+#pragma once
+// Pose initialisation, cluster by cluster: a pose for every image and an
+// inlier decision for every observation the initialiser can judge. Two
+// implementations: the DeepAAT network (network_pose_initializer.h) and a
+// GPS-only baseline (gps_pose_initializer.h) for ablations and for running
+// the pipeline without weights.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mapper/pipeline/rotation_averaging.h"
+#include "mapper/scene/scene.h"
+#include "mapper/sfm/triangulation.h"
+
+namespace deepaat {
+
+enum class PoseInitType {
+  kNetwork,             // "network": the DeepAAT network
+  kGps,                 // "gps": GPS centres, nadir + flight-direction yaw (baseline)
+  kGpsRotationAveraging,  // "gps_rotavg": GPS centres, rotations from the pairs
+};
+PoseInitType PoseInitTypeFromName(const std::string& name);
+std::string PoseInitTypeName(PoseInitType type);
+
+struct PoseInitOptions {
+  PoseInitType type = PoseInitType::kNetwork;
+  std::string weights_path;      // network only; empty = shipped default
+  float inlier_threshold = 0.5f;  // network only: inlier iff score > tau
+  int num_threads = -1;          // <= 0: all cores
+  RotationAveragingOptions rotation_averaging;  // gps_rotavg, and network checks
+  // Network only: rotations are checked against the cluster's averaged
+  // relative rotations; an image whose predicted rotation differs by more
+  // than this takes the averaged one (<= 0: no check).
+  double max_rotation_disagreement_deg = 5.0;
+};
+
+// The initialisation of the whole scene.
+struct InitialPoses {
+  std::vector<ImagePose> poses;  // indexed like Scene::images
+  ObservationMask keep;          // layout of Scene::tracks; 0 = predicted outlier
+  size_t num_scored_observations = 0;
+  size_t num_outliers = 0;
+};
+
+class PoseInitializer {
+ public:
+  virtual ~PoseInitializer() = default;
+  virtual std::string Describe() const = 0;
+  // Sets poses[i] (registered = true) for the cluster's images i and
+  // clears keep entries of the observations it judges outliers.
+  virtual void InitializeCluster(const Scene& scene, const std::vector<uint32_t>& cluster,
+                                 InitialPoses* initial) = 0;
+};
+
+// Throws deepaat::Error (e.g. missing weights) before any cluster is run.
+std::unique_ptr<PoseInitializer> CreatePoseInitializer(const PoseInitOptions& options);
+
+// Runs `initializer` on every cluster with a progress line per cluster.
+InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<uint32_t>>& clusters,
+                             PoseInitializer* initializer);
+
+}  // namespace deepaat

@@ -1,0 +1,267 @@
+#include "mapper/pipeline/rotation_averaging.h"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <numeric>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <thread>
+#include <unordered_map>
+
+namespace deepaat {
+namespace {
+
+struct RelativePose {
+  uint32_t i = 0, j = 0;          // cluster-local image indices
+  Eigen::Matrix3d R_ij;           // R_j = R_ij R_i
+  Eigen::Vector3d t_ij;           // unit; c_i in camera j coordinates (direction)
+  int num_inliers = 0;
+};
+
+Eigen::Matrix3d ProjectToRotation(const Eigen::Matrix3d& M) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() > 0 ? 1.0 : -1.0;
+  return svd.matrixU() * D * svd.matrixV().transpose();
+}
+
+double AngleDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  const double c = std::clamp(((A * B.transpose()).trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(c) * 180.0 / M_PI;
+}
+
+// Keypoint of `image` seen in `track`.
+Eigen::Vector2d Keypoint(const Scene& scene, uint32_t track, uint32_t image) {
+  for (const TrackObservation& obs : scene.tracks[track].observations) {
+    if (obs.image_index == image) return scene.images[image].keypoints[obs.point2D_idx];
+  }
+  return Eigen::Vector2d::Zero();
+}
+
+bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+                          uint32_t image1, uint32_t image2, const RotationAveragingOptions& options,
+                          RelativePose* pose) {
+  const auto& tracks1 = image_tracks[image1];
+  const auto& tracks2 = image_tracks[image2];
+  std::vector<uint32_t> common;
+  std::set_intersection(tracks1.begin(), tracks1.end(), tracks2.begin(), tracks2.end(),
+                        std::back_inserter(common));
+  if (common.size() < size_t(options.min_pair_inliers)) return false;
+  const Camera& camera1 = scene.CameraOf(scene.images[image1]);
+  const Camera& camera2 = scene.CameraOf(scene.images[image2]);
+  std::vector<cv::Point2d> points1, points2;
+  for (uint32_t track : common) {
+    const Eigen::Vector2d x1 = camera1.ImageToCam(Keypoint(scene, track, image1));
+    const Eigen::Vector2d x2 = camera2.ImageToCam(Keypoint(scene, track, image2));
+    points1.emplace_back(x1.x(), x1.y());
+    points2.emplace_back(x2.x(), x2.y());
+  }
+  const double focal = 0.5 * (camera1.MeanFocalLength() + camera2.MeanFocalLength());
+  cv::Mat mask;
+  const cv::Mat E = cv::findEssentialMat(points1, points2, 1.0, cv::Point2d(0, 0), cv::RANSAC,
+                                         0.999, options.ransac_threshold_px / focal, mask);
+  if (E.rows != 3 || E.cols != 3) return false;  // several solutions or none
+  cv::Mat R, t;
+  const int inliers = cv::recoverPose(E, points1, points2, R, t, 1.0, cv::Point2d(0, 0), mask);
+  if (inliers < options.min_pair_inliers) return false;
+  cv::cv2eigen(R, pose->R_ij);
+  Eigen::Vector3d t_eigen;
+  cv::cv2eigen(t, t_eigen);
+  pose->t_ij = t_eigen.normalized();
+  pose->num_inliers = inliers;
+  return true;
+}
+
+// Pairs of the cluster: for each image its strongest verified pairs.
+std::vector<std::pair<uint32_t, uint32_t>> SelectPairs(const Scene& scene,
+                                                       const std::vector<uint32_t>& cluster,
+                                                       int max_pairs_per_image) {
+  std::unordered_map<uint32_t, uint32_t> local;
+  for (size_t k = 0; k < cluster.size(); ++k) local[cluster[k]] = uint32_t(k);
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> by_image(cluster.size());  // (weight, other)
+  for (const ImagePair& pair : scene.image_pairs) {
+    const auto a = local.find(pair.image_index1), b = local.find(pair.image_index2);
+    if (a == local.end() || b == local.end()) continue;
+    by_image[a->second].push_back({pair.num_inliers, b->second});
+    by_image[b->second].push_back({pair.num_inliers, a->second});
+  }
+  std::vector<std::pair<uint32_t, uint32_t>> pairs;
+  for (uint32_t k = 0; k < cluster.size(); ++k) {
+    auto& list = by_image[k];
+    std::sort(list.rbegin(), list.rend());
+    for (size_t n = 0; n < list.size() && n < size_t(max_pairs_per_image); ++n) {
+      pairs.push_back({std::min(k, list[n].second), std::max(k, list[n].second)});
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
+
+// Rotations by a maximum spanning tree (Prim) over the relative poses.
+void PropagateSpanningTree(size_t num_images, const std::vector<RelativePose>& edges,
+                           std::vector<Eigen::Matrix3d>* rotations, std::vector<int>* component) {
+  std::vector<std::vector<size_t>> incident(num_images);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    incident[edges[e].i].push_back(e);
+    incident[edges[e].j].push_back(e);
+  }
+  component->assign(num_images, -1);
+  rotations->assign(num_images, Eigen::Matrix3d::Identity());
+  int num_components = 0;
+  for (size_t root = 0; root < num_images; ++root) {
+    if ((*component)[root] >= 0 || incident[root].empty()) continue;
+    const int c = num_components++;
+    (*component)[root] = c;
+    std::vector<std::pair<int, size_t>> heap;  // (inliers, edge)
+    auto push = [&](size_t v) {
+      for (size_t e : incident[v]) {
+        heap.push_back({edges[e].num_inliers, e});
+        std::push_heap(heap.begin(), heap.end());
+      }
+    };
+    push(root);
+    while (!heap.empty()) {
+      std::pop_heap(heap.begin(), heap.end());
+      const RelativePose& edge = edges[heap.back().second];
+      heap.pop_back();
+      const bool i_in = (*component)[edge.i] >= 0, j_in = (*component)[edge.j] >= 0;
+      if (i_in == j_in) continue;
+      if (i_in) {
+        (*rotations)[edge.j] = edge.R_ij * (*rotations)[edge.i];
+        (*component)[edge.j] = c;
+        push(edge.j);
+      } else {
+        (*rotations)[edge.i] = edge.R_ij.transpose() * (*rotations)[edge.j];
+        (*component)[edge.i] = c;
+        push(edge.i);
+      }
+    }
+  }
+}
+
+void RefineRotations(const std::vector<RelativePose>& edges, const RotationAveragingOptions& options,
+                     std::vector<Eigen::Matrix3d>* rotations, const std::vector<int>& component) {
+  std::vector<std::vector<size_t>> incident(rotations->size());
+  for (size_t e = 0; e < edges.size(); ++e) {
+    incident[edges[e].i].push_back(e);
+    incident[edges[e].j].push_back(e);
+  }
+  for (int iteration = 0; iteration < options.num_refinement_iterations; ++iteration) {
+    for (size_t v = 0; v < rotations->size(); ++v) {
+      if (component[v] < 0) continue;
+      Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+      for (size_t e : incident[v]) {
+        const RelativePose& edge = edges[e];
+        const Eigen::Matrix3d predicted =
+            edge.i == v ? Eigen::Matrix3d(edge.R_ij.transpose() * (*rotations)[edge.j])
+                        : Eigen::Matrix3d(edge.R_ij * (*rotations)[edge.i]);
+        if (AngleDeg(predicted, (*rotations)[v]) > options.max_residual_deg) continue;
+        sum += std::sqrt(double(edge.num_inliers)) * predicted;
+      }
+      if (sum.norm() > 0) (*rotations)[v] = ProjectToRotation(sum);
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::vector<uint32_t>> BuildImageTrackIndex(const Scene& scene) {
+  std::vector<std::vector<uint32_t>> index(scene.images.size());
+  for (size_t t = 0; t < scene.tracks.size(); ++t) {
+    for (const TrackObservation& obs : scene.tracks[t].observations) {
+      index[obs.image_index].push_back(uint32_t(t));
+    }
+  }
+  return index;  // sorted: tracks are visited in order
+}
+
+void AverageClusterRotations(const Scene& scene,
+                             const std::vector<std::vector<uint32_t>>& image_tracks,
+                             const std::vector<uint32_t>& cluster,
+                             const RotationAveragingOptions& options,
+                             const std::vector<Eigen::Matrix3d>& fallback,
+                             std::vector<Eigen::Matrix3d>* rotations, std::vector<bool>* valid) {
+  *rotations = fallback;
+  valid->assign(cluster.size(), false);
+  const auto pairs = SelectPairs(scene, cluster, options.max_pairs_per_image);
+  std::vector<RelativePose> estimated(pairs.size());
+  std::vector<char> ok(pairs.size(), 0);
+  std::atomic<size_t> next(0);
+  const int num_threads = options.num_threads > 0
+                              ? options.num_threads
+                              : int(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> workers;
+  for (int w = 0; w < num_threads; ++w) {
+    workers.emplace_back([&] {
+      for (size_t p = next++; p < pairs.size(); p = next++) {
+        estimated[p].i = pairs[p].first;
+        estimated[p].j = pairs[p].second;
+        ok[p] = EstimateRelativePose(scene, image_tracks, cluster[pairs[p].first],
+                                     cluster[pairs[p].second], options, &estimated[p]);
+      }
+    });
+  }
+  for (std::thread& worker : workers) worker.join();
+  std::vector<RelativePose> edges;
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    if (ok[p]) edges.push_back(estimated[p]);
+  }
+
+  std::vector<Eigen::Matrix3d> relative;
+  std::vector<int> component;
+  PropagateSpanningTree(cluster.size(), edges, &relative, &component);
+  RefineRotations(edges, options, &relative, component);
+
+  // Per spanning-tree component: Q (ENU -> tree frame) from a = Q b, with
+  // a = R~_j^T t_ij (tree frame) and b = unit(gps_i - gps_j) (ENU), plus
+  // the weak prior that the viewing axis R~^T e_z points down.
+  const int num_components =
+      component.empty() ? 0 : *std::max_element(component.begin(), component.end()) + 1;
+  for (int c = 0; c < num_components; ++c) {
+    std::vector<Eigen::Vector3d> a, b;
+    std::vector<double> w;
+    for (const RelativePose& edge : edges) {
+      if (component[edge.i] != c) continue;
+      const Eigen::Vector3d baseline =
+          scene.images[cluster[edge.i]].gps_enu - scene.images[cluster[edge.j]].gps_enu;
+      if (baseline.norm() < options.min_gps_baseline_m) continue;
+      a.push_back(relative[edge.j].transpose() * edge.t_ij);
+      b.push_back(baseline.normalized());
+      w.push_back(1.0);
+    }
+    const size_t num_baselines = a.size();
+    size_t num_members = 0;
+    for (size_t k = 0; k < cluster.size(); ++k) {
+      if (component[k] != c) continue;
+      ++num_members;
+      a.push_back(relative[k].transpose() * Eigen::Vector3d::UnitZ());
+      b.push_back(-Eigen::Vector3d::UnitZ());
+      w.push_back(options.down_prior_weight * std::max<size_t>(1, num_baselines) /
+                  std::max<size_t>(1, cluster.size()));
+    }
+    if (num_members < 2) continue;
+    Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+    for (int iteration = 0; iteration < 4; ++iteration) {
+      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+      for (size_t n = 0; n < a.size(); ++n) H += w[n] * b[n] * a[n].transpose();
+      Q = ProjectToRotation(H.transpose());
+      // Down-weight baselines pointing the wrong way (GPS noise on short
+      // baselines, bad pairs): angle above 20 degrees -> out.
+      for (size_t n = 0; n < num_baselines; ++n) {
+        const double cosine = std::clamp((Q * b[n]).dot(a[n]), -1.0, 1.0);
+        w[n] = std::acos(cosine) < 20.0 * M_PI / 180.0 ? 1.0 : 0.0;
+      }
+    }
+    for (size_t k = 0; k < cluster.size(); ++k) {
+      if (component[k] != c) continue;
+      (*rotations)[k] = relative[k] * Q;
+      (*valid)[k] = true;
+    }
+  }
+}
+
+}  // namespace deepaat

@@ -1,0 +1,62 @@
+#pragma once
+// The scene every stage above the database works on: cameras, images with
+// keypoints and GPS in ENU, verified image pairs, and tracks. Built once
+// from the database (scene_loader.h); neither network/ nor the mapper stages
+// touch the database after that.
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "colmap_ext/camera_models.h"
+#include "colmap_ext/database.h"
+#include "mapper/scene/enu_frame.h"
+
+namespace deepaat {
+
+struct SceneImage {
+  uint32_t image_id = 0;
+  std::string name;
+  uint32_t camera_id = 0;
+  size_t camera_index = 0;       // into Scene::cameras
+  bool has_gps = false;
+  Eigen::Vector3d gps_enu = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector2d> keypoints;  // pixels, every keypoint in the DB
+};
+
+// A verified image pair (two_view_geometries with >= min_num_matches).
+struct ImagePair {
+  uint32_t image_index1 = 0;  // into Scene::images
+  uint32_t image_index2 = 0;
+  uint32_t num_inliers = 0;
+};
+
+struct TrackObservation {
+  uint32_t image_index = 0;   // into Scene::images
+  uint32_t point2D_idx = 0;   // keypoint index in that image
+};
+
+// Observations of one track, at most one per image, sorted by image_index.
+struct Track {
+  std::vector<TrackObservation> observations;
+};
+
+struct Scene {
+  std::vector<Camera> cameras;
+  std::vector<SceneImage> images;  // sorted by image_id
+  std::vector<ImagePair> image_pairs;
+  std::vector<Track> tracks;
+  EnuFrame enu_frame;
+
+  // Descriptors of tracked keypoints only (loading all of them would not fit
+  // 5,000 images in memory): row descriptor_row[t][k] of `descriptors` is
+  // the descriptor of tracks[t].observations[k]. Empty if not loaded.
+  FeatureDescriptors descriptors;
+  std::vector<std::vector<uint32_t>> descriptor_rows;
+
+  const Camera& CameraOf(const SceneImage& image) const { return cameras[image.camera_index]; }
+  size_t NumObservations() const;
+};
+
+}  // namespace deepaat

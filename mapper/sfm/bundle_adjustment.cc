@@ -1,0 +1,557 @@
+#include "mapper/sfm/bundle_adjustment.h"
+
+#include <ceres/ceres.h>
+#include <ceres/product_manifold.h>
+#include <ceres/rotation.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <numeric>
+#include <sstream>
+
+#include "colmap_ext/error.h"
+#include "mapper/sfm/parallel.h"
+
+namespace deepaat {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// One parameter block per image pose: quaternion (w, x, y, z) then
+// translation. A single block halves the camera blocks of the Schur
+// complement (and its cells) against separate q and t blocks.
+constexpr int kPoseSize = 7;
+using PoseBlock = std::array<double, kPoseSize>;
+
+// Pixel residual of one observation: (pose, point, camera params) ->
+// projected - observed.
+template <int kNumParams>
+struct ReprojectionCost {
+  ReprojectionCost(CameraModelId model, const Eigen::Vector2d& observed)
+      : model(model), observed(observed) {}
+
+  template <typename T>
+  bool operator()(const T* pose, const T* X, const T* params, T* residual) const {
+    T local[3];
+    ceres::UnitQuaternionRotatePoint(pose, X, local);
+    local[0] += pose[4];
+    local[1] += pose[5];
+    local[2] += pose[6];
+    const T u = local[0] / local[2];
+    const T v = local[1] / local[2];
+    T x, y;
+    CamToImageT(model, params, u, v, &x, &y);
+    residual[0] = x - T(observed.x());
+    residual[1] = y - T(observed.y());
+    return true;
+  }
+
+  CameraModelId model;
+  Eigen::Vector2d observed;
+};
+
+ceres::CostFunction* MakeReprojectionCost(CameraModelId model, const Eigen::Vector2d& xy) {
+  switch (CameraModelNumParams(model)) {
+    case 3:
+      return new ceres::AutoDiffCostFunction<ReprojectionCost<3>, 2, kPoseSize, 3, 3>(
+          new ReprojectionCost<3>(model, xy));
+    case 4:
+      return new ceres::AutoDiffCostFunction<ReprojectionCost<4>, 2, kPoseSize, 3, 4>(
+          new ReprojectionCost<4>(model, xy));
+    case 5:
+      return new ceres::AutoDiffCostFunction<ReprojectionCost<5>, 2, kPoseSize, 3, 5>(
+          new ReprojectionCost<5>(model, xy));
+    case 8:
+      return new ceres::AutoDiffCostFunction<ReprojectionCost<8>, 2, kPoseSize, 3, 8>(
+          new ReprojectionCost<8>(model, xy));
+  }
+  throw Error("bundle adjustment: camera model " + CameraModelName(model) + " not supported");
+}
+
+// (camera centre - GPS) / sigma, centre = -R^T t.
+struct GpsPriorCost {
+  GpsPriorCost(const Eigen::Vector3d& gps, double sigma) : gps(gps), inv_sigma(1.0 / sigma) {}
+
+  template <typename T>
+  bool operator()(const T* pose, T* residual) const {
+    const T q_inverse[4] = {pose[0], -pose[1], -pose[2], -pose[3]};
+    T rotated[3];
+    ceres::UnitQuaternionRotatePoint(q_inverse, pose + 4, rotated);
+    for (int i = 0; i < 3; ++i) residual[i] = (-rotated[i] - T(gps(i))) * T(inv_sigma);
+    return true;
+  }
+
+  Eigen::Vector3d gps;
+  double inv_sigma;
+};
+
+std::unique_ptr<ceres::LossFunction> MakeLoss(LossFunctionType type, double scale) {
+  switch (type) {
+    case LossFunctionType::kTrivial:
+      return nullptr;
+    case LossFunctionType::kHuber:
+      return std::make_unique<ceres::HuberLoss>(scale);
+    case LossFunctionType::kCauchy:
+      return std::make_unique<ceres::CauchyLoss>(scale);
+    case LossFunctionType::kSoftL1:
+      return std::make_unique<ceres::SoftLOneLoss>(scale);
+  }
+  return nullptr;
+}
+
+// Stops when the RMS of the reprojection residuals (from the cost, so
+// including loss and priors: a stopping signal, not a report) improves by
+// less than a pixel tolerance on a successful step.
+class RmsToleranceCallback : public ceres::IterationCallback {
+ public:
+  RmsToleranceCallback(size_t num_residuals, double tolerance_px)
+      : num_residuals_(std::max<size_t>(1, num_residuals)), tolerance_px_(tolerance_px) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    const double rms = std::sqrt(2.0 * summary.cost / num_residuals_);
+    if (summary.iteration == 0) {
+      last_rms_ = rms;
+      return ceres::SOLVER_CONTINUE;
+    }
+    if (!summary.step_is_successful) return ceres::SOLVER_CONTINUE;
+    const double improvement = last_rms_ - rms;
+    last_rms_ = rms;
+    return improvement < tolerance_px_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY
+                                       : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  size_t num_residuals_;
+  double tolerance_px_;
+  double last_rms_ = 0.0;
+};
+
+// Views of one model point, for point-wise work with cameras fixed.
+void PointViews(const SparseModel& model, const ModelPoint3D& point,
+                std::vector<TriangulationView>* views) {
+  views->clear();
+  for (const TrackElement& element : point.track) {
+    const ModelImage* image = model.FindImage(element.image_id);
+    TriangulationView view;
+    view.camera = model.FindCamera(image->camera_id);
+    view.cam_from_world.leftCols<3>() = image->Rotation();
+    view.cam_from_world.col(3) = image->tvec;
+    view.pixel = image->points2D[element.point2D_idx].xy;
+    views->push_back(view);
+  }
+}
+
+// One observation in the joint problem.
+struct ProblemObservation {
+  uint32_t point, image, point2D_idx;
+};
+
+// The observations of the joint problem. Points go long tracks first; a
+// point is taken while one of its observations falls in a grid cell of its
+// image that is still below its quota, and enters with those observations
+// plus others spread along the track, at most max_observations_per_point
+// (the Schur complement costs the square of that per point). Points not
+// taken, or taken with part of their track, are flagged in `refine_alone`:
+// they are refined afterwards with all observations and cameras fixed.
+std::vector<ProblemObservation> SelectProblemObservations(
+    const BundleAdjustmentOptions& options, const SparseModel& model,
+    const std::unordered_map<uint32_t, size_t>& image_position,
+    std::vector<uint8_t>* refine_alone) {
+  const bool all_points = options.max_points_per_image <= 0;
+  const size_t cap = options.max_observations_per_point > 1
+                         ? static_cast<size_t>(options.max_observations_per_point)
+                         : std::numeric_limits<size_t>::max();
+  const int grid = std::max(1, options.subset_grid_size);
+  const int per_cell =
+      std::max(1, (options.max_points_per_image + grid * grid - 1) / (grid * grid));
+  std::vector<int> cell_count(all_points ? 0 : model.images.size() * grid * grid, 0);
+
+  std::vector<size_t> order(model.points3D.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    const size_t la = model.points3D[a].track.size(), lb = model.points3D[b].track.size();
+    if (la != lb) return la > lb;
+    return model.points3D[a].error < model.points3D[b].error;
+  });
+  refine_alone->assign(model.points3D.size(), 0);
+  std::vector<ProblemObservation> observations;
+  std::vector<int> cells;
+  std::vector<uint8_t> use;
+  for (size_t p : order) {
+    const std::vector<TrackElement>& track = model.points3D[p].track;
+    const size_t n = track.size();
+    if (n < 2) continue;
+    use.assign(n, 0);
+    size_t num_used = 0;
+    if (!all_points) {
+      cells.resize(n);
+      for (size_t k = 0; k < n; ++k) {
+        const size_t i = image_position.at(track[k].image_id);
+        const ModelImage& image = model.images[i];
+        const Camera* camera = model.FindCamera(image.camera_id);
+        const Eigen::Vector2d& xy = image.points2D[track[k].point2D_idx].xy;
+        const int cx = std::clamp(
+            static_cast<int>(xy.x() * grid / std::max<double>(1, camera->width)), 0, grid - 1);
+        const int cy = std::clamp(
+            static_cast<int>(xy.y() * grid / std::max<double>(1, camera->height)), 0, grid - 1);
+        cells[k] = static_cast<int>(i) * grid * grid + cy * grid + cx;
+        if (cell_count[cells[k]] < per_cell && num_used < cap) {
+          use[k] = 1;
+          ++num_used;
+        }
+      }
+      if (num_used == 0) {
+        (*refine_alone)[p] = 1;
+        continue;
+      }
+    }
+    // Fill up to the cap with observations spread along the track.
+    const size_t target = std::min(n, std::max<size_t>(cap, 2));
+    for (size_t j = 0; j < target && num_used < target; ++j) {
+      const size_t k = target == n ? j : j * (n - 1) / (target - 1);
+      if (!use[k]) {
+        use[k] = 1;
+        ++num_used;
+      }
+    }
+    for (size_t k = 0; k < n; ++k) {
+      if (!use[k]) continue;
+      if (!all_points) ++cell_count[cells[k]];
+      observations.push_back({static_cast<uint32_t>(p),
+                              static_cast<uint32_t>(image_position.at(track[k].image_id)),
+                              track[k].point2D_idx});
+    }
+    (*refine_alone)[p] = num_used < n;
+  }
+  return observations;
+}
+
+void ResolveLinearSolver(const BundleAdjustmentOptions& options, size_t num_images,
+                         ceres::Solver::Options* solver_options, std::string* name) {
+  const bool have_sparse =
+      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
+      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE);
+  if (static_cast<int>(num_images) <= options.dense_max_images) {
+    solver_options->linear_solver_type = ceres::DENSE_SCHUR;
+    *name = "DENSE_SCHUR";
+  } else if (static_cast<int>(num_images) <= options.sparse_max_images && have_sparse) {
+    solver_options->linear_solver_type = ceres::SPARSE_SCHUR;
+    *name = "SPARSE_SCHUR";
+  } else {
+    solver_options->linear_solver_type = ceres::ITERATIVE_SCHUR;
+    solver_options->preconditioner_type = ceres::SCHUR_JACOBI;
+    *name = "ITERATIVE_SCHUR+SCHUR_JACOBI";
+  }
+}
+
+// RMS pixel error over the observations of the joint problem.
+double ProblemRms(const SparseModel& model, const std::vector<ProblemObservation>& observations) {
+  double sum = 0.0;
+  size_t count = 0;
+  for (const ProblemObservation& obs : observations) {
+    const ModelImage& image = model.images[obs.image];
+    const Camera* camera = model.FindCamera(image.camera_id);
+    const Eigen::Vector3d local = image.Rotation() * model.points3D[obs.point].xyz + image.tvec;
+    if (local.z() <= 0) continue;
+    sum += (camera->CamToImage(local.hnormalized()) - image.points2D[obs.point2D_idx].xy)
+               .squaredNorm();
+    ++count;
+  }
+  return count == 0 ? 0.0 : std::sqrt(sum / count);
+}
+
+// Removes points failing `drop` and unlinks their observations.
+template <typename Predicate>
+size_t RemovePoints(SparseModel* model, Predicate drop) {
+  size_t kept = 0, removed = 0;
+  for (size_t p = 0; p < model->points3D.size(); ++p) {
+    ModelPoint3D& point = model->points3D[p];
+    if (drop(point)) {
+      for (const TrackElement& element : point.track) {
+        model->FindImage(element.image_id)->points2D[element.point2D_idx].point3D_id =
+            kInvalidPoint3DId;
+      }
+      ++removed;
+      continue;
+    }
+    if (kept != p) model->points3D[kept] = std::move(point);
+    ++kept;
+  }
+  model->points3D.resize(kept);
+  model->RebuildIndex();
+  return removed;
+}
+
+}  // namespace
+
+std::string BundleAdjustmentSummary::ToString() const {
+  std::ostringstream out;
+  out.precision(4);
+  out << "BA: " << num_images << " images, " << num_points << " points (" << num_residuals
+      << " observations";
+  if (num_other_points > 0) out << "; +" << num_other_points << " points refined alone";
+  out << "), " << linear_solver << ", " << num_iterations << " iterations, rms "
+      << initial_rms_px << " -> " << final_rms_px << " px, mean error " << final_mean_error_px
+      << " px, " << time_s << " s";
+  if (point_refinement_time_s > 0) out << " (" << point_refinement_time_s << " s points alone)";
+  if (!success) out << " (FAILED: " << message << ")";
+  return out.str();
+}
+
+void RefinePointsWithFixedCameras(const BundleAdjustmentOptions& options,
+                                  const std::vector<uint8_t>* which, SparseModel* model) {
+  model->RebuildIndex();
+  ParallelFor(model->points3D.size(), options.num_threads, [&](size_t begin, size_t end) {
+    std::vector<TriangulationView> views;
+    for (size_t p = begin; p < end; ++p) {
+      if (which != nullptr && !(*which)[p]) continue;
+      ModelPoint3D& point = model->points3D[p];
+      if (point.track.size() < 2) continue;
+      PointViews(*model, point, &views);
+      RefinePoint(views, options.point_refinement_iterations, options.loss_function,
+                  options.loss_scale_px, &point.xyz);
+    }
+  });
+}
+
+BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
+                                     const GpsPriors* gps, SparseModel* model) {
+  const auto start = Clock::now();
+  BundleAdjustmentSummary summary;
+  model->RebuildIndex();
+  if (model->images.size() < 2 || model->points3D.empty()) {
+    summary.message = "nothing to adjust (" + std::to_string(model->images.size()) +
+                      " images, " + std::to_string(model->points3D.size()) + " points)";
+    return summary;
+  }
+  std::unordered_map<uint32_t, size_t> image_position;
+  for (size_t i = 0; i < model->images.size(); ++i) {
+    image_position[model->images[i].image_id] = i;
+  }
+  std::unordered_map<uint32_t, size_t> camera_position;
+  for (size_t c = 0; c < model->cameras.size(); ++c) {
+    camera_position[model->cameras[c].camera_id] = c;
+  }
+  std::vector<PoseBlock> poses(model->images.size());
+  for (size_t i = 0; i < model->images.size(); ++i) {
+    const ModelImage& image = model->images[i];
+    const Eigen::Vector4d q = image.qvec.normalized();
+    poses[i] = {q(0), q(1), q(2), q(3), image.tvec(0), image.tvec(1), image.tvec(2)};
+  }
+
+  std::vector<uint8_t> refine_alone;
+  const std::vector<ProblemObservation> observations =
+      SelectProblemObservations(options, *model, image_position, &refine_alone);
+
+  // Losses outlive the problem, which does not own them.
+  const std::unique_ptr<ceres::LossFunction> loss =
+      MakeLoss(options.loss_function, options.loss_scale_px);
+  std::vector<std::unique_ptr<ceres::LossFunction>> gps_losses;
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  std::vector<char> image_used(model->images.size(), 0), camera_used(model->cameras.size(), 0);
+  std::vector<char> point_used(model->points3D.size(), 0);
+  for (const ProblemObservation& obs : observations) {
+    ModelImage& image = model->images[obs.image];
+    const size_t c = camera_position.at(image.camera_id);
+    Camera& camera = model->cameras[c];
+    double* xyz = model->points3D[obs.point].xyz.data();
+    problem.AddResidualBlock(
+        MakeReprojectionCost(camera.model, image.points2D[obs.point2D_idx].xy), loss.get(),
+        poses[obs.image].data(), xyz, camera.params.data());
+    image_used[obs.image] = 1;
+    camera_used[c] = 1;
+    if (!point_used[obs.point]) ordering->AddElementToGroup(xyz, 0);
+    point_used[obs.point] = 1;
+  }
+  summary.num_residuals = observations.size();
+  for (char used : point_used) summary.num_points += used;
+  for (uint8_t alone : refine_alone) summary.num_other_points += alone;
+
+  std::vector<size_t> used_images;
+  for (size_t i = 0; i < model->images.size(); ++i) {
+    if (image_used[i]) used_images.push_back(i);
+  }
+  summary.num_images = used_images.size();
+  if (gps != nullptr && options.refine_poses) {
+    for (size_t i : used_images) {
+      const auto it = gps->find(model->images[i].image_id);
+      if (it == gps->end()) continue;
+      ceres::LossFunction* gps_loss =
+          options.gps_loss_scale > 0 ? new ceres::HuberLoss(options.gps_loss_scale) : nullptr;
+      if (gps_loss != nullptr) gps_losses.emplace_back(gps_loss);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GpsPriorCost, 3, kPoseSize>(
+                                   new GpsPriorCost(it->second, options.gps_sigma_m)),
+                               gps_loss, poses[i].data());
+    }
+  }
+  // Without a prior the gauge (7 dof) stays free: LM's damping handles the
+  // rank deficiency, as COLMAP's bundle_adjuster does. Holding one
+  // image's pose instead would, under a robust loss, leave a badly placed
+  // held image as an "outlier" while the rest converges around it.
+  using PoseManifold =
+      ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<3>>;
+  for (size_t i : used_images) {
+    double* pose = poses[i].data();
+    ordering->AddElementToGroup(pose, 1);
+    if (options.refine_poses) {
+      problem.SetManifold(pose, new PoseManifold());
+    } else {
+      problem.SetParameterBlockConstant(pose);
+    }
+  }
+
+  // Intrinsics shared per camera; principal point (and whatever is not
+  // refined) held by a subset manifold.
+  for (size_t c = 0; c < model->cameras.size(); ++c) {
+    if (!camera_used[c]) continue;
+    Camera& camera = model->cameras[c];
+    ordering->AddElementToGroup(camera.params.data(), 1);
+    std::vector<int> constant;
+    if (!options.refine_focal_length) {
+      for (int idx : camera.FocalLengthIdxs()) constant.push_back(idx);
+    }
+    if (!options.refine_principal_point) {
+      for (int idx : camera.PrincipalPointIdxs()) constant.push_back(idx);
+    }
+    if (!options.refine_extra_params) {
+      for (int idx : camera.ExtraParamsIdxs()) constant.push_back(idx);
+    }
+    if (constant.size() == camera.params.size()) {
+      problem.SetParameterBlockConstant(camera.params.data());
+    } else if (!constant.empty()) {
+      problem.SetManifold(camera.params.data(),
+                          new ceres::SubsetManifold(static_cast<int>(camera.params.size()),
+                                                    constant));
+    }
+  }
+
+  ceres::Solver::Options solver_options;
+  ResolveLinearSolver(options, summary.num_images, &solver_options, &summary.linear_solver);
+  solver_options.linear_solver_ordering = ordering;
+  solver_options.num_threads = ResolveNumThreads(options.num_threads);
+  solver_options.max_num_iterations = options.max_num_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.minimizer_progress_to_stdout = options.print_progress;
+  solver_options.logging_type =
+      options.print_progress ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  RmsToleranceCallback rms_callback(summary.num_residuals, options.rms_tolerance_px);
+  if (options.rms_tolerance_px > 0) solver_options.callbacks.push_back(&rms_callback);
+
+  summary.initial_rms_px = ProblemRms(*model, observations);
+  ceres::Solver::Summary ceres_summary;
+  ceres::Solve(solver_options, &problem, &ceres_summary);
+  summary.success = ceres_summary.IsSolutionUsable();
+  summary.message = ceres_summary.message;
+  summary.initial_cost = ceres_summary.initial_cost;
+  summary.final_cost = ceres_summary.final_cost;
+  summary.num_iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
+  for (size_t i = 0; i < model->images.size(); ++i) {
+    const PoseBlock& pose = poses[i];
+    model->images[i].qvec = Eigen::Vector4d(pose[0], pose[1], pose[2], pose[3]).normalized();
+    model->images[i].tvec = Eigen::Vector3d(pose[4], pose[5], pose[6]);
+  }
+  summary.final_rms_px = ProblemRms(*model, observations);
+
+  if (options.refine_other_points && summary.num_other_points > 0) {
+    const auto refine_start = Clock::now();
+    RefinePointsWithFixedCameras(options, &refine_alone, model);
+    summary.point_refinement_time_s = Seconds(refine_start);
+  }
+  model->UpdatePointErrors();
+  summary.final_mean_error_px = model->MeanReprojectionError();
+  summary.time_s = Seconds(start);
+  return summary;
+}
+
+size_t FilterObservationsByReprojError(double max_error_px, SparseModel* model) {
+  model->RebuildIndex();
+  const double max_sq = max_error_px * max_error_px;
+  size_t removed = 0;
+  for (ModelPoint3D& point : model->points3D) {
+    std::vector<TrackElement> kept;
+    kept.reserve(point.track.size());
+    for (const TrackElement& element : point.track) {
+      ModelImage* image = model->FindImage(element.image_id);
+      const Camera* camera = model->FindCamera(image->camera_id);
+      ModelPoint2D& point2D = image->points2D[element.point2D_idx];
+      const Eigen::Vector3d local = image->Rotation() * point.xyz + image->tvec;
+      const bool good =
+          local.z() > std::numeric_limits<double>::epsilon() &&
+          (camera->CamToImage(local.hnormalized()) - point2D.xy).squaredNorm() <= max_sq;
+      if (good) {
+        kept.push_back(element);
+      } else {
+        point2D.point3D_id = kInvalidPoint3DId;
+        ++removed;
+      }
+    }
+    point.track = std::move(kept);
+  }
+  // A point left with one observation goes too; that observation counts.
+  for (const ModelPoint3D& point : model->points3D) removed += point.track.size() == 1;
+  RemovePoints(model, [](const ModelPoint3D& point) { return point.track.size() < 2; });
+  return removed;
+}
+
+size_t FilterPointsByTriangulationAngle(double min_angle_deg, SparseModel* model) {
+  model->RebuildIndex();
+  std::unordered_map<uint32_t, Eigen::Vector3d> centers;
+  for (const ModelImage& image : model->images) centers[image.image_id] = image.ProjectionCenter();
+  std::vector<Eigen::Vector3d> track_centers;
+  return RemovePoints(model, [&](const ModelPoint3D& point) {
+    track_centers.clear();
+    for (const TrackElement& element : point.track) {
+      track_centers.push_back(centers.at(element.image_id));
+    }
+    return MaxTriangulationAngleDeg(track_centers, point.xyz) < min_angle_deg;
+  });
+}
+
+GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
+                                       const Scene* scene, const ObservationMask* keep,
+                                       const GpsPriors* gps, SparseModel* model) {
+  const auto start = Clock::now();
+  GlobalRefinementSummary summary;
+  TriangulationOptions triangulation = options.triangulation;
+  triangulation.max_reproj_error_px = options.max_reproj_error_px;
+  triangulation.min_tri_angle_deg = options.min_tri_angle_deg;
+  auto adjust = [&] {
+    summary.adjustments.push_back(BundleAdjust(options.bundle_adjustment, gps, model));
+    if (options.bundle_adjustment.print_progress) {
+      std::cout << summary.adjustments.back().ToString() << std::endl;
+    }
+  };
+  auto filter = [&] {
+    summary.num_filtered_observations +=
+        FilterObservationsByReprojError(options.max_reproj_error_px, model);
+    summary.num_filtered_points +=
+        FilterPointsByTriangulationAngle(options.min_tri_angle_deg, model);
+  };
+  for (int round = 0; round < std::max(1, options.num_rounds); ++round) {
+    adjust();
+    filter();
+    if (scene != nullptr) {
+      summary.num_retriangulated_points =
+          RetriangulateScene(*scene, keep, triangulation, model).num_points;
+    }
+  }
+  adjust();
+  filter();
+  model->UpdatePointErrors();
+  summary.time_s = Seconds(start);
+  return summary;
+}
+
+}  // namespace deepaat

@@ -1,0 +1,134 @@
+#pragma once
+// Global bundle adjustment (Ceres) on a SparseModel: poses (quaternion +
+// translation per image), points, per-camera intrinsics shared by the
+// images of that camera, optional GPS prior on the camera centres; and the
+// post-BA refinement loop (filter -> re-triangulate -> adjust).
+//
+// Speed strategy: the cameras are adjusted on a well-spread subset of the
+// tracks (per image at most `max_points_per_image` long tracks picked over a
+// spatial grid), then every other point is refined alone with the cameras
+// fixed (independent 3-parameter problems, parallel). On aerial blocks the
+// subset holds a few percent of the residuals and gives the same cameras.
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "colmap_ext/model.h"
+#include "mapper/scene/scene.h"
+#include "mapper/sfm/triangulation.h"
+
+namespace deepaat {
+
+// image_id -> GPS camera centre in the model's (ENU) frame, metres.
+using GpsPriors = std::unordered_map<uint32_t, Eigen::Vector3d>;
+
+struct BundleAdjustmentOptions {
+  LossFunctionType loss_function = LossFunctionType::kCauchy;
+  double loss_scale_px = 1.0;
+
+  // As COLMAP's defaults: focal and distortion refined, principal point fixed.
+  bool refine_focal_length = true;
+  bool refine_extra_params = true;
+  bool refine_principal_point = false;
+  bool refine_poses = true;
+
+  // GPS prior (used when priors are passed): residual (c - gps) / sigma per
+  // axis. It also fixes the gauge; without priors the gauge stays free (LM
+  // damping), as in COLMAP's bundle_adjuster.
+  double gps_sigma_m = 3.0;
+  // Robust loss on the GPS residual (in sigmas; <= 0: plain squares).
+  double gps_loss_scale = 3.0;
+
+  // Subset of tracks adjusted jointly with the cameras (<= 0: all points).
+  int max_points_per_image = 200;
+  int subset_grid_size = 4;        // grid cells per image side for the picking
+  // A subset point enters the joint problem with at most this many of its
+  // observations, spread along its track (<= 1: all); it is refined with all
+  // of them afterwards. Bounds the Schur complement's cost (track length^2).
+  int max_observations_per_point = 10;
+  // Refine the points outside the subset with the cameras fixed afterwards.
+  bool refine_other_points = true;
+  int point_refinement_iterations = 5;
+
+  // Ceres.
+  int num_threads = -1;  // <= 0: all cores
+  int max_num_iterations = 50;
+  double function_tolerance = 1e-6;
+  double gradient_tolerance = 1e-10;
+  double parameter_tolerance = 1e-8;
+  // Extra stop: the RMS reprojection error improved by less than this many
+  // pixels over the last iteration (0: off).
+  double rms_tolerance_px = 1e-3;
+  // Solver by problem size (COLMAP's thresholds): DENSE_SCHUR up to
+  // dense_max_images, SPARSE_SCHUR up to sparse_max_images, then
+  // ITERATIVE_SCHUR + SCHUR_JACOBI.
+  int dense_max_images = 50;
+  int sparse_max_images = 1000;
+  bool print_progress = false;  // Ceres per-iteration lines on stdout
+};
+
+struct BundleAdjustmentSummary {
+  bool success = false;   // Ceres returned a usable solution
+  std::string message;    // Ceres termination message / why nothing was done
+  std::string linear_solver;
+  size_t num_images = 0;
+  size_t num_points = 0;           // in the joint problem
+  size_t num_residuals = 0;        // reprojection residual blocks (observations)
+  size_t num_other_points = 0;     // refined afterwards with cameras fixed
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  double initial_rms_px = 0.0;     // over the joint problem's observations
+  double final_rms_px = 0.0;
+  double final_mean_error_px = 0.0;  // model-wide mean point error, after
+  int num_iterations = 0;
+  double time_s = 0.0;             // total, including point refinement
+  double point_refinement_time_s = 0.0;
+  std::string ToString() const;    // one line for logs
+};
+
+// Adjusts `model` in place (gps may be nullptr). Points' `error` fields are
+// updated. Fails softly (success = false, model untouched) on an empty model.
+BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
+                                     const GpsPriors* gps, SparseModel* model);
+
+// Refines each point alone with the cameras fixed (Gauss-Newton on the
+// pixel error, robust loss as options): every point, or those with a
+// nonzero entry in `which` (indexed like model->points3D).
+void RefinePointsWithFixedCameras(const BundleAdjustmentOptions& options,
+                                  const std::vector<uint8_t>* which, SparseModel* model);
+
+// Removes observations reprojecting worse than max_error_px and points left
+// with fewer than 2 observations; returns the number of observations removed.
+size_t FilterObservationsByReprojError(double max_error_px, SparseModel* model);
+// Removes points whose max pairwise triangulation angle is below
+// min_angle_deg; returns the number of points removed.
+size_t FilterPointsByTriangulationAngle(double min_angle_deg, SparseModel* model);
+
+struct GlobalRefinementOptions {
+  BundleAdjustmentOptions bundle_adjustment;
+  TriangulationOptions triangulation;
+  double max_reproj_error_px = 4.0;  // COLMAP's filter_max_reproj_error
+  double min_tri_angle_deg = 1.5;    // COLMAP's filter_min_tri_angle
+  // Rounds of (BA, filter, re-triangulate); a final BA follows.
+  int num_rounds = 1;
+};
+
+struct GlobalRefinementSummary {
+  std::vector<BundleAdjustmentSummary> adjustments;
+  size_t num_filtered_observations = 0;
+  size_t num_filtered_points = 0;
+  size_t num_retriangulated_points = 0;
+  double time_s = 0.0;
+};
+
+// BA -> filter -> re-triangulate (from the scene's tracks, masked by
+// `keep`, when scene is given; points need ids = track index + 1, as
+// TriangulateScene makes) -> BA. scene may be nullptr (a COLMAP model):
+// then the filtered model is simply adjusted again.
+GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
+                                       const Scene* scene, const ObservationMask* keep,
+                                       const GpsPriors* gps, SparseModel* model);
+
+}  // namespace deepaat

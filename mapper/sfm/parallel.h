@@ -1,0 +1,33 @@
+#pragma once
+// ParallelFor over [0, n) in contiguous chunks on std::threads (internal to
+// deepaat_sfm: per-point work that needs no shared state).
+#include <algorithm>
+#include <cstddef>
+#include <thread>
+#include <vector>
+
+namespace deepaat {
+
+inline int ResolveNumThreads(int num_threads) {
+  if (num_threads > 0) return num_threads;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+// fn(begin, end) on disjoint chunks; runs inline for small n or one thread.
+template <typename Fn>
+void ParallelFor(size_t n, int num_threads, Fn&& fn) {
+  const size_t threads =
+      std::min<size_t>(static_cast<size_t>(ResolveNumThreads(num_threads)), (n + 255) / 256);
+  if (threads <= 1) {
+    fn(size_t{0}, n);
+    return;
+  }
+  std::vector<std::thread> workers;
+  const size_t chunk = (n + threads - 1) / threads;
+  for (size_t begin = 0; begin < n; begin += chunk) {
+    workers.emplace_back([&fn, begin, end = std::min(n, begin + chunk)] { fn(begin, end); });
+  }
+  for (std::thread& worker : workers) worker.join();
+}
+
+}  // namespace deepaat

@@ -1,0 +1,100 @@
+#include "network/cluster.h"
+
+#include <algorithm>
+#include <cstring>
+#include <numeric>
+#include <random>
+#include <string>
+
+#include "colmap_ext/error.h"
+
+namespace deepaat {
+
+GpsNormalization ComputeGpsNormalization(const std::vector<Eigen::Vector3d>& gps_enu) {
+  GpsNormalization normalization;
+  if (gps_enu.empty()) return normalization;
+  for (const Eigen::Vector3d& x : gps_enu) normalization.centre += x;
+  normalization.centre /= static_cast<double>(gps_enu.size());
+  double max_distance = 0.0;
+  for (const Eigen::Vector3d& x : gps_enu) {
+    max_distance = std::max(max_distance, (x - normalization.centre).norm());
+  }
+  normalization.scale = max_distance > 1e-9 ? max_distance : 1.0;
+  return normalization;
+}
+
+ClusterInput BuildClusterInput(const Scene& scene, const std::vector<uint32_t>& image_indices,
+                               const ClusterOptions& options) {
+  if (scene.descriptor_rows.size() != scene.tracks.size()) {
+    throw Error("network input: the scene was loaded without descriptors");
+  }
+  ClusterInput input;
+  input.image_indices = image_indices;
+  std::vector<int> camera_of_image(scene.images.size(), -1);
+  for (size_t m = 0; m < image_indices.size(); ++m) {
+    const uint32_t index = image_indices[m];
+    if (index >= scene.images.size()) {
+      throw Error("network input: image index " + std::to_string(index) + " out of range");
+    }
+    if (camera_of_image[index] >= 0) {
+      throw Error("network input: image index " + std::to_string(index) + " listed twice");
+    }
+    const SceneImage& image = scene.images[index];
+    if (!image.has_gps) throw Error("network input: image " + image.name + " has no GPS prior");
+    camera_of_image[index] = static_cast<int>(m);
+    input.gps_enu.push_back(image.gps_enu);
+  }
+  input.gps_normalization = ComputeGpsNormalization(input.gps_enu);
+
+  std::vector<uint32_t> eligible;
+  for (size_t t = 0; t < scene.tracks.size(); ++t) {
+    int count = 0;
+    for (const TrackObservation& obs : scene.tracks[t].observations) {
+      count += camera_of_image[obs.image_index] >= 0;
+    }
+    if (count >= options.min_track_length) eligible.push_back(static_cast<uint32_t>(t));
+  }
+  if (options.max_tracks > 0 && eligible.size() > options.max_tracks) {
+    std::mt19937_64 rng(options.subsample_seed);
+    std::shuffle(eligible.begin(), eligible.end(), rng);
+    eligible.resize(options.max_tracks);
+    std::sort(eligible.begin(), eligible.end());
+  }
+  for (const uint32_t t : eligible) {
+    const std::vector<TrackObservation>& observations = scene.tracks[t].observations;
+    const uint32_t point = static_cast<uint32_t>(input.track_indices.size());
+    input.track_indices.push_back(static_cast<uint32_t>(t));
+    for (size_t k = 0; k < observations.size(); ++k) {
+      const int camera = camera_of_image[observations[k].image_index];
+      if (camera < 0) continue;
+      input.observations.push_back({static_cast<uint32_t>(camera), point,
+                                    static_cast<uint32_t>(t), static_cast<uint32_t>(k)});
+    }
+  }
+  std::sort(input.observations.begin(), input.observations.end(),
+            [](const ClusterObservation& a, const ClusterObservation& b) {
+              return a.camera != b.camera ? a.camera < b.camera : a.point < b.point;
+            });
+
+  const size_t nnz = input.observations.size();
+  input.measurements.resize(2 * nnz);
+  input.descriptors.resize(128 * nnz);
+  for (size_t i = 0; i < nnz; ++i) {
+    const ClusterObservation& obs = input.observations[i];
+    const TrackObservation& track_obs = scene.tracks[obs.track_index].observations[obs.observation_index];
+    const SceneImage& image = scene.images[track_obs.image_index];
+    if (track_obs.point2D_idx >= image.keypoints.size()) {
+      throw Error("network input: keypoint " + std::to_string(track_obs.point2D_idx) +
+                  " out of range in image " + image.name);
+    }
+    const Eigen::Vector2d normalized =
+        scene.CameraOf(image).ImageToCam(image.keypoints[track_obs.point2D_idx]);
+    input.measurements[2 * i] = static_cast<float>(normalized.x());
+    input.measurements[2 * i + 1] = static_cast<float>(normalized.y());
+    const uint32_t row = scene.descriptor_rows[obs.track_index][obs.observation_index];
+    std::memcpy(&input.descriptors[128 * i], scene.descriptors.row(row).data(), 128);
+  }
+  return input;
+}
+
+}  // namespace deepaat

@@ -1,0 +1,140 @@
+#include "network/model.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace deepaat {
+
+std::string ModelOptions::Describe() const {
+  std::ostringstream out;
+  out << "width=" << width << " depth=" << depth << " pe_levels=" << pe_levels
+      << " embed_width=" << embed_width << " use_gps=" << use_gps
+      << " use_descriptors=" << use_descriptors;
+  return out.str();
+}
+
+bool ModelOptions::operator==(const ModelOptions& other) const {
+  return width == other.width && depth == other.depth && pe_levels == other.pe_levels &&
+         embed_width == other.embed_width && use_gps == other.use_gps &&
+         use_descriptors == other.use_descriptors;
+}
+
+torch::Tensor PositionalEncoding(const torch::Tensor& x, int64_t levels) {
+  std::vector<torch::Tensor> parts = {x};
+  for (int64_t l = 0; l < levels; ++l) {
+    const torch::Tensor scaled = x * (std::pow(2.0, static_cast<double>(l)) * M_PI);
+    parts.push_back(torch::sin(scaled));
+    parts.push_back(torch::cos(scaled));
+  }
+  return torch::cat(parts, 1);
+}
+
+torch::Tensor ChannelNorm(const torch::Tensor& x) {
+  // batch_norm in training mode without running stats = per-channel
+  // standardisation over the nnz rows in one fused op.
+  return torch::batch_norm(x, {}, {}, {}, {}, /*training=*/true, /*momentum=*/0.0,
+                           /*eps=*/1e-5, /*cudnn_enabled=*/false);
+}
+
+namespace {
+
+// [x - mean over the point's observations, x - mean over the camera's].
+torch::Tensor ContextNorm(const torch::Tensor& x, const SparseStructure& s) {
+  torch::Tensor by_point = x - s.points.Gather(s.points.Mean(x));
+  torch::Tensor by_camera = x - s.cameras.Gather(s.cameras.Mean(x));
+  return torch::cat({by_point, by_camera}, 1);
+}
+
+}  // namespace
+
+PELayerImpl::PELayerImpl(int64_t in, int64_t out) {
+  a_ = register_module("a", torch::nn::Linear(in, out));
+  b_ = register_module("b", torch::nn::Linear(in, out));
+  c_ = register_module("c", torch::nn::Linear(in, out));
+  d_ = register_module("d", torch::nn::Linear(in, out));
+}
+
+torch::Tensor PELayerImpl::forward(const torch::Tensor& x, const SparseStructure& s) {
+  torch::Tensor y = a_(x);
+  y.add_(s.points.Gather(b_(s.points.Mean(x))));    // mean over the cameras seeing n
+  y.add_(s.cameras.Gather(c_(s.cameras.Mean(x))));  // mean over the points m sees
+  y.add_(d_(x.mean(0, /*keepdim=*/true)));
+  return y.div_(4.0);
+}
+
+ResidualBlockImpl::ResidualBlockImpl(int64_t in, int64_t out) {
+  pel1_ = register_module("pel1", PELayer(in, out));
+  pel2_ = register_module("pel2", PELayer(out, out));
+  if (in != out) skip_ = register_module("skip", torch::nn::Linear(in, out));
+}
+
+torch::Tensor ResidualBlockImpl::forward(const torch::Tensor& x, const SparseStructure& s) {
+  torch::Tensor h = ChannelNorm(pel1_(x, s)).relu_();
+  h = ChannelNorm(pel2_(h, s));
+  if (skip_) {
+    h.add_(ChannelNorm(skip_(x)));
+  } else {
+    h.add_(x);
+  }
+  return h.relu_();
+}
+
+DeepAATModelImpl::DeepAATModelImpl(const ModelOptions& options) : options_(options) {
+  const int64_t pe = 1 + 2 * options.pe_levels;
+  const int64_t w = options.width;
+  const int64_t h = w / 2;
+  embed_gps_ = register_module("embed_gps", torch::nn::Linear(3 * pe, options.embed_width));
+  embed_des_ = register_module("embed_des", torch::nn::Linear(128, options.embed_width));
+  blocks_ = register_module("blocks", torch::nn::ModuleList());
+  int64_t in = options.embed_width + 2 * pe;
+  for (int64_t i = 0; i < options.depth; ++i) {
+    blocks_->push_back(ResidualBlock(in, w));
+    in = w;
+  }
+  head1_ = register_module("head1", torch::nn::Linear(w, h));
+  head2_ = register_module("head2", torch::nn::Linear(2 * h, h));
+  head3_ = register_module("head3", torch::nn::Linear(2 * h, 1));
+  rot1_ = register_module("rot1", torch::nn::Linear(w, w));
+  rot2_ = register_module("rot2", torch::nn::Linear(w, 4));
+  pos_gps_ = register_module("pos_gps", torch::nn::Linear(3, h));
+  pos1_ = register_module("pos1", torch::nn::Linear(w + h, w));
+  pos2_ = register_module("pos2", torch::nn::Linear(w, 3));
+  // Start from "position = GPS": a zero offset.
+  torch::NoGradGuard no_grad;
+  pos2_->weight.mul_(0.01);
+  pos2_->bias.zero_();
+}
+
+ModelOutput DeepAATModelImpl::forward(const ModelInput& input) {
+  const SparseStructure& s = input.structure;
+  const int64_t nnz = s.num_observations();
+  // Spatial-spectral embedding: Linear([eps(gps), des]) as the sum of its two
+  // column blocks, the GPS block evaluated once per camera.
+  torch::Tensor embed;
+  if (options_.use_descriptors) {
+    embed = embed_des_(input.descriptors);
+  } else {
+    embed = embed_des_->bias.expand({nnz, options_.embed_width}).clone();
+  }
+  if (options_.use_gps) {
+    embed.add_(torch::nn::functional::linear(PositionalEncoding(input.gps, options_.pe_levels),
+                                             embed_gps_->weight)
+                   .index_select(0, s.cam_idx()));
+  }
+  torch::Tensor x =
+      torch::cat({embed, PositionalEncoding(input.measurements, options_.pe_levels)}, 1);
+  for (const auto& block : *blocks_) x = block->as<ResidualBlock>()->forward(x, s);
+
+  ModelOutput output;
+  torch::Tensor o = ContextNorm(head1_(x), s).relu_();
+  o = ContextNorm(head2_(o), s).relu_();
+  output.logits = head3_(o).squeeze(1);
+
+  const torch::Tensor pooled = s.cameras.Mean(x);
+  output.quats = torch::nn::functional::normalize(
+      rot2_(rot1_(pooled).relu_()), torch::nn::functional::NormalizeFuncOptions().dim(1));
+  output.offsets = pos2_(pos1_(torch::cat({pooled, pos_gps_(input.gps)}, 1)).relu_());
+  return output;
+}
+
+}  // namespace deepaat

@@ -1,0 +1,87 @@
+#pragma once
+// The DeepAAT model (deepaat-method.md): positional encoding, spatial-
+// spectral embedding, residual permutation-equivariant encoder over sparse
+// observation tensors, outlier head with context norm, pose decoder.
+// Sparse tensors are values [nnz, D] + int64 cam_idx / pt_idx; every mean
+// over a row or column is index_add_ then a divide by the count.
+#include <torch/torch.h>
+
+#include <string>
+
+#include "network/sparse.h"
+
+namespace deepaat {
+
+struct ModelOptions {
+  int64_t width = 128;       // encoder channels (paper 256)
+  int64_t depth = 3;         // residual PEL blocks
+  int64_t pe_levels = 4;     // L of the positional encoding
+  int64_t embed_width = 32;  // Linear(eps(gps) + des -> embed_width)
+  bool use_gps = true;       // ablation switches (kept in the weights file)
+  bool use_descriptors = true;
+
+  std::string Describe() const;
+  bool operator==(const ModelOptions& other) const;
+};
+
+struct ModelInput {
+  SparseStructure structure;
+  torch::Tensor measurements;  // float [nnz, 2]
+  torch::Tensor descriptors;   // float [nnz, 128], already scaled (/128)
+  torch::Tensor gps;           // float [M, 3], normalised
+};
+
+struct ModelOutput {
+  torch::Tensor logits;     // [nnz]
+  torch::Tensor quats;      // [M, 4] unit (w, x, y, z) world->camera; sign not fixed
+  torch::Tensor offsets;    // [M, 3] normalised centre = gps + offset
+};
+
+// eps(x) = [x, sin(2^l pi x), cos(2^l pi x)]_{l<L} per column: [n, c(1+2L)].
+torch::Tensor PositionalEncoding(const torch::Tensor& x, int64_t levels);
+
+// Per-channel normalisation over all observations (no learned affine).
+torch::Tensor ChannelNorm(const torch::Tensor& x);
+
+// y = (A x + B mean_cams(x) + C mean_points(x) + D mean_all(x)) / 4.
+// The means are taken before the linear maps (exact, since they are affine),
+// so B, C, D run on N, M and 1 rows instead of nnz.
+class PELayerImpl : public torch::nn::Module {
+ public:
+  PELayerImpl(int64_t in, int64_t out);
+  torch::Tensor forward(const torch::Tensor& x, const SparseStructure& s);
+
+ private:
+  torch::nn::Linear a_{nullptr}, b_{nullptr}, c_{nullptr}, d_{nullptr};
+};
+TORCH_MODULE(PELayer);
+
+// PEL -> Norm -> ReLU -> PEL -> Norm, + skip (identity, or Linear + Norm).
+class ResidualBlockImpl : public torch::nn::Module {
+ public:
+  ResidualBlockImpl(int64_t in, int64_t out);
+  torch::Tensor forward(const torch::Tensor& x, const SparseStructure& s);
+
+ private:
+  PELayer pel1_{nullptr}, pel2_{nullptr};
+  torch::nn::Linear skip_{nullptr};
+};
+TORCH_MODULE(ResidualBlock);
+
+class DeepAATModelImpl : public torch::nn::Module {
+ public:
+  explicit DeepAATModelImpl(const ModelOptions& options);
+  ModelOutput forward(const ModelInput& input);
+  const ModelOptions& options() const { return options_; }
+
+ private:
+  ModelOptions options_;
+  torch::nn::Linear embed_gps_{nullptr}, embed_des_{nullptr};
+  torch::nn::ModuleList blocks_;
+  torch::nn::Linear head1_{nullptr}, head2_{nullptr}, head3_{nullptr};
+  torch::nn::Linear rot1_{nullptr}, rot2_{nullptr};
+  torch::nn::Linear pos_gps_{nullptr}, pos1_{nullptr}, pos2_{nullptr};
+};
+TORCH_MODULE(DeepAATModel);
+
+}  // namespace deepaat

@@ -1,0 +1,240 @@
+#include "network/training.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "colmap_ext/error.h"
+#include "network/tensors.h"
+#include "network/weights.h"
+
+namespace deepaat {
+
+LossTerms ComputeLoss(const ModelOutput& output, const TrainingSample& sample,
+                      const LossWeights& weights) {
+  LossTerms terms;
+  const torch::Tensor bce =
+      torch::binary_cross_entropy_with_logits(output.logits, sample.labels);
+  const torch::Tensor minus = (output.quats - sample.target_quats).norm(2, 1);
+  const torch::Tensor plus = (output.quats + sample.target_quats).norm(2, 1);
+  const torch::Tensor rotation = torch::minimum(minus, plus).mean();
+  const torch::Tensor position = (output.offsets - sample.target_offsets).norm(2, 1).mean();
+  terms.total = bce + weights.rotation * rotation + weights.position * position;
+  terms.bce = bce.item<double>();
+  terms.rotation = rotation.item<double>();
+  terms.position = position.item<double>();
+  return terms;
+}
+
+std::vector<Eigen::Vector3d> PredictedCenters(const ModelOutput& output, const ClusterInput& input) {
+  const torch::Tensor offsets = output.offsets.detach().to(torch::kFloat64).contiguous();
+  const double* d = offsets.data_ptr<double>();
+  std::vector<Eigen::Vector3d> centers;
+  for (size_t m = 0; m < input.NumCameras(); ++m) {
+    const GpsNormalization& g = input.gps_normalization;
+    centers.push_back(g.Denormalize(g.Normalize(input.gps_enu[m]) +
+                                    Eigen::Vector3d(d[3 * m], d[3 * m + 1], d[3 * m + 2])));
+  }
+  return centers;
+}
+
+void Metrics::Add(const ModelOutput& output, const TrainingSample& sample, float threshold) {
+  const torch::Tensor predicted = (torch::sigmoid(output.logits.detach()) > threshold);
+  const torch::Tensor truth = sample.labels > 0.5f;
+  tp += (predicted & truth).sum().item<double>();
+  fp += (predicted & ~truth).sum().item<double>();
+  fn += (~predicted & truth).sum().item<double>();
+  tn += (~predicted & ~truth).sum().item<double>();
+  const torch::Tensor dots =
+      (output.quats.detach() * sample.target_quats).sum(1).abs().clamp_max(1.0);
+  rotation_error_sum += (2.0 * torch::acos(dots)).sum().item<double>() * 180.0 / M_PI;
+  const std::vector<Eigen::Vector3d> centers = PredictedCenters(output, sample.input);
+  for (size_t m = 0; m < centers.size(); ++m) {
+    position_error_sum += (centers[m] - sample.target_centers[m]).norm();
+    gps_error_sum += (sample.input.gps_enu[m] - sample.target_centers[m]).norm();
+  }
+  num_cameras += static_cast<double>(centers.size());
+}
+
+void Metrics::Add(const Metrics& o) {
+  tp += o.tp; fp += o.fp; tn += o.tn; fn += o.fn;
+  rotation_error_sum += o.rotation_error_sum;
+  position_error_sum += o.position_error_sum;
+  gps_error_sum += o.gps_error_sum;
+  num_cameras += o.num_cameras;
+}
+
+double Metrics::Accuracy() const { return (tp + tn) / std::max(1.0, tp + tn + fp + fn); }
+double Metrics::Precision() const { return tp / std::max(1.0, tp + fp); }
+double Metrics::Recall() const { return tp / std::max(1.0, tp + fn); }
+double Metrics::F1() const { return 2 * tp / std::max(1.0, 2 * tp + fp + fn); }
+double Metrics::InlierFraction() const { return (tp + fn) / std::max(1.0, tp + tn + fp + fn); }
+double Metrics::AllInlierF1() const {
+  const double p = InlierFraction();
+  return p > 0 ? 2 * p / (1 + p) : 0.0;
+}
+
+namespace {
+
+std::vector<std::unique_ptr<TrainingBlock>> LoadBlocks(const std::vector<std::string>& dirs,
+                                                       const TrainingBlockOptions& options,
+                                                       const char* what) {
+  std::vector<std::unique_ptr<TrainingBlock>> blocks;
+  for (const std::string& dir : dirs) {
+    const auto start = std::chrono::steady_clock::now();
+    blocks.push_back(std::make_unique<TrainingBlock>(dir, options));
+    const TrainingBlock& block = *blocks.back();
+    std::printf("%s block %s: %zu images (%zu with reference), %zu tracks, %.1f%% inlier "
+                "observations, %s reference, loaded in %.1f s\n",
+                what, dir.c_str(), block.scene().images.size(), block.candidate_images().size(),
+                block.scene().tracks.size(), 100.0 * block.InlierFraction(),
+                block.simulated() ? "ENU" : "GPS-aligned",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    std::fflush(stdout);
+  }
+  return blocks;
+}
+
+ModelInput SampleInput(const TrainingSample& sample, double noise) {
+  ModelInput input = ToModelInput(sample.input, kDefaultDescriptorScale);
+  if (noise > 0) input.measurements.add_(torch::randn_like(input.measurements).mul_(noise));
+  return input;
+}
+
+struct Validation {
+  double loss = 0;
+  Metrics metrics;
+};
+
+Validation Validate(DeepAATModel model, const std::vector<TrainingSample>& samples) {
+  Validation validation;
+  c10::InferenceMode guard;
+  for (const TrainingSample& sample : samples) {
+    const ModelOutput output = model->forward(SampleInput(sample, 0.0));
+    validation.loss += ComputeLoss(output, sample).total.item<double>();
+    validation.metrics.Add(output, sample);
+  }
+  validation.loss /= std::max<size_t>(1, samples.size());
+  return validation;
+}
+
+void SaveCheckpoint(DeepAATModel model, torch::optim::Adam& optimizer, int step, double best_val,
+                    const std::string& path) {
+  WeightsMetadata metadata;
+  metadata.train_step = step;
+  SaveWeights(model, metadata, path);
+  torch::save(optimizer, path + ".adam.tmp");
+  std::filesystem::rename(path + ".adam.tmp", path + ".adam");
+  std::ofstream(path + ".json") << nlohmann::json{{"step", step}, {"best_val_loss", best_val}}.dump();
+}
+
+}  // namespace
+
+void Train(const TrainOptions& options) {
+  if (options.train_dirs.empty()) throw Error("train: no --train blocks given");
+  if (options.output_path.empty()) throw Error("train: --output_path is required");
+  torch::set_num_threads(options.num_threads);
+  torch::manual_seed(options.seed);
+  const std::string checkpoint =
+      options.checkpoint_path.empty() ? options.output_path + ".ckpt" : options.checkpoint_path;
+
+  const auto train_blocks = LoadBlocks(options.train_dirs, options.block, "train");
+  const auto val_blocks = LoadBlocks(options.val_dirs, options.block, "val");
+
+  DeepAATModel model(options.model);
+  int start_step = 0;
+  double best_val = std::numeric_limits<double>::infinity();
+  if (options.resume) {
+    WeightsMetadata metadata;
+    model = LoadWeights(checkpoint, &metadata);
+    if (!(model->options() == options.model)) {
+      throw Error(checkpoint + ": checkpoint architecture (" + model->options().Describe() +
+                  ") differs from the requested one (" + options.model.Describe() + ")");
+    }
+    start_step = static_cast<int>(metadata.train_step);
+    std::ifstream json_file(checkpoint + ".json");
+    if (json_file) best_val = nlohmann::json::parse(json_file).value("best_val_loss", best_val);
+  }
+  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(options.lr));
+  if (options.resume) {
+    try {
+      torch::load(optimizer, checkpoint + ".adam");
+    } catch (const c10::Error&) {
+      throw Error(checkpoint + ".adam: missing or corrupt optimizer state");
+    }
+    std::printf("resumed from %s at step %d\n", checkpoint.c_str(), start_step);
+  }
+  int64_t num_parameters = 0;
+  for (const torch::Tensor& parameter : model->parameters()) num_parameters += parameter.numel();
+  std::printf("model: %s, %lld parameters\n", options.model.Describe().c_str(),
+              static_cast<long long>(num_parameters));
+
+  std::vector<TrainingSample> val_samples;
+  {
+    std::mt19937_64 val_rng(options.seed ^ 0x9e3779b97f4a7c15ull);
+    SampleOptions val_options = options.sample;
+    val_options.augment = false;
+    for (int i = 0; i < options.num_val_samples && !val_blocks.empty(); ++i) {
+      val_samples.push_back(DrawSample(*val_blocks[i % val_blocks.size()], val_options, &val_rng));
+    }
+  }
+
+  std::mt19937_64 rng(options.seed + static_cast<uint64_t>(start_step) * 7919);
+  for (int step = start_step; step < options.num_steps; ++step) {
+    const auto start = std::chrono::steady_clock::now();
+    const double lr =
+        options.lr * std::pow(options.lr_decay, static_cast<double>(step) / options.lr_decay_steps);
+    for (auto& group : optimizer.param_groups()) {
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    }
+    const TrainingBlock& block =
+        *train_blocks[std::uniform_int_distribution<size_t>(0, train_blocks.size() - 1)(rng)];
+    const TrainingSample sample = DrawSample(block, options.sample, &rng);
+    const double sample_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    model->train();
+    const ModelOutput output = model->forward(SampleInput(sample, options.measurement_noise));
+    const LossTerms loss = ComputeLoss(output, sample);
+    optimizer.zero_grad();
+    loss.total.backward();
+    optimizer.step();
+    Metrics metrics;
+    metrics.Add(output, sample);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("step %d/%d loss %.4f (bce %.4f rot %.4f pos %.4f) F1 %.3f (all-inlier %.3f) "
+                "rot %.2f deg pos %.2f m (gps %.2f m) M %zu nnz %zu lr %.2e %.2f s/step "
+                "(sample %.2f s)\n",
+                step + 1, options.num_steps, loss.total.item<double>(), loss.bce, loss.rotation,
+                loss.position, metrics.F1(), metrics.AllInlierF1(), metrics.RotationErrorDeg(),
+                metrics.PositionError(), metrics.GpsError(), sample.input.NumCameras(),
+                sample.input.NumObservations(), lr, seconds, sample_seconds);
+    std::fflush(stdout);
+
+    const bool last = step + 1 == options.num_steps;
+    if ((step + 1) % options.val_every == 0 || last) {
+      double score = loss.total.item<double>();
+      if (!val_samples.empty()) {
+        const Validation validation = Validate(model, val_samples);
+        const Metrics& m = validation.metrics;
+        std::printf("val step %d loss %.4f acc %.4f pre %.4f rec %.4f F1 %.4f (all-inlier %.4f) "
+                    "rot %.2f deg pos %.2f m (gps %.2f m)\n",
+                    step + 1, validation.loss, m.Accuracy(), m.Precision(), m.Recall(), m.F1(),
+                    m.AllInlierF1(), m.RotationErrorDeg(), m.PositionError(), m.GpsError());
+        score = validation.loss;
+      }
+      if (val_samples.empty() || score < best_val) {
+        best_val = std::min(best_val, score);
+        SaveWeights(model, WeightsMetadata{kDefaultDescriptorScale, step + 1}, options.output_path);
+        std::printf("wrote %s (step %d)\n", options.output_path.c_str(), step + 1);
+      }
+      SaveCheckpoint(model, optimizer, step + 1, best_val, checkpoint);
+      std::fflush(stdout);
+    }
+  }
+}
+
+}  // namespace deepaat

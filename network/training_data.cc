@@ -1,0 +1,269 @@
+#include "network/training_data.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <filesystem>
+#include <flann/flann.hpp>
+#include <functional>
+#include <numeric>
+#include <unordered_map>
+
+#include "colmap_ext/database.h"
+#include "colmap_ext/error.h"
+#include "colmap_ext/model_io.h"
+#include "mapper/scene/enu_frame.h"
+#include "mapper/scene/scene_loader.h"
+
+namespace deepaat {
+
+struct TrainingBlock::GpsIndex {
+  std::vector<float> data;  // [candidates x 3]
+  std::unique_ptr<flann::Index<flann::L2<float>>> index;
+};
+
+namespace {
+
+// Reference poses expressed in the scene's ENU frame.
+struct ReferenceInScene {
+  Eigen::Matrix3d rotation_change = Eigen::Matrix3d::Identity();  // R_scene = R_ref * this
+  std::function<Eigen::Vector3d(const Eigen::Vector3d&)> center;
+};
+
+// Simulated block: exact change of tangent plane (ref ENU -> WGS84 -> scene ENU).
+ReferenceInScene FromEnuOrigin(const EnuFrame& reference, const EnuFrame& scene) {
+  ReferenceInScene out;
+  out.rotation_change = reference.EnuToEcefRotation().transpose() * scene.EnuToEcefRotation();
+  out.center = [reference, scene](const Eigen::Vector3d& c) {
+    return scene.Wgs84ToEnu(reference.EnuToWgs84(c));
+  };
+  return out;
+}
+
+// Real block: similarity (Umeyama) from reference centres to GPS ENU.
+ReferenceInScene FromGpsAlignment(const std::vector<Eigen::Vector3d>& reference_centers,
+                                  const std::vector<Eigen::Vector3d>& gps, const std::string& dir) {
+  if (reference_centers.size() < 3) {
+    throw Error(dir + ": fewer than 3 reference images with GPS, cannot align to GPS");
+  }
+  Eigen::Matrix3Xd src(3, reference_centers.size()), dst(3, gps.size());
+  for (size_t i = 0; i < gps.size(); ++i) {
+    src.col(i) = reference_centers[i];
+    dst.col(i) = gps[i];
+  }
+  const Eigen::Matrix4d sim = Eigen::umeyama(src, dst, /*with_scaling=*/true);
+  const Eigen::Matrix3d sR = sim.topLeftCorner<3, 3>();
+  const double scale = std::cbrt(sR.determinant());
+  ReferenceInScene out;
+  out.rotation_change = (sR / scale).transpose();  // R' = R_ref R_s^T
+  const Eigen::Vector3d t = sim.topRightCorner<3, 1>();
+  out.center = [sR, t](const Eigen::Vector3d& c) { return Eigen::Vector3d(sR * c + t); };
+  return out;
+}
+
+bool Reprojects(const SparseModel& model, const ModelImage& image, const Eigen::Vector3d& xyz,
+                const Eigen::Vector2d& keypoint, double max_error) {
+  const Eigen::Vector3d x = image.Rotation() * xyz + image.tvec;
+  if (x.z() <= 1e-9) return false;
+  const Camera* camera = model.FindCamera(image.camera_id);
+  if (camera == nullptr) return false;
+  const Eigen::Vector2d projected = camera->CamToImage(Eigen::Vector2d(x.x() / x.z(), x.y() / x.z()));
+  return (projected - keypoint).norm() <= max_error;
+}
+
+}  // namespace
+
+TrainingBlock::TrainingBlock(const std::string& dir, const TrainingBlockOptions& options)
+    : dir_(dir) {
+  const std::string database_path = dir + "/database.db";
+  const std::string reference_dir = dir + "/reference";
+  if (!std::filesystem::exists(database_path)) throw Error(dir + ": no database.db");
+  if (!std::filesystem::is_directory(reference_dir)) throw Error(dir + ": no reference/ model");
+  {
+    const Database database(database_path);
+    SceneLoaderOptions loader_options;
+    loader_options.min_num_matches = options.min_num_matches;
+    loader_options.load_descriptors = true;
+    scene_ = LoadScene(database, loader_options);
+  }
+  SparseModel reference = ReadModel(reference_dir);
+  reference.RebuildIndex();
+
+  // Images in both, and the frame change of the reference.
+  std::vector<const ModelImage*> reference_of(scene_.images.size(), nullptr);
+  std::vector<Eigen::Vector3d> reference_centers, gps;
+  for (size_t i = 0; i < scene_.images.size(); ++i) {
+    reference_of[i] = reference.FindImageByName(scene_.images[i].name);
+    if (reference_of[i] != nullptr && scene_.images[i].has_gps) {
+      reference_centers.push_back(reference_of[i]->ProjectionCenter());
+      gps.push_back(scene_.images[i].gps_enu);
+    }
+  }
+  const std::string origin_path = reference_dir + "/origin.txt";
+  simulated_ = std::filesystem::exists(origin_path);
+  const ReferenceInScene frame =
+      simulated_ ? FromEnuOrigin(EnuFrame::Read(origin_path), scene_.enu_frame)
+                 : FromGpsAlignment(reference_centers, gps, dir);
+  rotations_.assign(scene_.images.size(), Eigen::Matrix3d::Identity());
+  centers_.assign(scene_.images.size(), Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < scene_.images.size(); ++i) {
+    if (reference_of[i] == nullptr || !scene_.images[i].has_gps) continue;
+    rotations_[i] = reference_of[i]->Rotation() * frame.rotation_change;
+    centers_[i] = frame.center(reference_of[i]->ProjectionCenter());
+    candidates_.push_back(static_cast<uint32_t>(i));
+  }
+  if (candidates_.size() < 3) throw Error(dir + ": fewer than 3 images in both database and reference");
+
+  // Labels: an observation is an inlier if its keypoint belongs to the
+  // reference point most of the track's keypoints belong to, or reprojects
+  // from that point within max_reprojection_error.
+  track_offsets_.resize(scene_.tracks.size() + 1, 0);
+  for (size_t t = 0; t < scene_.tracks.size(); ++t) {
+    track_offsets_[t + 1] = track_offsets_[t] + scene_.tracks[t].observations.size();
+  }
+  labels_.assign(track_offsets_.back(), 0);
+  std::vector<uint64_t> point_ids;
+  for (size_t t = 0; t < scene_.tracks.size(); ++t) {
+    const std::vector<TrackObservation>& observations = scene_.tracks[t].observations;
+    point_ids.assign(observations.size(), kInvalidPoint3DId);
+    std::unordered_map<uint64_t, int> votes;
+    for (size_t k = 0; k < observations.size(); ++k) {
+      const ModelImage* image = reference_of[observations[k].image_index];
+      if (image == nullptr || observations[k].point2D_idx >= image->points2D.size()) continue;
+      point_ids[k] = image->points2D[observations[k].point2D_idx].point3D_id;
+      if (point_ids[k] != kInvalidPoint3DId) ++votes[point_ids[k]];
+    }
+    uint64_t majority = kInvalidPoint3DId;
+    int best = 0;
+    for (const auto& [id, count] : votes) {
+      if (count > best || (count == best && id < majority)) {
+        best = count;
+        majority = id;
+      }
+    }
+    if (majority == kInvalidPoint3DId) continue;
+    const ModelPoint3D* point = reference.FindPoint3D(majority);
+    for (size_t k = 0; k < observations.size(); ++k) {
+      bool inlier = point_ids[k] == majority;
+      const ModelImage* image = reference_of[observations[k].image_index];
+      if (!inlier && point != nullptr && image != nullptr) {
+        const SceneImage& scene_image = scene_.images[observations[k].image_index];
+        inlier = Reprojects(reference, *image, point->xyz,
+                            scene_image.keypoints[observations[k].point2D_idx],
+                            options.max_reprojection_error);
+      }
+      labels_[track_offsets_[t] + k] = inlier ? 1 : 0;
+    }
+  }
+
+  gps_index_ = std::make_unique<GpsIndex>();
+  for (const uint32_t i : candidates_) {
+    for (int c = 0; c < 3; ++c) gps_index_->data.push_back(static_cast<float>(scene_.images[i].gps_enu[c]));
+  }
+  const flann::Matrix<float> points(gps_index_->data.data(), candidates_.size(), 3);
+  gps_index_->index = std::make_unique<flann::Index<flann::L2<float>>>(
+      points, flann::KDTreeSingleIndexParams(8));
+  gps_index_->index->buildIndex();
+}
+
+TrainingBlock::~TrainingBlock() = default;
+
+double TrainingBlock::InlierFraction() const {
+  if (labels_.empty()) return 0.0;
+  size_t inliers = 0;
+  for (const uint8_t label : labels_) inliers += label;
+  return static_cast<double>(inliers) / static_cast<double>(labels_.size());
+}
+
+std::vector<uint32_t> TrainingBlock::NearestByGps(uint32_t centre, size_t k) const {
+  k = std::min(k, candidates_.size());
+  float query_data[3];
+  for (int c = 0; c < 3; ++c) query_data[c] = static_cast<float>(scene_.images[centre].gps_enu[c]);
+  const flann::Matrix<float> query(query_data, 1, 3);
+  std::vector<int> indices(k);
+  std::vector<float> distances(k);
+  flann::Matrix<int> index_matrix(indices.data(), 1, k);
+  flann::Matrix<float> distance_matrix(distances.data(), 1, k);
+  gps_index_->index->knnSearch(query, index_matrix, distance_matrix, k, flann::SearchParams(-1));
+  std::vector<uint32_t> images;
+  for (const int index : indices) images.push_back(candidates_[index]);
+  return images;
+}
+
+TrainingSample MakeSample(const TrainingBlock& block, ClusterInput input) {
+  TrainingSample sample;
+  const int64_t nnz = static_cast<int64_t>(input.NumObservations());
+  const int64_t m = static_cast<int64_t>(input.NumCameras());
+  sample.labels = torch::empty({nnz}, torch::kFloat32);
+  float* labels = sample.labels.data_ptr<float>();
+  for (int64_t i = 0; i < nnz; ++i) {
+    const ClusterObservation& obs = input.observations[i];
+    labels[i] = block.Label(obs.track_index, obs.observation_index) ? 1.0f : 0.0f;
+  }
+  sample.target_quats = torch::empty({m, 4}, torch::kFloat32);
+  sample.target_offsets = torch::empty({m, 3}, torch::kFloat32);
+  float* q = sample.target_quats.data_ptr<float>();
+  float* d = sample.target_offsets.data_ptr<float>();
+  for (int64_t j = 0; j < m; ++j) {
+    const uint32_t image = input.image_indices[j];
+    Eigen::Quaterniond quat(block.TargetRotation(image));
+    quat.normalize();
+    if (quat.w() < 0) quat.coeffs() *= -1.0;
+    q[4 * j] = static_cast<float>(quat.w());
+    q[4 * j + 1] = static_cast<float>(quat.x());
+    q[4 * j + 2] = static_cast<float>(quat.y());
+    q[4 * j + 3] = static_cast<float>(quat.z());
+    const Eigen::Vector3d& center = block.TargetCenter(image);
+    sample.target_centers.push_back(center);
+    const Eigen::Vector3d offset = input.gps_normalization.Normalize(center) -
+                                   input.gps_normalization.Normalize(input.gps_enu[j]);
+    for (int c = 0; c < 3; ++c) d[3 * j + c] = static_cast<float>(offset[c]);
+  }
+  sample.input = std::move(input);
+  return sample;
+}
+
+namespace {
+
+// Random relabelling of the points; observations stay camera-major.
+void PermutePoints(ClusterInput* input, std::mt19937_64* rng) {
+  std::vector<uint32_t> permutation(input->NumPoints());
+  std::iota(permutation.begin(), permutation.end(), 0u);
+  std::shuffle(permutation.begin(), permutation.end(), *rng);
+  std::vector<uint32_t> tracks(input->NumPoints());
+  for (size_t n = 0; n < permutation.size(); ++n) tracks[permutation[n]] = input->track_indices[n];
+  input->track_indices = std::move(tracks);
+  for (ClusterObservation& obs : input->observations) obs.point = permutation[obs.point];
+}
+
+}  // namespace
+
+TrainingSample DrawSample(const TrainingBlock& block, const SampleOptions& options,
+                          std::mt19937_64* rng) {
+  const std::vector<uint32_t>& candidates = block.candidate_images();
+  const int max_images = std::min<int>(options.max_images, static_cast<int>(candidates.size()));
+  const int min_images = std::min(options.min_images, max_images);
+  const uint32_t centre =
+      candidates[std::uniform_int_distribution<size_t>(0, candidates.size() - 1)(*rng)];
+  const int num_images = std::uniform_int_distribution<int>(min_images, max_images)(*rng);
+  std::vector<uint32_t> images = block.NearestByGps(centre, num_images);
+  if (options.augment) std::shuffle(images.begin(), images.end(), *rng);
+
+  ClusterOptions cluster_options;
+  cluster_options.max_tracks = options.max_tracks;
+  cluster_options.subsample_seed = (*rng)();
+  ClusterInput input = BuildClusterInput(block.scene(), images, cluster_options);
+  // Drop cameras that see too few tracks (their pose is unobservable), once.
+  std::vector<int> tracks_per_camera(input.NumCameras(), 0);
+  for (const ClusterObservation& obs : input.observations) ++tracks_per_camera[obs.camera];
+  std::vector<uint32_t> kept;
+  for (size_t m = 0; m < images.size(); ++m) {
+    if (tracks_per_camera[m] >= options.min_camera_tracks) kept.push_back(images[m]);
+  }
+  if (kept.size() != images.size() && kept.size() >= 2) {
+    input = BuildClusterInput(block.scene(), kept, cluster_options);
+  }
+  if (options.augment) PermutePoints(&input, rng);
+  return MakeSample(block, std::move(input));
+}
+
+}  // namespace deepaat

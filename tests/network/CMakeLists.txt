@@ -1,0 +1,4 @@
+deepaat_add_test(network_model_test SOURCES model_test.cc LIBS deepaat_network)
+deepaat_add_test(network_weights_test SOURCES weights_test.cc LIBS deepaat_network)
+deepaat_add_test(network_data_test SOURCES training_data_test.cc LIBS deepaat_network colmap_ext)
+deepaat_add_test(network_shipped_weights_test SOURCES shipped_weights_test.cc LIBS deepaat_network)

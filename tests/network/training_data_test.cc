@@ -1,0 +1,168 @@
+// Cluster inputs and training blocks on a freshly simulated survey: GPS
+// normalisation from GPS only, targets in the scene's ENU frame, labels
+// consistent with the simulator's ground truth, FLANN neighbour sampling.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "colmap_ext/model_io.h"
+#include "network/training_data.h"
+#include "tests/test_util.h"
+
+namespace deepaat {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One small survey shared by the tests of this file (simulated once).
+class NetworkDataTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempDir();
+    const std::string command = test::DeepaatBinary() + " simulate --output_path " +
+                                (*dir_ / "survey") +
+                                " --num_images 36 --seed 4242 --write_plot 0"
+                                " --Features.num_keypoints 800";
+    const test::CommandResult result = test::RunCommand(command);
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static std::string Survey() { return *dir_ / "survey"; }
+  static test::TempDir* dir_;
+};
+test::TempDir* NetworkDataTest::dir_ = nullptr;
+
+TEST(NetworkGps, NormalizationIsMeanAndMaxDistance) {
+  const std::vector<Eigen::Vector3d> gps = {{0, 0, 0}, {4, 0, 0}, {2, 3, 0}, {2, -3, 0}};
+  const GpsNormalization g = ComputeGpsNormalization(gps);
+  EXPECT_NEAR((g.centre - Eigen::Vector3d(2, 0, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(g.scale, 3.0, 1e-12);
+  EXPECT_NEAR(g.Normalize(gps[2]).norm(), 1.0, 1e-12);
+  EXPECT_NEAR((g.Denormalize(g.Normalize(gps[1])) - gps[1]).norm(), 0.0, 1e-12);
+}
+
+TEST_F(NetworkDataTest, TargetsAreInTheSceneEnuFrameAndLabelsMatchTheSimulator) {
+  const TrainingBlock block(Survey(), TrainingBlockOptions());
+  ASSERT_TRUE(block.simulated());
+  ASSERT_EQ(block.candidate_images().size(), 36u);
+  // gps.txt holds true and GPS positions in the reference frame; the
+  // distance between them must survive the change to the scene's frame.
+  std::ifstream gps_file(Survey() + "/gps.txt");
+  std::map<std::string, double> gps_error;
+  std::string name;
+  double te, tn, tu, ge, gn, gu;
+  while (gps_file >> name >> te >> tn >> tu >> ge >> gn >> gu) {
+    gps_error[name] = (Eigen::Vector3d(te, tn, tu) - Eigen::Vector3d(ge, gn, gu)).norm();
+  }
+  ASSERT_EQ(gps_error.size(), 36u);
+  for (const uint32_t i : block.candidate_images()) {
+    const SceneImage& image = block.scene().images[i];
+    EXPECT_NEAR((block.TargetCenter(i) - image.gps_enu).norm(), gps_error.at(image.name), 0.05)
+        << image.name;
+    // Cameras look down: the optical axis (third row of R) points to -up.
+    EXPECT_LT(block.TargetRotation(i).row(2).z(), -0.9);
+  }
+
+  // labels.txt: "image_id keypoint_index inlier".
+  std::map<std::pair<uint32_t, uint32_t>, int> truth;
+  std::ifstream labels_file(Survey() + "/labels.txt");
+  uint32_t image_id, keypoint;
+  int inlier;
+  while (labels_file >> image_id >> keypoint >> inlier) truth[{image_id, keypoint}] = inlier;
+  size_t agree = 0, total = 0, outliers = 0;
+  const Scene& scene = block.scene();
+  for (size_t t = 0; t < scene.tracks.size(); ++t) {
+    for (size_t k = 0; k < scene.tracks[t].observations.size(); ++k) {
+      const TrackObservation& obs = scene.tracks[t].observations[k];
+      const auto it = truth.find({scene.images[obs.image_index].image_id, obs.point2D_idx});
+      if (it == truth.end()) continue;
+      ++total;
+      agree += (it->second != 0) == block.Label(t, k);
+      outliers += !block.Label(t, k);
+    }
+  }
+  std::printf("labels: %zu observations, %.2f%% agree with labels.txt, %.1f%% outliers\n", total,
+              100.0 * agree / total, 100.0 * outliers / total);
+  ASSERT_GT(total, 1000u);
+  EXPECT_GT(static_cast<double>(agree) / total, 0.9);
+  EXPECT_GT(outliers, total / 50);  // the survey has outliers, and they are found
+}
+
+TEST_F(NetworkDataTest, InputsDependOnGpsOnlyNotOnReferencePoses) {
+  const TrainingBlock block(Survey(), TrainingBlockOptions());
+  // A copy of the survey whose reference poses are moved by metres.
+  const std::string moved = *dir_ / "moved";
+  fs::create_directories(moved + "/reference");
+  fs::copy_file(Survey() + "/database.db", moved + "/database.db");
+  fs::copy_file(Survey() + "/reference/origin.txt", moved + "/reference/origin.txt");
+  SparseModel reference = ReadModel(Survey() + "/reference");
+  for (ModelImage& image : reference.images) image.tvec += Eigen::Vector3d(7.0, -3.0, 5.0);
+  WriteModel(reference, moved + "/reference", ModelFormat::kBinary);
+  const TrainingBlock moved_block(moved, TrainingBlockOptions());
+
+  std::vector<uint32_t> images = block.NearestByGps(block.candidate_images()[5], 20);
+  ASSERT_EQ(images.size(), 20u);
+  const ClusterInput a = BuildClusterInput(block.scene(), images);
+  const ClusterInput b = BuildClusterInput(moved_block.scene(), images);
+  EXPECT_EQ(a.measurements, b.measurements);
+  EXPECT_EQ(a.descriptors, b.descriptors);
+  EXPECT_EQ(a.gps_normalization.centre, b.gps_normalization.centre);
+  EXPECT_EQ(a.gps_normalization.scale, b.gps_normalization.scale);
+  const TrainingSample sa = MakeSample(block, a);
+  const TrainingSample sb = MakeSample(moved_block, b);
+  EXPECT_GT((sa.target_offsets - sb.target_offsets).abs().max().item<float>(), 1e-3);
+
+  // The GPS normalisation is the mean / max distance of the cluster's GPS.
+  EXPECT_EQ(a.gps_normalization.centre, ComputeGpsNormalization(a.gps_enu).centre);
+  for (size_t m = 0; m < images.size(); ++m) {
+    EXPECT_EQ(a.gps_enu[m], block.scene().images[images[m]].gps_enu);
+  }
+}
+
+TEST_F(NetworkDataTest, SamplesAreGpsNeighbourhoodsWithConsistentTracks) {
+  const TrainingBlock block(Survey(), TrainingBlockOptions());
+  SampleOptions options;
+  options.min_images = 12;
+  options.max_images = 16;
+  std::mt19937_64 rng(3);
+  const TrainingSample sample = DrawSample(block, options, &rng);
+  const ClusterInput& input = sample.input;
+  ASSERT_GE(input.NumCameras(), 2u);
+  ASSERT_LE(input.NumCameras(), 16u);
+  // Every observation maps back to its scene track; tracks have >= 2 views.
+  std::vector<int> views(input.NumPoints(), 0);
+  for (size_t i = 0; i < input.NumObservations(); ++i) {
+    const ClusterObservation& obs = input.observations[i];
+    ++views[obs.point];
+    EXPECT_EQ(input.track_indices[obs.point], obs.track_index);
+    const TrackObservation& track_obs =
+        block.scene().tracks[obs.track_index].observations[obs.observation_index];
+    EXPECT_EQ(track_obs.image_index, input.image_indices[obs.camera]);
+    EXPECT_EQ(sample.labels[i].item<float>(), block.Label(obs.track_index, obs.observation_index));
+    if (i > 0) EXPECT_LE(input.observations[i - 1].camera, obs.camera);
+  }
+  for (const int v : views) EXPECT_GE(v, 2);
+  // FLANN neighbours are the true nearest by GPS distance.
+  const uint32_t centre = block.candidate_images()[0];
+  const std::vector<uint32_t> nearest = block.NearestByGps(centre, 8);
+  ASSERT_EQ(nearest.size(), 8u);
+  EXPECT_EQ(nearest[0], centre);
+  double farthest = 0;
+  for (const uint32_t i : nearest) {
+    farthest = std::max(farthest, (block.scene().images[i].gps_enu -
+                                   block.scene().images[centre].gps_enu).norm());
+  }
+  for (const uint32_t i : block.candidate_images()) {
+    if (std::find(nearest.begin(), nearest.end(), i) != nearest.end()) continue;
+    EXPECT_GE((block.scene().images[i].gps_enu - block.scene().images[centre].gps_enu).norm(),
+              farthest - 1e-6);
+  }
+}
+
+}  // namespace
+}  // namespace deepaat

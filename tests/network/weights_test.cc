@@ -1,0 +1,154 @@
+// The weights file: save -> load reproduces the outputs exactly (also via
+// the inference API); missing, corrupt, foreign or mismatched files are a
+// clear deepaat::Error naming the file.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "colmap_ext/error.h"
+#include "network/inference.h"
+#include "network/tensors.h"
+#include "network/weights.h"
+#include "tests/network/synthetic.h"
+#include "tests/test_util.h"
+
+namespace deepaat {
+namespace {
+
+ModelOptions Options(int64_t width) {
+  ModelOptions options;
+  options.width = width;
+  options.depth = 2;
+  return options;
+}
+
+// Expects `fn` to throw deepaat::Error whose message names `path` and
+// contains `what`.
+template <typename Fn>
+void ExpectError(Fn fn, const std::string& path, const std::string& what) {
+  try {
+    fn();
+    FAIL() << "no error for " << path;
+  } catch (const Error& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find(what), std::string::npos) << message;
+  }
+}
+
+TEST(NetworkWeights, SaveLoadGivesIdenticalOutputs) {
+  test::TempDir dir;
+  torch::manual_seed(4);
+  const TrainingSample sample = test::SyntheticSample(6, 50, 3, 8);
+  DeepAATModel model(Options(24));
+  const std::string path = dir / "w.pt";
+  WeightsMetadata metadata;
+  metadata.train_step = 17;
+  SaveWeights(model, metadata, path);
+  WeightsMetadata loaded_metadata;
+  DeepAATModel loaded = LoadWeights(path, &loaded_metadata);
+  EXPECT_TRUE(loaded->options() == model->options());
+  EXPECT_EQ(loaded_metadata.train_step, 17);
+  EXPECT_DOUBLE_EQ(loaded_metadata.descriptor_scale, 1.0 / 128);
+
+  c10::InferenceMode guard;
+  const ModelInput input = ToModelInput(sample.input, kDefaultDescriptorScale);
+  const ModelOutput a = model->forward(input);
+  const ModelOutput b = loaded->forward(input);
+  EXPECT_TRUE(torch::equal(a.logits, b.logits));
+  EXPECT_TRUE(torch::equal(a.quats, b.quats));
+  EXPECT_TRUE(torch::equal(a.offsets, b.offsets));
+
+  // The inference API: sigmoid scores, unit quaternions with w >= 0 matching
+  // the rotation matrices, centres = GPS + offset in metres.
+  const Network network(NetworkOptions{1, 0.5f}, path);
+  const ClusterPrediction prediction = network.Predict(sample.input);
+  ASSERT_EQ(prediction.inlier_scores.size(), sample.input.NumObservations());
+  const torch::Tensor scores = torch::sigmoid(a.logits);
+  for (size_t i = 0; i < prediction.inlier_scores.size(); ++i) {
+    EXPECT_FLOAT_EQ(prediction.inlier_scores[i], scores[i].item<float>());
+  }
+  for (size_t m = 0; m < sample.input.NumCameras(); ++m) {
+    EXPECT_GE(prediction.qvecs[m][0], 0.0);
+    EXPECT_NEAR(prediction.qvecs[m].norm(), 1.0, 1e-9);
+    EXPECT_NEAR(std::abs(prediction.qvecs[m].dot(Eigen::Vector4d(
+                    a.quats[m][0].item<float>(), a.quats[m][1].item<float>(),
+                    a.quats[m][2].item<float>(), a.quats[m][3].item<float>()))),
+                1.0, 1e-5);
+    EXPECT_NEAR((prediction.rotations[m].transpose() * prediction.rotations[m] -
+                 Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-9);
+    const GpsNormalization& g = sample.input.gps_normalization;
+    const Eigen::Vector3d offset(a.offsets[m][0].item<float>(), a.offsets[m][1].item<float>(),
+                                 a.offsets[m][2].item<float>());
+    EXPECT_NEAR((prediction.centers[m] - (sample.input.gps_enu[m] + g.scale * offset)).norm(), 0.0,
+                1e-4);
+  }
+}
+
+TEST(NetworkWeights, MissingFileIsAnError) {
+  test::TempDir dir;
+  ExpectError([&] { LoadWeights(dir / "nope.pt"); }, dir / "nope.pt", "not found");
+  ExpectError([&] { Network(NetworkOptions(), dir / "nope.pt"); }, dir / "nope.pt", "not found");
+}
+
+TEST(NetworkWeights, CorruptFileIsAnError) {
+  test::TempDir dir;
+  const std::string garbage = dir / "garbage.pt";
+  std::ofstream(garbage) << "this is not a torch archive";
+  ExpectError([&] { LoadWeights(garbage); }, garbage, "corrupt");
+
+  // A real weights file cut in half.
+  const std::string good = dir / "good.pt";
+  SaveWeights(DeepAATModel(Options(16)), WeightsMetadata(), good);
+  const std::string bytes = test::ReadFileBytes(good);
+  const std::string truncated = dir / "truncated.pt";
+  std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  ExpectError([&] { LoadWeights(truncated); }, truncated, "corrupt");
+}
+
+TEST(NetworkWeights, ForeignArchiveIsAnError) {
+  test::TempDir dir;
+  const std::string path = dir / "foreign.pt";
+  torch::serialize::OutputArchive archive;
+  archive.write("weight", torch::ones({3}));
+  archive.save_to(path);
+  ExpectError([&] { LoadWeights(path); }, path, "not a DeepAAT weights file");
+
+  torch::serialize::OutputArchive future;
+  future.write("format", c10::IValue(std::string("deepaat-weights")));
+  future.write("version", c10::IValue(kWeightsFormatVersion + 1));
+  const std::string future_path = dir / "future.pt";
+  future.save_to(future_path);
+  ExpectError([&] { LoadWeights(future_path); }, future_path, "version");
+}
+
+TEST(NetworkWeights, TensorsNotMatchingTheRecordedArchitectureAreAnError) {
+  test::TempDir dir;
+  // Header of a width-32 model, tensors of a width-16 one.
+  DeepAATModel small(Options(16));
+  const ModelOptions claimed = Options(32);
+  torch::serialize::OutputArchive archive;
+  archive.write("format", c10::IValue(std::string("deepaat-weights")));
+  archive.write("version", c10::IValue(kWeightsFormatVersion));
+  archive.write("width", c10::IValue(claimed.width));
+  archive.write("depth", c10::IValue(claimed.depth));
+  archive.write("pe_levels", c10::IValue(claimed.pe_levels));
+  archive.write("embed_width", c10::IValue(claimed.embed_width));
+  archive.write("use_gps", c10::IValue(int64_t{1}));
+  archive.write("use_descriptors", c10::IValue(int64_t{1}));
+  archive.write("descriptor_scale", c10::IValue(1.0 / 128));
+  archive.write("train_step", c10::IValue(int64_t{0}));
+  std::vector<std::string> names;
+  int64_t index = 0;
+  for (const auto& parameter : small->named_parameters()) {
+    names.push_back(parameter.key());
+    archive.write("p" + std::to_string(index++), parameter.value().detach());
+  }
+  archive.write("parameter_names", c10::IValue(names));
+  const std::string path = dir / "mismatch.pt";
+  archive.save_to(path);
+  ExpectError([&] { LoadWeights(path); }, path, "has shape");
+}
+
+}  // namespace
+}  // namespace deepaat

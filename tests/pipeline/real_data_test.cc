@@ -1,0 +1,76 @@
+// `deepaat mapper` on the real UAV sets of ../shared/data (skipped when
+// absent) against their `colmap mapper` reference: registered images >=
+// COLMAP's, mean reprojection error <= COLMAP's + 0.05 px, camera centres
+// agreeing after similarity alignment. Figures are printed per set.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "colmap_ext/model_io.h"
+#include "mapper/sfm/evaluation.h"
+#include "network/inference.h"
+#include "tests/pipeline/pipeline_test_util.h"
+
+namespace deepaat {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RealSetCase {
+  const char* name;
+  const char* pose_init;
+};
+
+void PrintTo(const RealSetCase& param, std::ostream* out) {
+  *out << param.name << " " << param.pose_init;
+}
+
+class MapperRealData : public ::testing::TestWithParam<RealSetCase> {};
+
+TEST_P(MapperRealData, MatchesColmapReference) {
+  const RealSetCase param = GetParam();
+  DEEPAAT_REQUIRE_SHARED_DATA_SET(dir, param.name);
+  if (std::string(param.pose_init) == "network" && !fs::exists(DefaultWeightsPath())) {
+    GTEST_SKIP() << "no shipped weights at " << DefaultWeightsPath();
+  }
+  test::TempDir temp;
+  const std::string out = temp / "out";
+  fs::create_directories(out);
+  const test::CommandResult run = test::RunCommand(
+      test::DeepaatBinary() + " mapper --database_path " + dir + "/database.db --image_path " +
+      dir + "/images --output_path " + out + " --DeepAAT.pose_init " + param.pose_init);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const SparseModel model = ReadModel(out + "/0");
+  const SparseModel reference = ReadModel(dir + "/reference");
+  const EvaluationResult result = Evaluate(model, reference, EvaluationOptions());
+  const double reference_error = reference.MeanReprojectionError();
+  // Errors are in the reference's arbitrary units; the alignment's scale
+  // maps our metres to them, so dividing by it reads metres.
+  const double metres = result.position_error_m.mean / result.model_to_reference.scale;
+  std::printf("[ figures  ] %s (%s): registered %zu (COLMAP %zu), points %zu (COLMAP %zu), "
+              "reprojection %.3f px (COLMAP %.3f), centres %.3f m mean after sim3, "
+              "rotations %.3f deg\n",
+              param.name, param.pose_init, model.images.size(), reference.images.size(),
+              model.points3D.size(), reference.points3D.size(), model.MeanReprojectionError(),
+              reference_error, metres, result.rotation_error_deg.mean);
+  EXPECT_GE(model.images.size(), reference.images.size());
+  EXPECT_LE(model.MeanReprojectionError(), reference_error + 0.05);
+  EXPECT_EQ(result.common_images, reference.images.size());
+  EXPECT_LT(metres, 1.5);
+  EXPECT_LT(result.rotation_error_deg.mean, 2.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Sets, MapperRealData,
+    ::testing::Values(RealSetCase{"brighton_beach", "gps_rotavg"},
+                      RealSetCase{"odm_test_data", "gps_rotavg"},
+                      RealSetCase{"testerarm", "gps_rotavg"},
+                      RealSetCase{"brighton_beach", "network"},
+                      RealSetCase{"odm_test_data", "network"},
+                      RealSetCase{"testerarm", "network"}),
+    [](const ::testing::TestParamInfo<RealSetCase>& info) {
+      return std::string(info.param.name) + "_" + info.param.pose_init;
+    });
+
+}  // namespace
+}  // namespace deepaat

@@ -1,0 +1,222 @@
+#include "mapper/sfm/bundle_adjustment.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <regex>
+
+#include "colmap_ext/model_io.h"
+#include "mapper/sfm/evaluation.h"
+#include "mapper/sfm/similarity_alignment.h"
+#include "tests/sfm/synthetic_scene.h"
+#include "tests/test_util.h"
+
+namespace deepaat {
+namespace {
+
+// Largest centre / rotation error of `model` against the truth, optionally
+// after a sim3 alignment.
+struct PoseErrors {
+  double max_position_m = 0.0;
+  double max_rotation_deg = 0.0;
+};
+
+PoseErrors CompareToTruth(const SparseModel& model, const SparseModel& truth, bool align) {
+  EvaluationOptions options;
+  options.align = align;
+  const EvaluationResult result = Evaluate(model, truth, options);
+  return {result.position_error_m.max, result.rotation_error_deg.max};
+}
+
+class BundleAdjustmentTest : public ::testing::Test {
+ protected:
+  // Tilted views (as many UAV surveys fly) make focal length observable.
+  void SetUp() override {
+    test::SyntheticSceneOptions options;
+    options.tilt_deg = 10.0;
+    synthetic_ = test::MakeSyntheticScene(options);
+  }
+  test::SyntheticScene synthetic_;
+};
+
+TEST_F(BundleAdjustmentTest, ConvergesFromPerturbedGroundTruth) {
+  BundleAdjustmentOptions options;
+  options.max_points_per_image = 0;  // every point in the joint problem
+  options.max_num_iterations = 100;
+  // The noise level: the optimum reached from the true poses.
+  SparseModel optimum = synthetic_.ground_truth;
+  ASSERT_TRUE(BundleAdjust(options, nullptr, &optimum).success);
+
+  // Several degrees and metres off, points a few metres off, focal 2% off
+  // and no distortion.
+  SparseModel model = test::PerturbModel(synthetic_.ground_truth, 3.0, 3.0, 2.0, 11);
+  model.cameras[0].params[0] *= 1.02;
+  model.cameras[0].params[3] = 0.0;
+  model.UpdatePointErrors();
+  EXPECT_GT(model.MeanReprojectionError(), 20.0);
+  const BundleAdjustmentSummary summary = BundleAdjust(options, nullptr, &model);
+  ASSERT_TRUE(summary.success) << summary.message;
+  EXPECT_LE(summary.final_mean_error_px, 0.5) << summary.ToString();
+  EXPECT_LE(model.MeanReprojectionError(), 0.5);
+  const PoseErrors to_optimum = CompareToTruth(model, optimum, true);
+  EXPECT_LT(to_optimum.max_position_m, 0.04);
+  EXPECT_LT(to_optimum.max_rotation_deg, 0.04);
+  // The noise level itself (free intrinsics, no GPS: radial distortion
+  // trades against a slight bending of this small block) is ~0.12 m and
+  // ~0.15 deg for the exact optimum too (checked with tight tolerances and
+  // a trivial loss).
+  const PoseErrors to_truth = CompareToTruth(optimum, synthetic_.ground_truth, true);
+  std::cout << summary.ToString() << "\nto optimum " << to_optimum.max_position_m << " m "
+            << to_optimum.max_rotation_deg << " deg; optimum to truth "
+            << to_truth.max_position_m << " m " << to_truth.max_rotation_deg << " deg; f "
+            << model.cameras[0].params[0] << " k " << model.cameras[0].params[3] << std::endl;
+  EXPECT_LT(to_truth.max_position_m, 0.25);
+  EXPECT_LT(to_truth.max_rotation_deg, 0.3);
+  EXPECT_NEAR(model.cameras[0].params[0], 1000.0, 5.0);
+  EXPECT_NEAR(model.cameras[0].params[3], -0.02, 0.005);
+  EXPECT_EQ(model.cameras[0].params[1], 500.0);  // principal point fixed
+  EXPECT_EQ(model.cameras[0].params[2], 375.0);
+}
+
+TEST_F(BundleAdjustmentTest, SubsetStrategyMatchesFullAdjustment) {
+  const SparseModel start = test::PerturbModel(synthetic_.ground_truth, 2.0, 2.0, 1.0, 5);
+  SparseModel full = start, subset = start;
+  BundleAdjustmentOptions options;
+  options.max_points_per_image = 0;
+  const BundleAdjustmentSummary full_summary = BundleAdjust(options, nullptr, &full);
+  options.max_points_per_image = 60;
+  const BundleAdjustmentSummary subset_summary = BundleAdjust(options, nullptr, &subset);
+  ASSERT_TRUE(subset_summary.success);
+  EXPECT_GT(subset_summary.num_other_points, 0u);
+  EXPECT_LT(subset_summary.num_residuals, full_summary.num_residuals / 2);
+  EXPECT_LE(subset.MeanReprojectionError(), full.MeanReprojectionError() + 0.02);
+  // A quarter of the points: the cameras stay near the noise level (weak
+  // modes of a free network need many points; ~0.23 m / 0.28 deg here
+  // against 0.13 m / 0.16 deg with all points).
+  const PoseErrors subset_errors = CompareToTruth(subset, synthetic_.ground_truth, true);
+  const PoseErrors full_errors = CompareToTruth(full, synthetic_.ground_truth, true);
+  std::cout << subset_summary.ToString() << "\n" << full_summary.ToString()
+            << "\nto truth: subset " << subset_errors.max_position_m << " m, "
+            << subset_errors.max_rotation_deg << " deg; full " << full_errors.max_position_m
+            << " m, " << full_errors.max_rotation_deg << " deg" << std::endl;
+  EXPECT_LT(subset_errors.max_position_m, 2.5 * full_errors.max_position_m);
+  EXPECT_LT(subset_errors.max_rotation_deg, 2.5 * full_errors.max_rotation_deg);
+}
+
+TEST_F(BundleAdjustmentTest, GpsPriorFixesTheGauge) {
+  // Start from the truth moved as a whole (a sim3 the reprojection cannot
+  // see) and perturbed: only the GPS prior can bring it back.
+  SparseModel model = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 3);
+  Sim3 drift;
+  drift.scale = 1.05;
+  drift.R = Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.2, 0.3, 1).normalized()).matrix();
+  drift.t = Eigen::Vector3d(8, -6, 4);
+  TransformModel(drift, &model);
+
+  // GPS: true centres with 1 m noise.
+  GpsPriors gps = synthetic_.true_centers;
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (auto& [id, center] : gps) center += Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+
+  BundleAdjustmentOptions options;
+  options.gps_sigma_m = 1.0;
+  SparseModel without_gps = model;
+  ASSERT_TRUE(BundleAdjust(options, nullptr, &without_gps).success);
+  ASSERT_TRUE(BundleAdjust(options, &gps, &model).success);
+  EXPECT_LE(model.MeanReprojectionError(), 0.5);
+  // In the GPS frame directly: within the GPS noise averaged over 30 images.
+  const PoseErrors direct = CompareToTruth(model, synthetic_.ground_truth, false);
+  EXPECT_LT(direct.max_position_m, 1.5);
+  EXPECT_LT(direct.max_rotation_deg, 0.5);
+  // Without the prior the drift stays (the first pose is held instead).
+  const PoseErrors drifted = CompareToTruth(without_gps, synthetic_.ground_truth, false);
+  EXPECT_GT(drifted.max_position_m, 5.0);
+}
+
+TEST_F(BundleAdjustmentTest, FiltersAndRefinesGlobally) {
+  const SparseModel start = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 9);
+  SparseModel model = start;
+  // Wrong matches: 30 px off in one observation of every 50th track seen
+  // at least 4 times (in two views an error along the baseline cannot be
+  // told from depth). The scene is what re-triangulation reads: corrupt
+  // it identically.
+  Scene scene = synthetic_.scene;
+  std::vector<size_t> corrupted;
+  for (size_t p = 0; p < model.points3D.size(); p += 50) {
+    if (model.points3D[p].track.size() < 4) continue;
+    const TrackElement& element = model.points3D[p].track[0];
+    model.FindImage(element.image_id)->points2D[element.point2D_idx].xy += Eigen::Vector2d(30, 20);
+    const TrackObservation& obs = scene.tracks[p].observations[0];
+    scene.images[obs.image_index].keypoints[obs.point2D_idx] += Eigen::Vector2d(30, 20);
+    corrupted.push_back(p);
+  }
+  GlobalRefinementOptions options;
+  const GlobalRefinementSummary summary =
+      RefineGlobally(options, &scene, nullptr, &synthetic_.true_centers, &model);
+  ASSERT_EQ(summary.adjustments.size(), 2u);
+  EXPECT_GE(summary.num_filtered_observations, corrupted.size());
+  EXPECT_LE(model.MeanReprojectionError(), 0.5);
+  // No observation left above the threshold, and the wrong ones are gone.
+  SparseModel check = model;
+  EXPECT_EQ(FilterObservationsByReprojError(options.max_reproj_error_px, &check), 0u);
+  size_t kept_corrupted = 0;
+  for (size_t p : corrupted) {
+    const TrackObservation& obs = scene.tracks[p].observations[0];
+    const ModelImage* image = model.FindImage(scene.images[obs.image_index].image_id);
+    kept_corrupted += image->points2D[obs.point2D_idx].point3D_id != kInvalidPoint3DId;
+  }
+  EXPECT_EQ(kept_corrupted, 0u);
+  // Re-triangulation kept the clean observations.
+  EXPECT_GT(model.NumObservations(), start.NumObservations() * 95 / 100);
+}
+
+TEST_F(BundleAdjustmentTest, FilterByTriangulationAngle) {
+  SparseModel model = synthetic_.ground_truth;
+  // Move one point 10 km up: its rays become nearly parallel.
+  model.points3D[0].xyz.z() += 10000.0;
+  EXPECT_EQ(FilterPointsByTriangulationAngle(1.5, &model), 1u);
+  EXPECT_EQ(model.points3D.size(), synthetic_.ground_truth.points3D.size() - 1);
+  for (const ModelImage& image : model.images) {
+    for (const ModelPoint2D& point : image.points2D) EXPECT_NE(point.point3D_id, 1u);
+  }
+}
+
+TEST_F(BundleAdjustmentTest, EmptyModelFailsSoftly) {
+  SparseModel model;
+  EXPECT_FALSE(BundleAdjust(BundleAdjustmentOptions(), nullptr, &model).success);
+}
+
+// COLMAP's own figure for a model, from `colmap model_analyzer`.
+double ColmapMeanReprojectionError(const std::string& model_dir) {
+  const test::CommandResult result =
+      test::RunCommand("colmap model_analyzer --path " + model_dir);
+  std::smatch match;
+  const std::regex pattern("Mean reprojection error: ([0-9.]+)px");
+  if (result.exit_code != 0 || !std::regex_search(result.output, match, pattern)) return -1.0;
+  return std::stod(match[1]);
+}
+
+TEST(BundleAdjustmentRealDataTest, OdmReferenceDoesNotGetWorse) {
+  DEEPAAT_REQUIRE_SHARED_DATA_SET(dataset, "odm_test_data");
+  const std::string reference_dir = dataset + "/reference";
+  SparseModel model = ReadModel(reference_dir);
+  const double colmap_error = ColmapMeanReprojectionError(reference_dir);
+  ASSERT_GT(colmap_error, 0.0) << "colmap model_analyzer failed on " << reference_dir;
+
+  GlobalRefinementOptions options;
+  const GlobalRefinementSummary summary = RefineGlobally(options, nullptr, nullptr, nullptr,
+                                                         &model);
+  ASSERT_FALSE(summary.adjustments.empty());
+  EXPECT_TRUE(summary.adjustments.back().success);
+  std::cout << summary.adjustments.back().ToString() << "\n"
+            << "COLMAP reference " << colmap_error << " px, after BA "
+            << model.MeanReprojectionError() << " px, " << model.points3D.size() << " points"
+            << std::endl;
+  EXPECT_LE(model.MeanReprojectionError(), colmap_error);
+  EXPECT_EQ(model.images.size(), ReadModel(reference_dir).images.size());
+}
+
+}  // namespace
+}  // namespace deepaat

@@ -1,0 +1,44 @@
+#pragma once
+// A synthetic nadir survey for the geometry tests: a grid of cameras (strips
+// flown in alternating directions) over a bumpy terrain, points observed
+// with Gaussian pixel noise. Self-contained (no dependency on mapper/sim).
+#include <cstdint>
+
+#include "colmap_ext/model.h"
+#include "mapper/scene/scene.h"
+#include "mapper/sfm/bundle_adjustment.h"
+#include "mapper/sfm/triangulation.h"
+
+namespace deepaat::test {
+
+struct SyntheticSceneOptions {
+  int num_strips = 5;
+  int images_per_strip = 6;
+  double spacing_m = 30.0;   // between images and between strips
+  double altitude_m = 100.0;
+  double terrain_amplitude_m = 8.0;
+  // Cameras pitched forward / backward by this much in turn (0: nadir). A
+  // pure nadir block cannot separate focal length from flying height.
+  double tilt_deg = 0.0;
+  int num_points = 3000;
+  double noise_px = 0.5;
+  int num_distractors_per_image = 50;  // keypoints in no track
+  uint64_t seed = 7;
+};
+
+struct SyntheticScene {
+  Scene scene;                     // noisy keypoints, one track per point
+  SparseModel ground_truth;        // true poses, cameras, points (id = track + 1)
+  std::vector<ImagePose> poses;    // true poses, indexed like scene.images
+  GpsPriors true_centers;          // image_id -> true camera centre
+};
+
+SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options);
+
+// Copy of `model` with every pose rotated by about rotation_deg around a
+// random axis and moved by about translation_m, and every point moved by
+// about point_m (Gaussian, deterministic in `seed`).
+SparseModel PerturbModel(const SparseModel& model, double rotation_deg, double translation_m,
+                         double point_m, uint64_t seed);
+
+}  // namespace deepaat::test
