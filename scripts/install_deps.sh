@@ -17,7 +17,7 @@ PACKAGES=(
   libtcmalloc-minimal4 libgoogle-perftools-dev
   libopenblas0-pthread libopenblas-pthread-dev
   xvfb
-  time jq
+  time jq bc
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
