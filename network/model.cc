@@ -9,14 +9,14 @@ std::string ModelOptions::Describe() const {
   std::ostringstream out;
   out << "width=" << width << " depth=" << depth << " pe_levels=" << pe_levels
       << " embed_width=" << embed_width << " use_gps=" << use_gps
-      << " use_descriptors=" << use_descriptors;
+      << " use_descriptors=" << use_descriptors << " use_view_geometry=" << use_view_geometry;
   return out.str();
 }
 
 bool ModelOptions::operator==(const ModelOptions& other) const {
   return width == other.width && depth == other.depth && pe_levels == other.pe_levels &&
          embed_width == other.embed_width && use_gps == other.use_gps &&
-         use_descriptors == other.use_descriptors;
+         use_descriptors == other.use_descriptors && use_view_geometry == other.use_view_geometry;
 }
 
 torch::Tensor PositionalEncoding(const torch::Tensor& x, int64_t levels) {
@@ -27,6 +27,15 @@ torch::Tensor PositionalEncoding(const torch::Tensor& x, int64_t levels) {
     parts.push_back(torch::cos(scaled));
   }
   return torch::cat(parts, 1);
+}
+
+torch::Tensor ViewGeometryFeatures(const torch::Tensor& measurements, const torch::Tensor& gps,
+                                   const SparseStructure& s) {
+  const torch::Tensor camera_gps = s.cameras.Gather(gps);
+  const torch::Tensor toward_track = s.points.Gather(s.points.Mean(camera_gps)) - camera_gps;
+  const torch::Tensor outer =
+      (measurements.unsqueeze(2) * toward_track.unsqueeze(1)).reshape({-1, 6});
+  return outer / (outer.square().mean().sqrt() + 1e-12);
 }
 
 torch::Tensor ChannelNorm(const torch::Tensor& x) {
@@ -86,7 +95,8 @@ DeepAATModelImpl::DeepAATModelImpl(const ModelOptions& options) : options_(optio
   embed_gps_ = register_module("embed_gps", torch::nn::Linear(3 * pe, options.embed_width));
   embed_des_ = register_module("embed_des", torch::nn::Linear(128, options.embed_width));
   blocks_ = register_module("blocks", torch::nn::ModuleList());
-  int64_t in = options.embed_width + 2 * pe;
+  const int64_t geometry = options.use_view_geometry ? 6 : 0;
+  int64_t in = options.embed_width + 2 * pe + geometry;
   for (int64_t i = 0; i < options.depth; ++i) {
     blocks_->push_back(ResidualBlock(in, w));
     in = w;
@@ -94,7 +104,7 @@ DeepAATModelImpl::DeepAATModelImpl(const ModelOptions& options) : options_(optio
   head1_ = register_module("head1", torch::nn::Linear(w, h));
   head2_ = register_module("head2", torch::nn::Linear(2 * h, h));
   head3_ = register_module("head3", torch::nn::Linear(2 * h, 1));
-  rot1_ = register_module("rot1", torch::nn::Linear(w, w));
+  rot1_ = register_module("rot1", torch::nn::Linear(w + geometry, w));
   rot2_ = register_module("rot2", torch::nn::Linear(w, 4));
   pos_gps_ = register_module("pos_gps", torch::nn::Linear(3, h));
   pos1_ = register_module("pos1", torch::nn::Linear(w + h, w));
@@ -121,8 +131,14 @@ ModelOutput DeepAATModelImpl::forward(const ModelInput& input) {
                                              embed_gps_->weight)
                    .index_select(0, s.cam_idx()));
   }
-  torch::Tensor x =
-      torch::cat({embed, PositionalEncoding(input.measurements, options_.pe_levels)}, 1);
+  std::vector<torch::Tensor> features = {
+      embed, PositionalEncoding(input.measurements, options_.pe_levels)};
+  torch::Tensor geometry;
+  if (options_.use_view_geometry) {
+    geometry = ViewGeometryFeatures(input.measurements, input.gps, s);
+    features.push_back(geometry);
+  }
+  torch::Tensor x = torch::cat(features, 1);
   for (const auto& block : *blocks_) x = block->as<ResidualBlock>()->forward(x, s);
 
   ModelOutput output;
@@ -131,9 +147,15 @@ ModelOutput DeepAATModelImpl::forward(const ModelInput& input) {
   output.logits = head3_(o).squeeze(1);
 
   const torch::Tensor pooled = s.cameras.Mean(x);
+  // The rotation head also sees the camera's mean view geometry directly.
+  const torch::Tensor rotation_in =
+      geometry.defined() ? torch::cat({pooled, s.cameras.Mean(geometry)}, 1) : pooled;
   output.quats = torch::nn::functional::normalize(
-      rot2_(rot1_(pooled).relu_()), torch::nn::functional::NormalizeFuncOptions().dim(1));
+      rot2_(rot1_(rotation_in).relu_()), torch::nn::functional::NormalizeFuncOptions().dim(1));
+  // Images fix the cluster's shape, not where it sits: a block-wide GPS bias
+  // is unobservable, so the offsets are mean-free and only reshape the GPS.
   output.offsets = pos2_(pos1_(torch::cat({pooled, pos_gps_(input.gps)}, 1)).relu_());
+  output.offsets = output.offsets - output.offsets.mean(0, /*keepdim=*/true);
   return output;
 }
 

@@ -19,6 +19,9 @@ struct ModelOptions {
   int64_t embed_width = 32;  // Linear(eps(gps) + des -> embed_width)
   bool use_gps = true;       // ablation switches (kept in the weights file)
   bool use_descriptors = true;
+  // View-geometry features (deviation, docs/network.md): K^-1 coordinates
+  // times the GPS direction from the camera towards its track's mean GPS.
+  bool use_view_geometry = true;
 
   std::string Describe() const;
   bool operator==(const ModelOptions& other) const;
@@ -34,8 +37,17 @@ struct ModelInput {
 struct ModelOutput {
   torch::Tensor logits;     // [nnz]
   torch::Tensor quats;      // [M, 4] unit (w, x, y, z) world->camera; sign not fixed
-  torch::Tensor offsets;    // [M, 3] normalised centre = gps + offset
+  torch::Tensor offsets;    // [M, 3] normalised centre = gps + offset; mean-free
 };
+
+// Per observation, the outer product of its K^-1 coordinates (2) with the
+// normalised GPS vector from its camera to the mean GPS of the cameras that
+// see its track (3), divided by the cluster's RMS: [nnz, 6]. A camera's
+// mean of it regresses image offsets on ground offsets, i.e. it holds the
+// camera's heading and tilt, which a small ReLU net can hardly form from the
+// two inputs by itself.
+torch::Tensor ViewGeometryFeatures(const torch::Tensor& measurements, const torch::Tensor& gps,
+                                   const SparseStructure& s);
 
 // eps(x) = [x, sin(2^l pi x), cos(2^l pi x)]_{l<L} per column: [n, c(1+2L)].
 torch::Tensor PositionalEncoding(const torch::Tensor& x, int64_t levels);

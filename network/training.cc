@@ -21,8 +21,15 @@ LossTerms ComputeLoss(const ModelOutput& output, const TrainingSample& sample,
   const torch::Tensor minus = (output.quats - sample.target_quats).norm(2, 1);
   const torch::Tensor plus = (output.quats + sample.target_quats).norm(2, 1);
   const torch::Tensor rotation = torch::minimum(minus, plus).mean();
-  const torch::Tensor position = (output.offsets - sample.target_offsets).norm(2, 1).mean();
-  terms.total = bce + weights.rotation * rotation + weights.position * position;
+  // The block-wide part of the GPS error is unobservable (the offsets are
+  // mean-free), so the target is mean-free too; the error is taken in metres
+  // because normalised offsets of a few metres in a 300 m cluster are too
+  // small to move the shared layers next to the BCE term.
+  const torch::Tensor target =
+      sample.target_offsets - sample.target_offsets.mean(0, /*keepdim=*/true);
+  const torch::Tensor position =
+      (output.offsets - target).norm(2, 1).mean() * sample.input.gps_normalization.scale;
+  terms.total = weights.outlier * bce + weights.rotation * rotation + weights.position * position;
   terms.bce = bce.item<double>();
   terms.rotation = rotation.item<double>();
   terms.position = position.item<double>();
@@ -109,12 +116,13 @@ struct Validation {
   Metrics metrics;
 };
 
-Validation Validate(DeepAATModel model, const std::vector<TrainingSample>& samples) {
+Validation Validate(DeepAATModel model, const std::vector<TrainingSample>& samples,
+                    const LossWeights& weights) {
   Validation validation;
   c10::InferenceMode guard;
   for (const TrainingSample& sample : samples) {
     const ModelOutput output = model->forward(SampleInput(sample, 0.0));
-    validation.loss += ComputeLoss(output, sample).total.item<double>();
+    validation.loss += ComputeLoss(output, sample, weights).total.item<double>();
     validation.metrics.Add(output, sample);
   }
   validation.loss /= std::max<size_t>(1, samples.size());
@@ -197,7 +205,7 @@ void Train(const TrainOptions& options) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     model->train();
     const ModelOutput output = model->forward(SampleInput(sample, options.measurement_noise));
-    const LossTerms loss = ComputeLoss(output, sample);
+    const LossTerms loss = ComputeLoss(output, sample, options.loss);
     optimizer.zero_grad();
     loss.total.backward();
     optimizer.step();
@@ -218,7 +226,7 @@ void Train(const TrainOptions& options) {
     if ((step + 1) % options.val_every == 0 || last) {
       double score = loss.total.item<double>();
       if (!val_samples.empty()) {
-        const Validation validation = Validate(model, val_samples);
+        const Validation validation = Validate(model, val_samples, options.loss);
         const Metrics& m = validation.metrics;
         std::printf("val step %d loss %.4f acc %.4f pre %.4f rec %.4f F1 %.4f (all-inlier %.4f) "
                     "rot %.2f deg pos %.2f m (gps %.2f m)\n",

@@ -9,6 +9,7 @@
 namespace deepaat {
 
 struct LossWeights {
+  double outlier = 1.0;  // 0 trains without the outlier head (ablation)
   double rotation = 0.9;
   double position = 0.1;
 };
@@ -18,8 +19,9 @@ struct LossTerms {
   double bce = 0, rotation = 0, position = 0;
 };
 
-// BCE(logits, labels) + 0.9 mean |q - q*| + 0.1 mean |d - d*|, the quaternion
-// compared with whichever sign of the target is closer.
+// outlier * BCE(logits, labels) + 0.9 mean |q - q*| + 0.1 mean |d - d*| (metres, target
+// made mean-free), the quaternion compared with whichever sign of the target
+// is closer.
 LossTerms ComputeLoss(const ModelOutput& output, const TrainingSample& sample,
                       const LossWeights& weights = LossWeights());
 
@@ -63,6 +65,7 @@ struct TrainOptions {
   int num_val_samples = 8;
   int num_threads = 2;
   uint64_t seed = 1;
+  LossWeights loss;
   TrainingBlockOptions block;
 };
 

@@ -39,6 +39,8 @@ void SaveWeights(DeepAATModel model, const WeightsMetadata& metadata, const std:
   archive.write("embed_width", c10::IValue(options.embed_width));
   archive.write("use_gps", c10::IValue(static_cast<int64_t>(options.use_gps)));
   archive.write("use_descriptors", c10::IValue(static_cast<int64_t>(options.use_descriptors)));
+  archive.write("use_view_geometry",
+                c10::IValue(static_cast<int64_t>(options.use_view_geometry)));
   archive.write("descriptor_scale", c10::IValue(metadata.descriptor_scale));
   archive.write("train_step", c10::IValue(metadata.train_step));
   std::vector<std::string> names;
@@ -85,6 +87,7 @@ DeepAATModel LoadWeights(const std::string& path, WeightsMetadata* metadata) {
   options.embed_width = ReadInt(archive, "embed_width", path);
   options.use_gps = ReadInt(archive, "use_gps", path) != 0;
   options.use_descriptors = ReadInt(archive, "use_descriptors", path) != 0;
+  options.use_view_geometry = ReadInt(archive, "use_view_geometry", path) != 0;
   if (options.width < 2 || options.width > 4096 || options.depth < 1 || options.depth > 64 ||
       options.pe_levels < 0 || options.pe_levels > 16 || options.embed_width < 1 ||
       options.embed_width > 4096) {

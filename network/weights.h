@@ -9,7 +9,7 @@
 
 namespace deepaat {
 
-constexpr int64_t kWeightsFormatVersion = 1;
+constexpr int64_t kWeightsFormatVersion = 2;  // 2: mean-free position offsets
 
 struct WeightsMetadata {
   double descriptor_scale = 1.0 / 128.0;

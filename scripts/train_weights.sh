@@ -3,8 +3,8 @@
 # simulates the training and validation blocks, then runs `deepaat train`.
 #   scripts/train_weights.sh [WORK_DIR] [DEEPAAT_BINARY]
 # WORK_DIR (default /tmp/deepaat_train) receives the blocks, the log and the
-# checkpoint; the weights are written to network/weights/deepaat_default.pt.
-# Takes ~75 min on 2 cores (block simulation ~3 min, training the rest).
+# checkpoint; the last step is copied to network/weights/deepaat_default.pt.
+# Takes ~45 min on an idle 2-core machine (blocks ~3 min, 10,000 steps ~40 min).
 set -euo pipefail
 # OpenMP threads must not spin-wait: on a busy 2-core machine spinning made
 # steps 3-5x slower.
@@ -12,7 +12,7 @@ export OMP_WAIT_POLICY=PASSIVE
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 WORK="${1:-/tmp/deepaat_train}"
 DEEPAAT="${2:-$ROOT/build/mapper/cli/deepaat}"
-NUM_STEPS="${NUM_STEPS:-3000}"
+NUM_STEPS="${NUM_STEPS:-10000}"
 mkdir -p "$WORK/blocks"
 
 # name seed images altitude fwd side hills buildings focal k gps_h gps_v outliers oblique crossing heading
@@ -56,9 +56,22 @@ while read -r name seed n alt fwd side hills bld focal k gh gv out obl cross hea
   case "$name" in train*) TRAIN+=("$dir") ;; val*) VAL+=("$dir") ;; esac
 done <<< "$BLOCKS"
 
+# One real block with a COLMAP reference, for real SIFT descriptors and DJI
+# intrinsics: brighton_beach (BSD-2-Clause, the only shared set whose licence
+# lets derived files ship). odm_test_data and testerarm stay held out.
+REAL_BLOCK="${REAL_BLOCK:-$ROOT/../shared/data/brighton_beach}"
+if [ -f "$REAL_BLOCK/database.db" ] && [ -d "$REAL_BLOCK/reference" ]; then
+  TRAIN+=("$REAL_BLOCK")
+else
+  echo "train_weights.sh: no real block at $REAL_BLOCK; training on simulated blocks only" >&2
+fi
+
 "$DEEPAAT" train --train "${TRAIN[@]}" --val "${VAL[@]}" \
-  --output_path "$ROOT/network/weights/deepaat_default.pt" --checkpoint "$WORK/checkpoint.pt" \
-  --num_steps "$NUM_STEPS" --lr 1e-3 --lr_decay 0.9 --lr_decay_steps 300 \
+  --output_path "$WORK/best_on_validation.pt" --checkpoint "$WORK/checkpoint.pt" \
+  --num_steps "$NUM_STEPS" --lr 1e-3 --lr_decay 0.9 --lr_decay_steps 800 \
   --min_images 100 --max_images 130 --max_tracks_per_sample 6000 \
   --width 64 --depth 3 --pe_levels 4 --val_every 100 --num_val_samples 6 \
   --num_threads 2 --seed 1 ${RESUME:+--resume}
+# Ship the last step: the 6 validation clusters' loss is too noisy to pick
+# a step by (docs/network.md, "The shipped weights").
+cp "$WORK/checkpoint.pt" "$ROOT/network/weights/deepaat_default.pt"

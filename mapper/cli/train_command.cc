@@ -41,6 +41,19 @@ int RunTrain(int argc, char** argv) {
   app.add_option("--depth", options.model.depth, "Residual PEL blocks")->check(CLI::Range(1, 64));
   app.add_option("--pe_levels", options.model.pe_levels, "Positional encoding order L")
       ->check(CLI::Range(0, 16));
+  app.add_option("--use_gps", options.model.use_gps, "GPS input (0: ablation without it)");
+  app.add_option("--use_descriptors", options.model.use_descriptors,
+                 "SIFT descriptor input (0: ablation without it)");
+  app.add_option("--use_view_geometry", options.model.use_view_geometry,
+                 "View-geometry input features (0: the paper's inputs only)");
+  app.add_option("--outlier_weight", options.loss.outlier,
+                 "Weight of the outlier BCE term (0: ablation without the outlier head)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--rotation_weight", options.loss.rotation, "Weight of the rotation term")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--position_weight", options.loss.position,
+                 "Weight of the position term (metres)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--min_num_matches", options.block.min_num_matches,
                  "Mapper.min_num_matches for the blocks' tracks");
   try {

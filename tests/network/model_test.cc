@@ -2,7 +2,10 @@
 // and that its gradients flow (a small model overfits one sample).
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+#include <cmath>
 #include <numeric>
+#include <random>
 
 #include "network/model.h"
 #include "network/tensors.h"
@@ -84,6 +87,76 @@ TEST(NetworkModel, PermutingCamerasAndPointsPermutesEveryOutput) {
   // The outputs are not trivially constant (equivariance would then be vacuous).
   EXPECT_GT(original.logits.std().item<float>(), 1e-3);
   EXPECT_GT((original.quats[0] - original.quats[1]).abs().max().item<float>(), 1e-4);
+}
+
+// Nadir cameras over flat ground with different headings: the polar
+// rotation of a camera's mean view-geometry block is its heading.
+TEST(NetworkModel, ViewGeometryFeaturesHoldTheCameraHeading) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> uniform(-1.5, 1.5);
+  std::vector<Eigen::Vector2d> points(400);
+  for (Eigen::Vector2d& p : points) p = {uniform(rng), uniform(rng)};
+  std::vector<Eigen::Vector2d> centres;
+  std::vector<double> headings;
+  for (int row = -2; row <= 2; ++row) {
+    for (int col = -2; col <= 2; ++col) {
+      centres.push_back({0.4 * col, 0.4 * row});
+      headings.push_back(0.3 * (5 * (row + 2) + col + 2) - 3.0);  // -3 .. 4.2 rad
+    }
+  }
+  std::vector<int64_t> cam_idx, pt_idx;
+  std::vector<float> xy;
+  for (size_t m = 0; m < centres.size(); ++m) {
+    const Eigen::Rotation2Dd world_to_image(-headings[m]);
+    for (size_t n = 0; n < points.size(); ++n) {
+      const Eigen::Vector2d ground = points[n] - centres[m];
+      if (ground.norm() > 0.7) continue;  // footprint
+      const Eigen::Vector2d x = world_to_image * ground / 1.0;  // height 1
+      cam_idx.push_back(int64_t(m));
+      pt_idx.push_back(int64_t(n));
+      xy.push_back(float(x.x()));
+      xy.push_back(float(x.y()));
+    }
+  }
+  const int64_t nnz = int64_t(cam_idx.size());
+  const SparseStructure s(torch::tensor(cam_idx), torch::tensor(pt_idx), int64_t(centres.size()),
+                          int64_t(points.size()));
+  std::vector<float> gps;
+  for (const Eigen::Vector2d& c : centres) gps.insert(gps.end(), {float(c.x()), float(c.y()), 0.f});
+  const torch::Tensor features =
+      ViewGeometryFeatures(torch::tensor(xy).reshape({nnz, 2}),
+                           torch::tensor(gps).reshape({int64_t(centres.size()), 3}), s);
+  const torch::Tensor mean = s.cameras.Mean(features).to(torch::kFloat64).contiguous();
+  const double* f = mean.data_ptr<double>();
+  // Interior cameras (their tracks' mean GPS is not biased by the edge).
+  for (int m : {6, 7, 8, 11, 12, 13, 16, 17, 18}) {
+    // Block [x (2) x toward (3)]: rows x, columns east/north of toward.
+    Eigen::Matrix2d block;
+    block << f[6 * m + 0], f[6 * m + 1], f[6 * m + 3], f[6 * m + 4];
+    const Eigen::JacobiSVD<Eigen::Matrix2d> svd(block, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::Matrix2d rotation = svd.matrixU() * svd.matrixV().transpose();
+    // toward = track mean - camera = ground offset: block ~ R(-heading) * S.
+    const double angle = std::atan2(rotation(1, 0), rotation(0, 0));
+    const double error = std::remainder(angle + headings[m], 2 * M_PI);
+    EXPECT_LT(std::abs(error) * 180 / M_PI, 5.0) << "camera " << m;
+  }
+}
+
+// A block-wide GPS bias cannot be seen in the images: the offsets only
+// reshape the GPS (mean-free), and a common shift of the targets costs nothing.
+TEST(NetworkModel, PositionOffsetsAreMeanFreeAndIgnoreACommonTargetShift) {
+  torch::manual_seed(4);
+  TrainingSample sample = test::SyntheticSample(9, 60, 4, 7);
+  DeepAATModel model(SmallModel());
+  c10::InferenceMode guard;
+  const ModelOutput output = model->forward(ToModelInput(sample.input, 1.0 / 128));
+  EXPECT_GT(output.offsets.abs().max().item<float>(), 1e-4);  // not trivially zero
+  EXPECT_LT(output.offsets.mean(0).abs().max().item<float>(), 1e-6);
+  const double before = ComputeLoss(output, sample).position;
+  sample.target_offsets = sample.target_offsets + torch::tensor({{0.3f, -0.2f, 0.5f}});
+  EXPECT_NEAR(ComputeLoss(output, sample).position, before, 1e-5 * std::max(1.0, before));
+  sample.target_offsets[0][0] += 0.1f;  // a change of shape does cost
+  EXPECT_GT(std::abs(ComputeLoss(output, sample).position - before), 1e-4);
 }
 
 TEST(NetworkModel, SmallModelOverfitsOneSample) {

@@ -1,10 +1,8 @@
 // The shipped weights on a freshly simulated survey that no training block
 // used (seed 9001; training used 1001-1014 and 2001-2003): outlier F1 must
-// beat the trivial all-inlier classifier and rotations must be far better
-// than chance. KNOWN SHORTFALL: the shipped weights do NOT yet beat the GPS
-// on camera centres (measured 5.37 m vs GPS 4.71 m here, see
-// docs/network.md); the position bound below is a regression guard, not the
-// target. Bounds are conservative; the measured figures are printed.
+// beat the trivial all-inlier classifier, rotations must be far better than
+// chance and the predicted camera centres must be closer to the truth than
+// the GPS. Bounds are conservative; the measured figures are printed.
 #include <gtest/gtest.h>
 
 #include "network/inference.h"
@@ -59,9 +57,9 @@ TEST(NetworkShippedWeights, BeatAllInlierBaselineOnHeldOutSurvey) {
               "rotation %.2f deg, position %.2f m (GPS %.2f m)\n",
               images.size(), sample.input.NumObservations(), f1, all_inlier_f1, rotation_error,
               position_error, gps_error);
-  EXPECT_GT(f1, all_inlier_f1 + 0.01);  // measured +0.021
-  EXPECT_LT(rotation_error, 15.0);       // measured 6.9 deg
-  EXPECT_LT(position_error, 1.3 * gps_error);  // measured 1.14x: worse than GPS (open problem)
+  EXPECT_GT(f1, all_inlier_f1 + 0.01);
+  EXPECT_LT(rotation_error, 15.0);
+  EXPECT_LT(position_error, gps_error);
 }
 
 }  // namespace

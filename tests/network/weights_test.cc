@@ -136,6 +136,7 @@ TEST(NetworkWeights, TensorsNotMatchingTheRecordedArchitectureAreAnError) {
   archive.write("embed_width", c10::IValue(claimed.embed_width));
   archive.write("use_gps", c10::IValue(int64_t{1}));
   archive.write("use_descriptors", c10::IValue(int64_t{1}));
+  archive.write("use_view_geometry", c10::IValue(int64_t{1}));
   archive.write("descriptor_scale", c10::IValue(1.0 / 128));
   archive.write("train_step", c10::IValue(int64_t{0}));
   std::vector<std::string> names;
