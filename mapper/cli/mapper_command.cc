@@ -46,7 +46,8 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
   std::string image_list_path, output_type = "BIN", output_frame = "ENU", pose_init = "network",
               loss_function = "cauchy";
   double gps_prior_sigma = options.refinement.bundle_adjustment.gps_sigma_m;
-  int refine_focal = 1, refine_principal = 0, refine_extra = 1, use_gps_prior = 1;
+  int refine_focal = 1, refine_principal = 0, refine_extra = 1, use_gps_prior = 1,
+      readmit_outliers = 1;
   BundleAdjustmentOptions& ba = options.refinement.bundle_adjustment;
 
   app.add_option("--database_path", paths.database_path, "COLMAP database (read only)")->required();
@@ -81,6 +82,10 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
   app.add_option("--DeepAAT.gps_prior_sigma", gps_prior_sigma, "GPS prior sigma (m) in the BA")
       ->capture_default_str();
   app.add_option("--DeepAAT.use_gps_prior", use_gps_prior, "GPS prior on camera centres in BA (0/1)")
+      ->capture_default_str();
+  app.add_option("--DeepAAT.readmit_outliers", readmit_outliers,
+                 "After the coarse BA, predicted outliers that fit the adjusted poses come back "
+                 "(0: the network's decisions hold to the end)")
       ->capture_default_str();
   app.add_option("--DeepAAT.output_frame", output_frame, "ENU (local metres) or ECEF")
       ->capture_default_str();
@@ -121,6 +126,7 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
   ba.refine_extra_params = refine_extra != 0;
   options.initial.bundle_adjustment = ba;
   options.use_gps_prior = use_gps_prior != 0;
+  options.readmit_outliers = readmit_outliers != 0;
   options.refinement.triangulation.max_reproj_error_px = options.refinement.max_reproj_error_px;
   options.Propagate(gps_prior_sigma);
 

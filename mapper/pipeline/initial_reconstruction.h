@@ -22,7 +22,9 @@ struct InitialReconstructionOptions {
   // Coarse rounds stop once the median point error is below this, or when
   // a round improved it by less than min_relative_improvement (outlier
   // observations keep the median of per-point means above the noise).
-  double target_median_error_px = 1.0;
+  // 1.5 px is well inside the global refinement's 4 px filter; on 5,000
+  // images a round from there to 1.07 px cost 223 s of 611.
+  double target_median_error_px = 1.5;
   double min_relative_improvement = 0.2;
   double max_loss_scale_px = 64.0;
 };

@@ -179,7 +179,8 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
     Log("Global bundle adjustment over all " + std::to_string(model.images.size()) + " images");
     const auto ba_start = std::chrono::steady_clock::now();
     const GlobalRefinementSummary refined =
-        RefineGlobally(options.refinement, &scene, &initial.keep, gps_prior, &model);
+        RefineGlobally(options.refinement, &scene, options.readmit_outliers ? nullptr : &initial.keep,
+                       gps_prior, &model);
     for (const BundleAdjustmentSummary& ba : refined.adjustments) {
       Log("  " + ba.ToString());
       report.adjustments.push_back(ba);

@@ -38,6 +38,11 @@ struct MapperOptions {
   ImageCheckOptions checks;
   ModelOutputOptions output;
   bool use_gps_prior = true;  // GPS prior on camera centres in every BA
+  // The network's outlier decisions clean the initial triangulation and the
+  // coarse BA; afterwards a rejected observation may come back if it fits
+  // the adjusted poses (the re-triangulation's checks decide, as COLMAP's
+  // filter would). false: the decisions hold to the end (the paper).
+  bool readmit_outliers = true;
   bool extract_colors = true;
   // Propagates to the scene loader, network, triangulation and BA.
   int num_threads = -1;

@@ -251,20 +251,26 @@ void ResolveLinearSolver(const BundleAdjustmentOptions& options, size_t num_imag
   }
 }
 
-// RMS pixel error over the observations of the joint problem.
-double ProblemRms(const SparseModel& model, const std::vector<ProblemObservation>& observations) {
-  double sum = 0.0;
-  size_t count = 0;
+// Median reprojection error over the problem's observations: unlike an RMS
+// it says how the bulk fits while gross outliers are still in the problem.
+// Points behind a camera count as infinitely wrong.
+double ProblemMedianError(const SparseModel& model,
+                          const std::vector<ProblemObservation>& observations) {
+  if (observations.empty()) return 0.0;
+  std::vector<double> errors;
+  errors.reserve(observations.size());
   for (const ProblemObservation& obs : observations) {
     const ModelImage& image = model.images[obs.image];
     const Camera* camera = model.FindCamera(image.camera_id);
     const Eigen::Vector3d local = image.Rotation() * model.points3D[obs.point].xyz + image.tvec;
-    if (local.z() <= 0) continue;
-    sum += (camera->CamToImage(local.hnormalized()) - image.points2D[obs.point2D_idx].xy)
-               .squaredNorm();
-    ++count;
+    errors.push_back(local.z() <= 0 ? std::numeric_limits<double>::infinity()
+                                    : (camera->CamToImage(local.hnormalized()) -
+                                       image.points2D[obs.point2D_idx].xy)
+                                          .norm());
   }
-  return count == 0 ? 0.0 : std::sqrt(sum / count);
+  const auto middle = errors.begin() + errors.size() / 2;
+  std::nth_element(errors.begin(), middle, errors.end());
+  return *middle;
 }
 
 // Removes points failing `drop` and unlinks their observations.
@@ -297,9 +303,8 @@ std::string BundleAdjustmentSummary::ToString() const {
   out << "BA: " << num_images << " images, " << num_points << " points (" << num_residuals
       << " observations";
   if (num_other_points > 0) out << "; +" << num_other_points << " points refined alone";
-  out << "), " << linear_solver << ", " << num_iterations << " iterations, rms "
-      << initial_rms_px << " -> " << final_rms_px << " px, mean error " << final_mean_error_px
-      << " px, " << time_s << " s";
+  out << "), " << linear_solver << ", " << num_iterations << " iterations, median error "
+      << initial_median_error_px << " -> " << final_median_error_px << " px, " << time_s << " s";
   if (point_refinement_time_s > 0) out << " (" << point_refinement_time_s << " s points alone)";
   if (!success) out << " (FAILED: " << message << ")";
   return out.str();
@@ -449,7 +454,7 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
   RmsToleranceCallback rms_callback(summary.num_residuals, options.rms_tolerance_px);
   if (options.rms_tolerance_px > 0) solver_options.callbacks.push_back(&rms_callback);
 
-  summary.initial_rms_px = ProblemRms(*model, observations);
+  summary.initial_median_error_px = ProblemMedianError(*model, observations);
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver_options, &problem, &ceres_summary);
   summary.success = ceres_summary.IsSolutionUsable();
@@ -462,7 +467,7 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
     model->images[i].qvec = Eigen::Vector4d(pose[0], pose[1], pose[2], pose[3]).normalized();
     model->images[i].tvec = Eigen::Vector3d(pose[4], pose[5], pose[6]);
   }
-  summary.final_rms_px = ProblemRms(*model, observations);
+  summary.final_median_error_px = ProblemMedianError(*model, observations);
 
   if (options.refine_other_points && summary.num_other_points > 0) {
     const auto refine_start = Clock::now();

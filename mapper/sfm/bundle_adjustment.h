@@ -79,8 +79,8 @@ struct BundleAdjustmentSummary {
   size_t num_other_points = 0;     // refined afterwards with cameras fixed
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  double initial_rms_px = 0.0;     // over the joint problem's observations
-  double final_rms_px = 0.0;
+  double initial_median_error_px = 0.0;  // over the joint problem's observations
+  double final_median_error_px = 0.0;
   double final_mean_error_px = 0.0;  // model-wide mean point error, after
   int num_iterations = 0;
   double time_s = 0.0;             // total, including point refinement

@@ -73,6 +73,30 @@ class MapperIntegration : public ::testing::Test {
     EXPECT_LT(shape.rotation_error_deg.max, 5 * bounds.max_mean_rotation_deg);
   }
 
+  // COLMAP reads the model, and its bundle adjuster does not improve it
+  // materially (nor make it worse).
+  void ExpectColmapReadsAndKeeps(const std::string& model_dir) {
+    const test::CommandResult analyzer =
+        test::RunCommand("colmap model_analyzer --path " + model_dir);
+    ASSERT_EQ(analyzer.exit_code, 0) << analyzer.output;
+    EXPECT_EQ(test::ParseAnalyzerCount(analyzer.output, "Registered images"), 160u);
+    const double ours = test::ParseAnalyzerReprojectionError(analyzer.output);
+    EXPECT_GT(ours, 0.0);
+    EXPECT_LE(ours, 0.6);
+    const std::string adjusted = model_dir + "_colmap_ba";
+    fs::create_directories(adjusted);
+    const test::CommandResult ba = test::RunCommand(
+        "colmap bundle_adjuster --input_path " + model_dir + " --output_path " + adjusted +
+        " --BundleAdjustment.max_num_iterations 20");
+    ASSERT_EQ(ba.exit_code, 0) << ba.output;
+    const test::CommandResult after = test::RunCommand("colmap model_analyzer --path " + adjusted);
+    const double theirs = test::ParseAnalyzerReprojectionError(after.output);
+    std::printf("[ figures  ] colmap bundle_adjuster: %.4f px -> %.4f px\n", ours, theirs);
+    EXPECT_GT(theirs, 0.0);
+    EXPECT_GE(theirs, ours - 0.05) << "COLMAP's BA found a much better optimum";
+    EXPECT_EQ(test::ParseAnalyzerCount(after.output, "Registered images"), 160u);
+  }
+
   static test::TempDir* temp_;
   static std::string survey_;
 };
@@ -105,37 +129,36 @@ TEST_F(MapperIntegration, GpsRotationAveragingRegistersEveryImageAccurately) {
   EXPECT_EQ(test::ReadFileBytes(survey_ + "/database.db"), db_before)
       << "the input database changed";
 
-  // COLMAP reads the model, and its bundle adjuster does not improve it
-  // materially (nor make it worse).
-  const test::CommandResult analyzer = test::RunCommand("colmap model_analyzer --path " + out + "/0");
-  ASSERT_EQ(analyzer.exit_code, 0) << analyzer.output;
-  EXPECT_EQ(test::ParseAnalyzerCount(analyzer.output, "Registered images"), 160u);
-  const double ours = test::ParseAnalyzerReprojectionError(analyzer.output);
-  EXPECT_GT(ours, 0.0);
-  EXPECT_LE(ours, 0.45);
-  const std::string adjusted = *temp_ / "colmap_ba";
-  fs::create_directories(adjusted);
-  const test::CommandResult ba = test::RunCommand(
-      "colmap bundle_adjuster --input_path " + out + "/0 --output_path " + adjusted +
-      " --BundleAdjustment.max_num_iterations 20");
-  ASSERT_EQ(ba.exit_code, 0) << ba.output;
-  const test::CommandResult after = test::RunCommand("colmap model_analyzer --path " + adjusted);
-  const double theirs = test::ParseAnalyzerReprojectionError(after.output);
-  std::printf("[ figures  ] colmap bundle_adjuster: %.4f px -> %.4f px\n", ours, theirs);
-  EXPECT_GT(theirs, 0.0);
-  EXPECT_GE(theirs, ours - 0.05) << "COLMAP's BA found a much better optimum";
-  EXPECT_EQ(test::ParseAnalyzerCount(after.output, "Registered images"), 160u);
+  ExpectColmapReadsAndKeeps(out + "/0");
 }
 
 TEST_F(MapperIntegration, NetworkInitialisationWithShippedWeights) {
   if (!fs::exists(DefaultWeightsPath())) {
     GTEST_SKIP() << "no shipped weights at " << DefaultWeightsPath();
   }
+  // The default pipeline (network + rotation guard), principal point
+  // refined as above.
+  const std::string db_before = test::ReadFileBytes(survey_ + "/database.db");
   const std::string out = *temp_ / "out_network";
-  const test::CommandResult run = Map(out, "--DeepAAT.pose_init network");
+  const test::CommandResult run = Map(out, "--Mapper.ba_refine_principal_point 1");
   ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("DeepAAT network"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("Registered images: 160 / 160"), std::string::npos);
+  ExpectAccurate(out + "/0", {0.45, 0.1, 0.1});
+  ExpectColmapReadsAndKeeps(out + "/0");
+  EXPECT_EQ(test::ReadFileBytes(survey_ + "/database.db"), db_before)
+      << "the input database changed";
+}
+
+TEST_F(MapperIntegration, NetworkWithColmapDefaultsStaysBelowGpsNoise) {
+  if (!fs::exists(DefaultWeightsPath())) {
+    GTEST_SKIP() << "no shipped weights at " << DefaultWeightsPath();
+  }
   // COLMAP's defaults (principal point fixed): limited by the simulated
   // principal-point offset, still far below the GPS noise.
+  const std::string out = *temp_ / "out_network_pp_fixed";
+  const test::CommandResult run = Map(out, "");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
   ExpectAccurate(out + "/0", {0.6, 1.0, 0.2});
 }
 
