@@ -58,6 +58,9 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--Flight.altitude_jitter_m", flight.altitude_jitter_m)->capture_default_str();
   app.add_option("--Flight.oblique_angle_deg", flight.oblique_angle_deg)->capture_default_str();
   app.add_option("--Flight.crossing_grid", flight.crossing_grid)->capture_default_str();
+  app.add_option("--Flight.fixed_camera_heading", flight.fixed_camera_heading,
+                 "0: the camera turns with the drone; 1: the gimbal holds the grid's heading "
+                 "(return strips look backwards)")->capture_default_str();
   app.add_option("--Flight.speed_m_s", flight.speed_m_s)->capture_default_str();
   app.add_option("--Flight.turn_time_s", flight.turn_time_s)->capture_default_str();
   app.add_option("--Flight.images_per_flight", flight.images_per_flight)->capture_default_str();

@@ -32,6 +32,7 @@ void PlanGrid(const SimulationOptions& options, const FlightGeometry& geometry, 
       PlannedImage image;
       image.xy = offset * across + (position - 0.5 * (per_strip - 1)) * geometry.base_m * along;
       image.forward = reverse ? -along : along;
+      image.image_up = options.flight.fixed_camera_heading ? along : image.forward;
       image.grid = grid;
       image.strip = first_strip + s;
       plan->push_back(image);
@@ -104,16 +105,16 @@ Eigen::AlignedBox2d SurveyExtent(const std::vector<PlannedImage>& plan,
   return box;
 }
 
-Eigen::Matrix3d NominalRotation(const Eigen::Vector2d& forward, double oblique_angle_rad) {
+Eigen::Matrix3d NominalRotation(const Eigen::Vector2d& image_up, double oblique_angle_rad) {
   // Rows are the camera axes in the world: x right, y down in the image
   // (= backwards over the ground), z along the optical axis (down).
-  const Eigen::Vector3d y_cam(-forward.x(), -forward.y(), 0.0);
+  const Eigen::Vector3d y_cam(-image_up.x(), -image_up.y(), 0.0);
   const Eigen::Vector3d z_cam(0.0, 0.0, -1.0);
   Eigen::Matrix3d R;
   R.row(0) = y_cam.cross(z_cam).transpose();
   R.row(1) = y_cam.transpose();
   R.row(2) = z_cam.transpose();
-  // Tilt the optical axis towards `forward`: rotate about the camera x axis.
+  // Tilt the optical axis towards `image_up`: rotate about the camera x axis.
   return Eigen::AngleAxisd(-oblique_angle_rad, Eigen::Vector3d::UnitX()).toRotationMatrix() * R;
 }
 
@@ -125,7 +126,7 @@ std::vector<CameraPose> FlyPlan(const std::vector<PlannedImage>& plan,
   const double rp = options.roll_pitch_jitter_deg * kDegToRad;
   for (const PlannedImage& image : plan) {
     const Eigen::Matrix3d nominal =
-        NominalRotation(image.forward, options.oblique_angle_deg * kDegToRad);
+        NominalRotation(image.image_up, options.oblique_angle_deg * kDegToRad);
     const Eigen::Matrix3d jitter =
         (Eigen::AngleAxisd(Normal(rng, options.yaw_jitter_deg * kDegToRad),
                            Eigen::Vector3d::UnitZ()) *

@@ -13,6 +13,7 @@ namespace deepaat::sim {
 struct PlannedImage {
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();       // nominal (east, north)
   Eigen::Vector2d forward = Eigen::Vector2d::UnitY();  // flight direction
+  Eigen::Vector2d image_up = Eigen::Vector2d::UnitY();  // where the image top points
   int grid = 0;    // 0, or 1 for the crossing grid
   int strip = 0;   // strip index within all strips flown
   int flight = 0;  // battery / GPS session
@@ -41,8 +42,8 @@ struct CameraPose {
   Eigen::Vector3d Center() const { return -R.transpose() * t; }
 };
 
-// Nadir (or forward-tilted) camera looking down, image up = `forward`.
-Eigen::Matrix3d NominalRotation(const Eigen::Vector2d& forward, double oblique_angle_rad);
+// Nadir (or tilted towards `image_up`) camera looking down, image top = `image_up`.
+Eigen::Matrix3d NominalRotation(const Eigen::Vector2d& image_up, double oblique_angle_rad);
 
 // True poses: nominal position at `altitude_z` (ENU up) plus jitter.
 std::vector<CameraPose> FlyPlan(const std::vector<PlannedImage>& plan,

@@ -47,6 +47,11 @@ struct FlightOptions {
   double oblique_angle_deg = 0.0;
   // Half of the images fly a second grid at heading + 90 degrees.
   bool crossing_grid = false;
+  // false: the camera turns with the drone (image top = flight direction on
+  // every strip); true: the gimbal holds the grid's heading, so on return
+  // strips the image top points backwards (as many DJI missions fly; the
+  // oblique tilt then also keeps its direction over the ground).
+  bool fixed_camera_heading = false;
   double speed_m_s = 8.0;
   double turn_time_s = 15.0;
   // A new battery (new flight, new GPS bias) every this many images.

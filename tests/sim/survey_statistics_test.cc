@@ -407,6 +407,35 @@ TEST(SurveyStatistics, ObliqueAndCrossingGridOptionsChangeTheFlight) {
   EXPECT_GT(survey.stats.num_verified_pairs, 0u);
 }
 
+TEST(SurveyStatistics, FixedCameraHeadingKeepsTheImageTopOnReturnStrips) {
+  SimulationOptions options = test::SmallSurveyOptions(4);
+  options.flight.oblique_angle_deg = 12.0;
+  options.flight.heading_deg = 30.0;
+  options.flight.roll_pitch_jitter_deg = 0.0;
+  options.flight.yaw_jitter_deg = 0.0;
+  for (const bool fixed : {false, true}) {
+    options.flight.fixed_camera_heading = fixed;
+    const SimulatedSurvey survey = sim::SimulateSurvey(options);
+    const Eigen::Vector2d along = survey.images.front().plan.forward;
+    int forward_views = 0, backward_views = 0;
+    for (const auto& image : survey.images) {
+      // Image top (-y camera axis) and the tilt of the optical axis, over the ground.
+      const Eigen::Vector2d top = -image.pose.R.row(1).transpose().head<2>().normalized();
+      const Eigen::Vector2d tilt = image.pose.R.row(2).transpose().head<2>().normalized();
+      EXPECT_NEAR(top.dot(fixed ? along : image.plan.forward), 1.0, 1e-9);
+      EXPECT_NEAR(tilt.dot(top), 1.0, 1e-9);
+      (top.dot(image.plan.forward) > 0 ? forward_views : backward_views)++;
+    }
+    // Strips alternate: with a fixed heading, half of them look backwards.
+    EXPECT_GT(forward_views, 0);
+    if (fixed) {
+      EXPECT_GT(backward_views, 0);
+    } else {
+      EXPECT_EQ(backward_views, 0);
+    }
+  }
+}
+
 TEST(SurveyStatistics, BuildingsOccludeTheGroundBehindThem) {
   const SimulatedSurvey& survey = test::DefaultSurvey();
   ASSERT_FALSE(survey.terrain.buildings().empty());
