@@ -95,6 +95,8 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
       ->capture_default_str();
   app.add_option("--DeepAAT.ba_max_points_per_image", ba.max_points_per_image,
                  "Tracks per image in the joint BA (<= 0: all)")->capture_default_str();
+  app.add_option("--DeepAAT.ba_sparse_max_images", ba.sparse_max_images,
+                 "SPARSE_SCHUR up to this many images, then ITERATIVE_SCHUR")->capture_default_str();
   app.add_option("--DeepAAT.ba_num_rounds", options.refinement.num_rounds,
                  "Rounds of BA + filter + re-triangulate before the final BA")->capture_default_str();
   app.add_option("--DeepAAT.max_coarse_rounds", options.initial.max_coarse_rounds,

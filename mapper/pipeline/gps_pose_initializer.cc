@@ -81,8 +81,10 @@ void GpsPoseInitializer::InitializeCluster(const Scene& scene, const std::vector
   if (average_rotations_) {
     if (image_tracks_.size() != scene.images.size()) image_tracks_ = BuildImageTrackIndex(scene);
     const std::vector<Eigen::Matrix3d> nadir = rotations;
-    std::vector<bool> valid;
-    AverageClusterRotations(scene, image_tracks_, cluster, options_, nadir, &rotations, &valid);
+    std::vector<int> component;
+    AverageClusterRotations(scene, cluster,
+                            EstimateClusterRelativePoses(scene, image_tracks_, cluster, options_),
+                            options_, nadir, &rotations, &component);
   }
   for (size_t k = 0; k < cluster.size(); ++k) {
     ImagePose& pose = initial->poses[cluster[k]];

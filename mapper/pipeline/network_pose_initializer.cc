@@ -1,6 +1,7 @@
 #include "mapper/pipeline/network_pose_initializer.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <thread>
@@ -43,22 +44,31 @@ void NetworkPoseInitializer::InitializeCluster(const Scene& scene,
     if (image_tracks_.size() != scene.images.size()) image_tracks_ = BuildImageTrackIndex(scene);
     RotationAveragingOptions averaging = options_.rotation_averaging;
     averaging.num_threads = options_.num_threads;
-    std::vector<Eigen::Matrix3d> averaged;
-    std::vector<bool> valid;
-    AverageClusterRotations(scene, image_tracks_, input.image_indices, averaging,
-                            prediction.rotations, &averaged, &valid);
+    const std::vector<RelativePose> edges =
+        EstimateClusterRelativePoses(scene, image_tracks_, input.image_indices, averaging);
+    const double max_deg = options_.max_rotation_disagreement_deg;
+    const std::vector<bool> supported =
+        RotationsSupportedByPairs(edges, prediction.rotations, max_deg);
     size_t replaced = 0;
-    for (size_t m = 0; m < rotations.size(); ++m) {
-      const double angle =
-          Eigen::AngleAxisd(rotations[m] * averaged[m].transpose()).angle() * 180.0 / M_PI;
-      if (valid[m] && angle > options_.max_rotation_disagreement_deg) {
-        rotations[m] = averaged[m];
-        ++replaced;
+    if (std::find(supported.begin(), supported.end(), false) != supported.end()) {
+      std::vector<Eigen::Matrix3d> averaged;
+      std::vector<int> component;
+      AverageClusterRotations(scene, input.image_indices, edges, averaging, prediction.rotations,
+                              &averaged, &component);
+      // The pairs fix the relative rotations; the common frame stays the
+      // network's (the two may differ by a few degrees of tilt or heading).
+      const std::vector<Eigen::Matrix3d> expected =
+          AlignToFrameOf(averaged, component, prediction.rotations, max_deg);
+      for (size_t m = 0; m < rotations.size(); ++m) {
+        if (!supported[m] && component[m] >= 0) {
+          rotations[m] = expected[m];
+          ++replaced;
+        }
       }
     }
     if (replaced > 0) {
-      std::printf("  %zu of %zu predicted rotations disagree with the pairs by > %.1f deg: "
-                  "replaced\n",
+      std::printf("  %zu of %zu predicted rotations disagree with most of their pairs by "
+                  "> %.1f deg: replaced by averaged pair rotations\n",
                   replaced, rotations.size(), options_.max_rotation_disagreement_deg);
     }
   }

@@ -14,23 +14,11 @@
 namespace deepaat {
 namespace {
 
-struct RelativePose {
-  uint32_t i = 0, j = 0;          // cluster-local image indices
-  Eigen::Matrix3d R_ij;           // R_j = R_ij R_i
-  Eigen::Vector3d t_ij;           // unit; c_i in camera j coordinates (direction)
-  int num_inliers = 0;
-};
-
 Eigen::Matrix3d ProjectToRotation(const Eigen::Matrix3d& M) {
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
   D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() > 0 ? 1.0 : -1.0;
   return svd.matrixU() * D * svd.matrixV().transpose();
-}
-
-double AngleDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  const double c = std::clamp(((A * B.transpose()).trace() - 1.0) / 2.0, -1.0, 1.0);
-  return std::acos(c) * 180.0 / M_PI;
 }
 
 // Keypoint of `image` seen in `track`.
@@ -39,6 +27,44 @@ Eigen::Vector2d Keypoint(const Scene& scene, uint32_t track, uint32_t image) {
     if (obs.image_index == image) return scene.images[image].keypoints[obs.point2D_idx];
   }
   return Eigen::Vector2d::Zero();
+}
+
+struct PlanarPose {
+  cv::Mat R, t;
+  int num_inliers = 0;
+};
+
+// Homography by RANSAC, decomposed (K = I); of the solutions that keep the
+// inliers in front of both cameras, the one whose plane normal is closest
+// to the first camera's optical axis (ground below a near-nadir camera).
+bool EstimatePlanarPose(const std::vector<cv::Point2d>& points1,
+                        const std::vector<cv::Point2d>& points2, double threshold,
+                        PlanarPose* pose) {
+  cv::Mat mask;
+  const cv::Mat H = cv::findHomography(points1, points2, cv::RANSAC, threshold, mask, 2000, 0.999);
+  if (H.empty()) return false;
+  pose->num_inliers = cv::countNonZero(mask);
+  std::vector<cv::Mat> rotations, translations, normals;
+  cv::decomposeHomographyMat(H, cv::Mat::eye(3, 3, CV_64F), rotations, translations, normals);
+  std::vector<cv::Point2f> inliers1, inliers2;  // OpenCV's filter takes float points only
+  for (int k = 0; k < mask.rows; ++k) {
+    if (mask.at<uchar>(k)) {
+      inliers1.emplace_back(points1[k]);
+      inliers2.emplace_back(points2[k]);
+    }
+  }
+  std::vector<int> visible;
+  cv::filterHomographyDecompByVisibleRefpoints(rotations, normals, inliers1, inliers2, visible);
+  double best = -1.0;
+  for (const int s : visible) {
+    const double facing = std::abs(normals[s].at<double>(2));
+    if (facing > best) {
+      best = facing;
+      pose->R = rotations[s];
+      pose->t = translations[s] / cv::norm(translations[s]);
+    }
+  }
+  return best >= 0.0 && cv::norm(translations[0]) > 0;
 }
 
 bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
@@ -67,6 +93,12 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   cv::Mat R, t;
   const int inliers = cv::recoverPose(E, points1, points2, R, t, 1.0, cv::Point2d(0, 0), mask);
   if (inliers < options.min_pair_inliers) return false;
+  PlanarPose planar;
+  if (EstimatePlanarPose(points1, points2, options.ransac_threshold_px / focal, &planar) &&
+      planar.num_inliers >= options.min_planar_inlier_ratio * inliers) {
+    R = planar.R;
+    t = planar.t;
+  }
   cv::cv2eigen(R, pose->R_ij);
   Eigen::Vector3d t_eigen;
   cv::cv2eigen(t, t_eigen);
@@ -159,7 +191,7 @@ void RefineRotations(const std::vector<RelativePose>& edges, const RotationAvera
         const Eigen::Matrix3d predicted =
             edge.i == v ? Eigen::Matrix3d(edge.R_ij.transpose() * (*rotations)[edge.j])
                         : Eigen::Matrix3d(edge.R_ij * (*rotations)[edge.i]);
-        if (AngleDeg(predicted, (*rotations)[v]) > options.max_residual_deg) continue;
+        if (RotationAngleDeg(predicted, (*rotations)[v]) > options.max_residual_deg) continue;
         sum += std::sqrt(double(edge.num_inliers)) * predicted;
       }
       if (sum.norm() > 0) (*rotations)[v] = ProjectToRotation(sum);
@@ -179,14 +211,9 @@ std::vector<std::vector<uint32_t>> BuildImageTrackIndex(const Scene& scene) {
   return index;  // sorted: tracks are visited in order
 }
 
-void AverageClusterRotations(const Scene& scene,
-                             const std::vector<std::vector<uint32_t>>& image_tracks,
-                             const std::vector<uint32_t>& cluster,
-                             const RotationAveragingOptions& options,
-                             const std::vector<Eigen::Matrix3d>& fallback,
-                             std::vector<Eigen::Matrix3d>* rotations, std::vector<bool>* valid) {
-  *rotations = fallback;
-  valid->assign(cluster.size(), false);
+std::vector<RelativePose> EstimateClusterRelativePoses(
+    const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+    const std::vector<uint32_t>& cluster, const RotationAveragingOptions& options) {
   const auto pairs = SelectPairs(scene, cluster, options.max_pairs_per_image);
   std::vector<RelativePose> estimated(pairs.size());
   std::vector<char> ok(pairs.size(), 0);
@@ -210,22 +237,31 @@ void AverageClusterRotations(const Scene& scene,
   for (size_t p = 0; p < pairs.size(); ++p) {
     if (ok[p]) edges.push_back(estimated[p]);
   }
+  return edges;
+}
 
+void AverageClusterRotations(const Scene& scene, const std::vector<uint32_t>& cluster,
+                             const std::vector<RelativePose>& edges,
+                             const RotationAveragingOptions& options,
+                             const std::vector<Eigen::Matrix3d>& fallback,
+                             std::vector<Eigen::Matrix3d>* rotations, std::vector<int>* component) {
+  *rotations = fallback;
+  component->assign(cluster.size(), -1);
   std::vector<Eigen::Matrix3d> relative;
-  std::vector<int> component;
-  PropagateSpanningTree(cluster.size(), edges, &relative, &component);
-  RefineRotations(edges, options, &relative, component);
+  std::vector<int> tree;
+  PropagateSpanningTree(cluster.size(), edges, &relative, &tree);
+  RefineRotations(edges, options, &relative, tree);
 
   // Per spanning-tree component: Q (ENU -> tree frame) from a = Q b, with
   // a = R~_j^T t_ij (tree frame) and b = unit(gps_i - gps_j) (ENU), plus
   // the weak prior that the viewing axis R~^T e_z points down.
   const int num_components =
-      component.empty() ? 0 : *std::max_element(component.begin(), component.end()) + 1;
+      tree.empty() ? 0 : *std::max_element(tree.begin(), tree.end()) + 1;
   for (int c = 0; c < num_components; ++c) {
     std::vector<Eigen::Vector3d> a, b;
     std::vector<double> w;
     for (const RelativePose& edge : edges) {
-      if (component[edge.i] != c) continue;
+      if (tree[edge.i] != c) continue;
       const Eigen::Vector3d baseline =
           scene.images[cluster[edge.i]].gps_enu - scene.images[cluster[edge.j]].gps_enu;
       if (baseline.norm() < options.min_gps_baseline_m) continue;
@@ -236,7 +272,7 @@ void AverageClusterRotations(const Scene& scene,
     const size_t num_baselines = a.size();
     size_t num_members = 0;
     for (size_t k = 0; k < cluster.size(); ++k) {
-      if (component[k] != c) continue;
+      if (tree[k] != c) continue;
       ++num_members;
       a.push_back(relative[k].transpose() * Eigen::Vector3d::UnitZ());
       b.push_back(-Eigen::Vector3d::UnitZ());
@@ -257,11 +293,64 @@ void AverageClusterRotations(const Scene& scene,
       }
     }
     for (size_t k = 0; k < cluster.size(); ++k) {
-      if (component[k] != c) continue;
+      if (tree[k] != c) continue;
       (*rotations)[k] = relative[k] * Q;
-      (*valid)[k] = true;
+      (*component)[k] = c;
     }
   }
+}
+
+std::vector<Eigen::Matrix3d> AlignToFrameOf(const std::vector<Eigen::Matrix3d>& averaged,
+                                            const std::vector<int>& component,
+                                            const std::vector<Eigen::Matrix3d>& target,
+                                            double max_outlier_deg) {
+  std::vector<Eigen::Matrix3d> aligned = target;
+  const int num_components =
+      component.empty() ? 0 : *std::max_element(component.begin(), component.end()) + 1;
+  for (int c = 0; c < num_components; ++c) {
+    Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+    std::vector<bool> inlier(averaged.size(), true);
+    for (int pass = 0; pass < 2; ++pass) {
+      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+      for (size_t k = 0; k < averaged.size(); ++k) {
+        if (component[k] == c && inlier[k]) H += averaged[k].transpose() * target[k];
+      }
+      if (H.isZero()) break;  // every target an outlier: keep the last fit
+      Q = ProjectToRotation(H);
+      for (size_t k = 0; k < averaged.size(); ++k) {
+        inlier[k] = RotationAngleDeg(averaged[k] * Q, target[k]) <= max_outlier_deg;
+      }
+    }
+    for (size_t k = 0; k < averaged.size(); ++k) {
+      if (component[k] == c) aligned[k] = averaged[k] * Q;
+    }
+  }
+  return aligned;
+}
+
+std::vector<bool> RotationsSupportedByPairs(const std::vector<RelativePose>& edges,
+                                            const std::vector<Eigen::Matrix3d>& rotations,
+                                            double max_deg) {
+  std::vector<int> agree(rotations.size(), 0), total(rotations.size(), 0);
+  for (const RelativePose& edge : edges) {
+    const bool ok =
+        RotationAngleDeg(rotations[edge.j], edge.R_ij * rotations[edge.i]) <= max_deg;
+    for (const uint32_t k : {edge.i, edge.j}) {
+      ++total[k];
+      agree[k] += ok;
+    }
+  }
+  std::vector<bool> supported(rotations.size());
+  for (size_t k = 0; k < rotations.size(); ++k) {
+    const int disagree = total[k] - agree[k];
+    supported[k] = disagree < 2 || agree[k] >= disagree;
+  }
+  return supported;
+}
+
+double RotationAngleDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  const double c = std::clamp(((A * B.transpose()).trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(c) * 180.0 / M_PI;
 }
 
 }  // namespace deepaat

@@ -3,7 +3,7 @@
 // initialisations that have GPS centres but no reliable rotations:
 // relative rotations and translation directions per pair (essential matrix
 // by RANSAC on the pair's track correspondences, cheirality by
-// recoverPose), propagated along a maximum spanning tree, refined by
+// recoverPose; the homography's decomposition for planar pairs), propagated along a maximum spanning tree, refined by
 // robust chordal averaging, and finally rotated into ENU by aligning the
 // pairs' translation directions with their GPS baselines (plus a weak
 // "views look down" prior for single-strip blocks).
@@ -18,6 +18,11 @@ struct RotationAveragingOptions {
   int max_pairs_per_image = 5;        // strongest pairs per image used
   int min_pair_inliers = 30;          // essential-matrix inliers
   double ransac_threshold_px = 2.0;
+  // A pair whose homography explains at least this fraction of the
+  // essential matrix's inliers is planar (flat ground seen from above): its
+  // essential matrix is ambiguous there, so the pose comes from the
+  // homography's decomposition, picking the plane facing the camera.
+  double min_planar_inlier_ratio = 0.8;
   int num_refinement_iterations = 10;
   double max_residual_deg = 10.0;     // edges disagreeing more are ignored
   double min_gps_baseline_m = 1.0;    // pairs shorter than this do not align
@@ -29,14 +34,50 @@ struct RotationAveragingOptions {
 // once per scene and shared by all clusters.
 std::vector<std::vector<uint32_t>> BuildImageTrackIndex(const Scene& scene);
 
-// World(ENU)->camera rotations for `cluster` (scene image indices);
-// `valid[k]` is false for images no usable pair reached (their rotation
-// is left at `fallback[k]`).
-void AverageClusterRotations(const Scene& scene,
-                             const std::vector<std::vector<uint32_t>>& image_tracks,
-                             const std::vector<uint32_t>& cluster,
+// Relative pose of two images of a cluster from their common tracks.
+struct RelativePose {
+  uint32_t i = 0, j = 0;  // cluster-local image indices
+  Eigen::Matrix3d R_ij;   // R_j = R_ij R_i
+  Eigen::Vector3d t_ij;   // unit; c_i in camera j coordinates (direction)
+  int num_inliers = 0;
+};
+
+// The cluster's strongest pairs (max_pairs_per_image per image) whose
+// essential matrix has enough inliers, estimated in parallel.
+std::vector<RelativePose> EstimateClusterRelativePoses(
+    const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+    const std::vector<uint32_t>& cluster, const RotationAveragingOptions& options);
+
+// World(ENU)->camera rotations for `cluster` (scene image indices) from its
+// relative poses, and per image the connected set of pairs it was averaged
+// in: `component[k]` is -1 for images no pair reached (their rotation is
+// left at `fallback[k]`). Each component is rotated into ENU on its own.
+void AverageClusterRotations(const Scene& scene, const std::vector<uint32_t>& cluster,
+                             const std::vector<RelativePose>& edges,
                              const RotationAveragingOptions& options,
                              const std::vector<Eigen::Matrix3d>& fallback,
-                             std::vector<Eigen::Matrix3d>* rotations, std::vector<bool>* valid);
+                             std::vector<Eigen::Matrix3d>* rotations, std::vector<int>* component);
+
+// Per image: true unless most of its pairs, and at least two, disagree (by
+// more than max_deg) with the relative rotations `rotations` imply. Local
+// evidence: one weak pair does not overrule a rotation, as it can bend an
+// averaged solution.
+std::vector<bool> RotationsSupportedByPairs(const std::vector<RelativePose>& edges,
+                                            const std::vector<Eigen::Matrix3d>& rotations,
+                                            double max_deg);
+
+// `averaged` carried into the world frame of `target`: per component c,
+// averaged_k Q_c with the rotation Q_c that best maps the component onto its
+// targets (chordal), refitted without the targets further than
+// `max_outlier_deg` from the fit. Images of component -1 keep `target`.
+// Comparing `target` with the result checks the targets' relative
+// rotations, not a common frame offset the two sets may disagree on.
+std::vector<Eigen::Matrix3d> AlignToFrameOf(const std::vector<Eigen::Matrix3d>& averaged,
+                                            const std::vector<int>& component,
+                                            const std::vector<Eigen::Matrix3d>& target,
+                                            double max_outlier_deg);
+
+// Angle of A B^T, degrees.
+double RotationAngleDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B);
 
 }  // namespace deepaat

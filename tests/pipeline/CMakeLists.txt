@@ -1,5 +1,5 @@
 deepaat_add_test(pipeline_unit_test
-  SOURCES clustering_test.cc pipeline_stages_test.cc
+  SOURCES clustering_test.cc pipeline_stages_test.cc ../sfm/synthetic_scene.cc
   LIBS deepaat_pipeline)
 # End-to-end tests run the `deepaat` binary (and the real `colmap`).
 deepaat_add_test(pipeline_mapper_test

@@ -3,13 +3,17 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <filesystem>
+#include <numeric>
 
 #include "colmap_ext/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/image_checks.h"
 #include "mapper/pipeline/model_output.h"
+#include "mapper/pipeline/rotation_averaging.h"
+#include "tests/sfm/synthetic_scene.h"
 #include "tests/test_util.h"
 
 namespace deepaat {
@@ -82,6 +86,120 @@ SparseModel TwoComponentModel() {
   add_point(3, {3, 4, 5}, 0);
   model.RebuildIndex();
   return model;
+}
+
+// Relative rotations of every pair of `synthetic` against the truth (deg).
+std::vector<double> PairRotationErrors(const test::SyntheticScene& synthetic,
+                                       const RotationAveragingOptions& options) {
+  Scene scene = synthetic.scene;
+  const auto image_tracks = BuildImageTrackIndex(scene);
+  for (uint32_t i = 0; i < scene.images.size(); ++i) {
+    for (uint32_t j = i + 1; j < scene.images.size(); ++j) {
+      std::vector<uint32_t> common;
+      std::set_intersection(image_tracks[i].begin(), image_tracks[i].end(),
+                            image_tracks[j].begin(), image_tracks[j].end(),
+                            std::back_inserter(common));
+      if (common.size() >= 50) scene.image_pairs.push_back({i, j, uint32_t(common.size())});
+    }
+  }
+  std::vector<uint32_t> cluster(scene.images.size());
+  std::iota(cluster.begin(), cluster.end(), 0u);
+  std::vector<double> errors;
+  for (const RelativePose& edge : EstimateClusterRelativePoses(scene, image_tracks, cluster, options)) {
+    const Eigen::Matrix3d truth = synthetic.poses[edge.j].R * synthetic.poses[edge.i].R.transpose();
+    errors.push_back(RotationAngleDeg(edge.R_ij, truth));
+  }
+  return errors;
+}
+
+double Median(std::vector<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+TEST(PairRotations, FlatGroundSeenFromAboveGivesTheTrueRelativeRotations) {
+  // A planar scene: the essential matrix has a second, wrong decomposition
+  // there; the homography path must pick the ground plane.
+  test::SyntheticSceneOptions flat;
+  flat.terrain_amplitude_m = 0.0;
+  flat.num_strips = 3;
+  flat.images_per_strip = 5;
+  flat.num_points = 1500;
+  const test::SyntheticScene flat_scene = test::MakeSyntheticScene(flat);
+  const std::vector<double> errors = PairRotationErrors(flat_scene, RotationAveragingOptions());
+  ASSERT_GE(errors.size(), 40u);
+  EXPECT_LT(Median(errors), 0.5);
+  EXPECT_LT(*std::max_element(errors.begin(), errors.end()), 2.0);
+  // Measured without it: a third of the pairs 17-37 degrees off.
+  RotationAveragingOptions essential_only;
+  essential_only.min_planar_inlier_ratio = 2.0;  // never planar
+  const std::vector<double> essential = PairRotationErrors(flat_scene, essential_only);
+  EXPECT_GT(std::count_if(essential.begin(), essential.end(), [](double e) { return e > 10; }), 5);
+
+  // With relief the homography explains too few matches: the essential
+  // matrix serves, as accurate as these short baselines allow.
+  test::SyntheticSceneOptions hilly = flat;
+  hilly.terrain_amplitude_m = 15.0;
+  const std::vector<double> hilly_errors =
+      PairRotationErrors(test::MakeSyntheticScene(hilly), RotationAveragingOptions());
+  ASSERT_GE(hilly_errors.size(), 40u);
+  EXPECT_LT(Median(hilly_errors), 1.5);
+  EXPECT_LT(*std::max_element(hilly_errors.begin(), hilly_errors.end()), 6.0);
+}
+
+TEST(RotationGuard, ARotationMostOfItsPairsContradictIsUnsupported) {
+  // Images 0-4, pairs (k, k+1) and (k, k+2) from the true rotations.
+  std::vector<Eigen::Matrix3d> truth;
+  for (int k = 0; k < 5; ++k) {
+    truth.push_back(Eigen::AngleAxisd(0.1 * k, Eigen::Vector3d(0.2, 0.3, 1).normalized()).toRotationMatrix());
+  }
+  std::vector<RelativePose> edges;
+  for (uint32_t i = 0; i < 5; ++i) {
+    for (uint32_t j = i + 1; j < 5 && j <= i + 2; ++j) {
+      RelativePose edge;
+      edge.i = i;
+      edge.j = j;
+      edge.R_ij = truth[j] * truth[i].transpose();
+      edges.push_back(edge);
+    }
+  }
+  std::vector<Eigen::Matrix3d> predicted = truth;
+  predicted[2] = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitX()).toRotationMatrix() * truth[2];
+  const std::vector<bool> supported = RotationsSupportedByPairs(edges, predicted, 10.0);
+  // Image 2's four pairs all disagree; its neighbours keep a majority.
+  EXPECT_EQ(supported, std::vector<bool>({true, true, false, true, true}));
+  // One contradicting pair alone never overrules.
+  const std::vector<RelativePose> single = {edges.back()};  // (3, 4)
+  predicted = truth;
+  predicted[4] = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitY()).toRotationMatrix() * truth[4];
+  EXPECT_TRUE(RotationsSupportedByPairs(single, predicted, 10.0)[4]);
+}
+
+TEST(RotationGuard, AlignsEachComponentToTheTargetsFrameIgnoringOutliers) {
+  // Two components whose averaged frames differ from the targets' by Q0, Q1
+  // (a common offset must not count as disagreement), one gross outlier
+  // target, and one image no pair reached.
+  const Eigen::Matrix3d Q0 = Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d Q1 = Eigen::AngleAxisd(-0.08, Eigen::Vector3d(0, 1, 0)).toRotationMatrix();
+  std::vector<Eigen::Matrix3d> averaged, target;
+  std::vector<int> component;
+  for (int k = 0; k < 9; ++k) {
+    averaged.push_back(Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d(k % 3, 1, 0.5).normalized())
+                           .toRotationMatrix());
+    component.push_back(k < 5 ? 0 : (k < 8 ? 1 : -1));
+    target.push_back(averaged.back() * (k < 5 ? Q0 : Q1));
+  }
+  const Eigen::Matrix3d outlier = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  target[2] = outlier * target[2];  // 40 degrees off
+  target[8] = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+
+  const std::vector<Eigen::Matrix3d> aligned = AlignToFrameOf(averaged, component, target, 10.0);
+  for (int k = 0; k < 8; ++k) {
+    EXPECT_LT(RotationAngleDeg(aligned[k], averaged[k] * (k < 5 ? Q0 : Q1)), 1e-4) << k;
+    if (k != 2) EXPECT_LT(RotationAngleDeg(aligned[k], target[k]), 1e-4) << k;
+  }
+  EXPECT_NEAR(RotationAngleDeg(aligned[2], target[2]), 0.7 * 180 / M_PI, 1e-4);
+  EXPECT_LT(RotationAngleDeg(aligned[8], target[8]), 1e-4);  // unreached: kept
 }
 
 TEST(ImageChecks, RemovingAnImageDropsPointsLeftWithOneView) {
