@@ -6,6 +6,7 @@
 # cluster.
 #   scripts/bench_network.sh [BUILD_DIR] [WORK_DIR]
 set -euo pipefail
+source "$(dirname "$0")/lib/heldout_surveys.sh"
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="${1:-$ROOT/build}"
 WORK="${2:-/tmp/deepaat_bench_network}"
@@ -24,13 +25,12 @@ done
 echo "== held-out simulated surveys (seeds never used in training)"
 for seed in 3001 3002; do
   dir="$WORK/heldout_$seed"
-  if [ ! -f "$dir/database.db" ]; then
-    rm -rf "$dir"
-    "$DEEPAAT" simulate --output_path "$dir" --num_images 250 --seed "$seed" --write_plot 0 \
-      --Features.num_keypoints 1500 --Flight.heading_deg $((seed % 180)) > "$dir.log" 2>&1
-  fi
+  heldout_survey "$DEEPAAT" "$dir" "$seed"
   "$BENCH" --weights "$WEIGHTS" --block "$dir" --num_clusters 4 --min_images 100 --max_images 130
 done
+echo "-- seed 3004: gimbal-held heading, 12 deg tilt, 1600x1200 wide-angle frames"
+heldout_survey "$DEEPAAT" "$WORK/heldout_3004" 3004 "${HELDOUT_FIXED_HEADING_FLAGS[@]}"
+"$BENCH" --weights "$WEIGHTS" --block "$WORK/heldout_3004" --num_clusters 4 --min_images 100 --max_images 130
 
 echo "== real data sets"
 for set in brighton_beach odm_test_data testerarm; do

@@ -4,7 +4,8 @@
 #   scripts/train_weights.sh [WORK_DIR] [DEEPAAT_BINARY]
 # WORK_DIR (default /tmp/deepaat_train) receives the blocks, the log and the
 # checkpoint; the last step is copied to network/weights/deepaat_default.pt.
-# Takes ~45 min on an idle 2-core machine (blocks ~3 min, 10,000 steps ~40 min).
+# Took 75 min on the 2-core machine (26 blocks ~30 s, 10,000 steps at
+# 0.27-0.9 s/step; docs/network.md).
 set -euo pipefail
 # OpenMP threads must not spin-wait: on a busy 2-core machine spinning made
 # steps 3-5x slower.
@@ -15,29 +16,40 @@ DEEPAAT="${2:-$ROOT/build/mapper/cli/deepaat}"
 NUM_STEPS="${NUM_STEPS:-10000}"
 mkdir -p "$WORK/blocks"
 
-# name seed images altitude fwd side hills buildings focal k gps_h gps_v outliers oblique crossing heading
+# name seed images altitude fwd side hills buildings focal k gps_h gps_v outliers oblique crossing heading fixed_heading width height
+# train15-22 and val04: gimbal-held headings (return strips look backwards, as in
+# brighton_beach and testerarm) and wide-angle small frames (testerarm: 800x600, 80 deg).
 BLOCKS="
-train01 1001 220 100 0.80 0.70 20 1.5 3400 -0.02  1.5 3.0 0.15  0 0   0
-train02 1002 240  70 0.75 0.65 10 3.0 3000 -0.03  2.5 5.0 0.20  0 0  30
-train03 1003 200 150 0.85 0.75 40 0.5 3600 -0.01  1.0 2.0 0.10  0 0  90
-train04 1004 260  90 0.70 0.60 30 2.0 3200  0.01  4.0 8.0 0.25  0 0 -45
-train05 1005 220 120 0.80 0.70  5 4.0 3400 -0.02  3.0 6.0 0.15 15 0  10
-train06 1006 200  60 0.85 0.70 15 1.0 3000 -0.04  2.0 4.0 0.12  0 0 135
-train07 1007 240 110 0.75 0.75 50 0.2 3500 -0.02  1.5 3.0 0.18  0 1   0
-train08 1008 200  80 0.80 0.65 25 2.5 3300  0.00  5.0 9.0 0.22 25 0  60
-train09 1009 260 130 0.70 0.70 10 1.5 3600 -0.03  2.0 3.0 0.15  0 0 -90
-train10 1010 220 100 0.85 0.60 35 3.0 3100 -0.01  3.5 7.0 0.20  0 0 170
-train11 1011 200  75 0.78 0.72 20 0.8 3400 -0.02  1.0 2.0 0.08 10 0 -20
-train12 1012 240 140 0.82 0.68 45 1.2 3250 -0.02  2.5 5.0 0.17  0 0  45
-train13 1013 220  95 0.72 0.62 12 2.2 3550 -0.03  4.5 6.0 0.24 20 0 -120
-train14 1014 200 115 0.80 0.74 28 1.8 3050  0.01  1.8 4.0 0.13  0 1  75
-val01    2001 200 100 0.80 0.70 22 1.6 3400 -0.02  2.0 4.0 0.15  0 0  20
-val02    2002 200  85 0.76 0.66 30 2.5 3200 -0.02  3.0 6.0 0.20 15 0 -60
-val03    2003 200 125 0.83 0.72 15 1.0 3500 -0.01  1.5 3.0 0.12  0 0 100
+train01 1001 220 100 0.80 0.70 20 1.5 3400 -0.02  1.5 3.0 0.15  0 0   0  0 4000 3000
+train02 1002 240  70 0.75 0.65 10 3.0 3000 -0.03  2.5 5.0 0.20  0 0  30  0 4000 3000
+train03 1003 200 150 0.85 0.75 40 0.5 3600 -0.01  1.0 2.0 0.10  0 0  90  0 4000 3000
+train04 1004 260  90 0.70 0.60 30 2.0 3200  0.01  4.0 8.0 0.25  0 0 -45  0 4000 3000
+train05 1005 220 120 0.80 0.70  5 4.0 3400 -0.02  3.0 6.0 0.15 15 0  10  0 4000 3000
+train06 1006 200  60 0.85 0.70 15 1.0 3000 -0.04  2.0 4.0 0.12  0 0 135  0 4000 3000
+train07 1007 240 110 0.75 0.75 50 0.2 3500 -0.02  1.5 3.0 0.18  0 1   0  0 4000 3000
+train08 1008 200  80 0.80 0.65 25 2.5 3300  0.00  5.0 9.0 0.22 25 0  60  0 4000 3000
+train09 1009 260 130 0.70 0.70 10 1.5 3600 -0.03  2.0 3.0 0.15  0 0 -90  0 4000 3000
+train10 1010 220 100 0.85 0.60 35 3.0 3100 -0.01  3.5 7.0 0.20  0 0 170  0 4000 3000
+train11 1011 200  75 0.78 0.72 20 0.8 3400 -0.02  1.0 2.0 0.08 10 0 -20  0 4000 3000
+train12 1012 240 140 0.82 0.68 45 1.2 3250 -0.02  2.5 5.0 0.17  0 0  45  0 4000 3000
+train13 1013 220  95 0.72 0.62 12 2.2 3550 -0.03  4.5 6.0 0.24 20 0 -120  0 4000 3000
+train14 1014 200 115 0.80 0.74 28 1.8 3050  0.01  1.8 4.0 0.13  0 1  75  0 4000 3000
+train15 1015 220 100 0.80 0.70 15 1.5 3400 -0.02  2.0 4.0 0.15  0 0   0  1 4000 3000
+train16 1016 240  80 0.78 0.68 25 2.0 2600 -0.03  3.0 6.0 0.18 12 1  45  1 4000 3000
+train17 1017 200 120 0.82 0.72 10 1.0  950  0.00  1.5 3.0 0.12 15 0 -30  1 1600 1200
+train18 1018 220  90 0.75 0.65 35 3.0 3200 -0.01  4.0 7.0 0.22  0 0 120  1 4000 3000
+train19 1019 260 110 0.80 0.75  5 2.5  900 -0.02  2.5 5.0 0.20  0 0 -75  0 1600 1200
+train20 1020 200  70 0.85 0.70 20 1.2 3000 -0.03  1.2 2.5 0.10 20 0 160  1 4000 3000
+train21 1021 240 130 0.72 0.66 40 0.6 2500 -0.02  3.5 6.0 0.16  8 1 -10  1 4000 3000
+train22 1022 220 100 0.80 0.70 18 2.0 1000  0.01  2.0 4.0 0.14 10 1  80  1 1600 1200
+val01    2001 200 100 0.80 0.70 22 1.6 3400 -0.02  2.0 4.0 0.15  0 0  20  0 4000 3000
+val02    2002 200  85 0.76 0.66 30 2.5 3200 -0.02  3.0 6.0 0.20 15 0 -60  0 4000 3000
+val03    2003 200 125 0.83 0.72 15 1.0 3500 -0.01  1.5 3.0 0.12  0 0 100  0 4000 3000
+val04    2004 200  95 0.80 0.70 20 1.8 1000 -0.02  2.0 4.0 0.15 12 0 -40  1 1600 1200
 "
 TRAIN=()
 VAL=()
-while read -r name seed n alt fwd side hills bld focal k gh gv out obl cross heading; do
+while read -r name seed n alt fwd side hills bld focal k gh gv out obl cross heading fixed w h; do
   [ -z "$name" ] && continue
   dir="$WORK/blocks/$name"
   if [ ! -f "$dir/database.db" ]; then
@@ -51,7 +63,8 @@ while read -r name seed n alt fwd side hills bld focal k gh gv out obl cross hea
       --Gps.noise_horizontal_m "$(echo "$gh * 0.6" | bc -l)" \
       --Gps.noise_vertical_m "$(echo "$gv * 0.6" | bc -l)" \
       --Matching.outlier_ratio "$out" --Flight.oblique_angle_deg "$obl" \
-      --Flight.crossing_grid "$cross" --Flight.heading_deg "$heading" > "$dir.log" 2>&1
+      --Flight.crossing_grid "$cross" --Flight.heading_deg "$heading" \
+      --Flight.fixed_camera_heading "$fixed" --Camera.width "$w" --Camera.height "$h" > "$dir.log" 2>&1
   fi
   case "$name" in train*) TRAIN+=("$dir") ;; val*) VAL+=("$dir") ;; esac
 done <<< "$BLOCKS"
