@@ -39,9 +39,10 @@ struct PlanarPose {
 // to the first camera's optical axis (ground below a near-nadir camera).
 bool EstimatePlanarPose(const std::vector<cv::Point2d>& points1,
                         const std::vector<cv::Point2d>& points2, double threshold,
-                        PlanarPose* pose) {
+                        int max_iterations, PlanarPose* pose) {
   cv::Mat mask;
-  const cv::Mat H = cv::findHomography(points1, points2, cv::RANSAC, threshold, mask, 2000, 0.999);
+  const cv::Mat H =
+      cv::findHomography(points1, points2, cv::RANSAC, threshold, mask, max_iterations, 0.999);
   if (H.empty()) return false;
   pose->num_inliers = cv::countNonZero(mask);
   std::vector<cv::Mat> rotations, translations, normals;
@@ -94,7 +95,8 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   const int inliers = cv::recoverPose(E, points1, points2, R, t, 1.0, cv::Point2d(0, 0), mask);
   if (inliers < options.min_pair_inliers) return false;
   PlanarPose planar;
-  if (EstimatePlanarPose(points1, points2, options.ransac_threshold_px / focal, &planar) &&
+  if (EstimatePlanarPose(points1, points2, options.ransac_threshold_px / focal,
+                         options.homography_ransac_iterations, &planar) &&
       planar.num_inliers >= options.min_planar_inlier_ratio * inliers) {
     R = planar.R;
     t = planar.t;

@@ -23,6 +23,11 @@ struct RotationAveragingOptions {
   // essential matrix is ambiguous there, so the pose comes from the
   // homography's decomposition, picking the plane facing the camera.
   double min_planar_inlier_ratio = 0.8;
+  // RANSAC iterations of that homography. A planar pair's matches are
+  // mostly homography inliers, found in a few dozen samples; a pair with
+  // relief would otherwise run RANSAC's full default budget for nothing
+  // (2,000 iterations doubled the pose initialisation of a 250-image block).
+  int homography_ransac_iterations = 200;
   int num_refinement_iterations = 10;
   double max_residual_deg = 10.0;     // edges disagreeing more are ignored
   double min_gps_baseline_m = 1.0;    // pairs shorter than this do not align
