@@ -61,11 +61,14 @@ struct BundleAdjustmentOptions {
   // Extra stop: the RMS reprojection error improved by less than this many
   // pixels over the last iteration (0: off).
   double rms_tolerance_px = 1e-3;
-  // Solver by problem size (COLMAP's thresholds): DENSE_SCHUR up to
-  // dense_max_images, SPARSE_SCHUR up to sparse_max_images, then
-  // ITERATIVE_SCHUR + SCHUR_JACOBI.
+  // Solver by problem size: DENSE_SCHUR up to dense_max_images, SPARSE_SCHUR
+  // up to sparse_max_images, then ITERATIVE_SCHUR + SCHUR_JACOBI. COLMAP
+  // switches to the iterative solver at 1,000 images; on the subset problem
+  // the sparse Cholesky stays cheaper well beyond: on 5,000 images (175 k
+  // points, 1.7 M observations) an iteration took 7-8 s against 18-34 s
+  // (docs/benchmarks.md, 5,000-image survey).
   int dense_max_images = 50;
-  int sparse_max_images = 1000;
+  int sparse_max_images = 10000;
   bool print_progress = false;  // Ceres per-iteration lines on stdout
 };
 
