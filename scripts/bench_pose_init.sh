@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# What the network buys (docs/benchmarks.md, "Pose initialisation ablation"):
+# `deepaat mapper` on the same databases with each pose initialisation, all
+# followed by the same triangulation + BA -- final reprojection error,
+# registered images, BA iterations and time, and camera centres / rotations
+# against the reference model (`deepaat evaluate`, sim3-aligned).
+#   scripts/bench_pose_init.sh [--deepaat BIN] [--work DIR] DIR...
+# Each DIR holds database.db, images/ (optional) and reference/ (a COLMAP
+# model or a simulated survey's truth): e.g. ../shared/data/testerarm.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+deepaat=$root/build/mapper/cli/deepaat
+work=$(mktemp -d /tmp/bench_pose_init.XXXXXX)
+while [ $# -gt 0 ]; do
+  case $1 in
+    --deepaat) deepaat=$2; shift 2 ;;
+    --work) work=$2; mkdir -p "$work"; shift 2 ;;
+    -*) echo "unknown option $1" >&2; exit 1 ;;
+    *) break ;;
+  esac
+done
+[ $# -gt 0 ] || { echo "usage: scripts/bench_pose_init.sh [--deepaat BIN] [--work DIR] DIR..." >&2; exit 1; }
+export OMP_WAIT_POLICY=PASSIVE
+
+# name | mapper flags
+VARIANTS="
+GPS only (nadir, flight yaw, no outlier rejection)|--DeepAAT.pose_init gps
+GPS + averaged pair rotations|--DeepAAT.pose_init gps_rotavg
+network, its rotations trusted|--DeepAAT.pose_init network --DeepAAT.max_rotation_disagreement 0
+network, no outlier rejection|--DeepAAT.pose_init network --DeepAAT.inlier_threshold 0
+network, outlier decisions held to the end|--DeepAAT.pose_init network --DeepAAT.readmit_outliers 0
+network, rotation guard 5 deg|--DeepAAT.pose_init network --DeepAAT.max_rotation_disagreement 5
+network (default: rotation guard 10 deg)|--DeepAAT.pose_init network
+"
+echo "| set | pose init | registered | mean reproj. px | BA iterations | BA s | total s | centres vs ref. mean m | rotations vs ref. mean deg |"
+echo "|---|---|---|---|---|---|---|---|---|"
+for dir in "$@"; do
+  set_name=$(basename "$dir")
+  k=0
+  while IFS='|' read -r name flags; do
+    [ -z "$name" ] && continue
+    k=$((k + 1))
+    out=$work/$set_name/$k
+    rm -rf "$out" && mkdir -p "$out"
+    log=$out.log
+    images=()
+    [ -d "$dir/images" ] && images=(--image_path "$dir/images")
+    # shellcheck disable=SC2086
+    if ! "$deepaat" mapper --database_path "$dir/database.db" "${images[@]}" \
+        --output_path "$out" $flags > "$log" 2>&1 || [ ! -d "$out/0" ]; then
+      echo "| $set_name | $name | failed: $(grep -m1 -i error "$log" || tail -1 "$log") | | | | | | |"
+      continue
+    fi
+    registered=$(sed -n 's/^  Registered images: //p' "$log")
+    reproj=$(sed -n 's/^  Mean reprojection error: \([0-9.]*\) px/\1/p' "$log")
+    iterations=$(grep -o ', [0-9]* iterations' "$log" | awk '{s += $2} END {print s + 0}')
+    ba_s=$(awk '/^  bundle adjustment/ {print $3}' "$log")
+    total_s=$(awk '/^  total/ {print $2}' "$log")
+    agreement=$("$deepaat" evaluate --model_path "$dir/reference" --reference_path "$out/0" \
+      --json 2>/dev/null | jq -r '"\(.position_error_m.mean * 1000 | round / 1000) | \(.rotation_error_deg.mean * 1000 | round / 1000)"' ||
+      echo "n/a | n/a")
+    printf '| %s | %s | %s | %.3f | %s | %s | %s | %s |\n' "$set_name" "$name" "$registered" \
+      "$reproj" "$iterations" "$ba_s" "$total_s" "$agreement"
+  done <<< "$VARIANTS"
+done
