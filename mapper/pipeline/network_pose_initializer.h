@@ -2,9 +2,9 @@
 // Pose initialisation by the DeepAAT network: per cluster, inlier scores
 // for the observations of the cluster's tracks (>= 2 views inside it) and a
 // pose per image. Observations of tracks with a single view in the cluster
-// are not scored and stay kept. Predicted rotations that disagree with the
-// cluster's averaged pair rotations (rotation_averaging.h) are replaced,
-// so that one wrong prediction cannot break the BA.
+// are not scored and stay kept. A predicted rotation that most of its
+// image's pairs contradict is replaced by the averaged pair rotation
+// (rotation_averaging.h), so that one wrong prediction cannot break the BA.
 #include <memory>
 #include <string>
 

@@ -28,11 +28,12 @@ struct PoseInitOptions {
   float inlier_threshold = 0.5f;  // network only: inlier iff score > tau
   int num_threads = -1;          // <= 0: all cores
   RotationAveragingOptions rotation_averaging;  // gps_rotavg, and network checks
-  // Network only: rotations are checked against the cluster's averaged
-  // relative rotations, carried into the network's frame (AlignToFrameOf);
-  // an image whose predicted rotation differs by more than this takes the
-  // averaged one (<= 0: no check). The guard is for gross failures: below
-  // ~10 deg the pair rotations of weak images are no better than the
+  // Network only: each predicted rotation is checked against the relative
+  // rotations of its image's pairs (RotationsSupportedByPairs); an image
+  // whose pairs mostly, and at least twice, disagree by more than this takes
+  // the averaged pair rotation carried into the network's frame
+  // (AlignToFrameOf; <= 0: no check). The guard is for gross failures:
+  // below ~10 deg the pair rotations of weak images are no better than the
   // network's, and swapping a few of them in hurts (docs/benchmarks.md).
   double max_rotation_disagreement_deg = 10.0;
 };

@@ -59,13 +59,14 @@ bool EstimatePlanarPose(const std::vector<cv::Point2d>& points1,
   double best = -1.0;
   for (const int s : visible) {
     const double facing = std::abs(normals[s].at<double>(2));
-    if (facing > best) {
+    const double length = cv::norm(translations[s]);
+    if (facing > best && length > 0) {  // no baseline: no direction to keep
       best = facing;
       pose->R = rotations[s];
-      pose->t = translations[s] / cv::norm(translations[s]);
+      pose->t = translations[s] / length;
     }
   }
-  return best >= 0.0 && cv::norm(translations[0]) > 0;
+  return best >= 0.0;
 }
 
 bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,

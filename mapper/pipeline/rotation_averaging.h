@@ -42,8 +42,8 @@ std::vector<std::vector<uint32_t>> BuildImageTrackIndex(const Scene& scene);
 // Relative pose of two images of a cluster from their common tracks.
 struct RelativePose {
   uint32_t i = 0, j = 0;  // cluster-local image indices
-  Eigen::Matrix3d R_ij;   // R_j = R_ij R_i
-  Eigen::Vector3d t_ij;   // unit; c_i in camera j coordinates (direction)
+  Eigen::Matrix3d R_ij = Eigen::Matrix3d::Identity();  // R_j = R_ij R_i
+  Eigen::Vector3d t_ij = Eigen::Vector3d::Zero();  // unit; c_i in camera j coordinates
   int num_inliers = 0;
 };
 

@@ -196,7 +196,9 @@ TEST(RotationGuard, AlignsEachComponentToTheTargetsFrameIgnoringOutliers) {
   const std::vector<Eigen::Matrix3d> aligned = AlignToFrameOf(averaged, component, target, 10.0);
   for (int k = 0; k < 8; ++k) {
     EXPECT_LT(RotationAngleDeg(aligned[k], averaged[k] * (k < 5 ? Q0 : Q1)), 1e-4) << k;
-    if (k != 2) EXPECT_LT(RotationAngleDeg(aligned[k], target[k]), 1e-4) << k;
+    if (k != 2) {
+      EXPECT_LT(RotationAngleDeg(aligned[k], target[k]), 1e-4) << k;
+    }
   }
   EXPECT_NEAR(RotationAngleDeg(aligned[2], target[2]), 0.7 * 180 / M_PI, 1e-4);
   EXPECT_LT(RotationAngleDeg(aligned[8], target[8]), 1e-4);  // unreached: kept
