@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 
+#include "network/cpu_threads.h"
 #include "network/model.h"
 #include "network/tensors.h"
 #include "network/weights.h"
@@ -26,7 +27,7 @@ Network& Network::operator=(Network&&) noexcept = default;
 std::string Network::Describe() const { return impl_->model->options().Describe(); }
 
 ClusterPrediction Network::Predict(const ClusterInput& input) const {
-  torch::set_num_threads(options_.num_threads);
+  SetCpuThreads(options_.num_threads);
   c10::InferenceMode inference_mode;
   const ModelInput model_input = ToModelInput(input, impl_->metadata.descriptor_scale);
   const ModelOutput output = impl_->model->forward(model_input);

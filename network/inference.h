@@ -18,7 +18,7 @@
 namespace deepaat {
 
 struct NetworkOptions {
-  int num_threads = 2;           // torch::set_num_threads
+  int num_threads = 2;           // SetCpuThreads (cpu_threads.h)
   float inlier_threshold = 0.5f;  // tau: inlier iff score > tau
 };
 

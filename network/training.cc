@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "colmap_ext/error.h"
+#include "network/cpu_threads.h"
 #include "network/tensors.h"
 #include "network/weights.h"
 
@@ -144,7 +145,7 @@ void SaveCheckpoint(DeepAATModel model, torch::optim::Adam& optimizer, int step,
 void Train(const TrainOptions& options) {
   if (options.train_dirs.empty()) throw Error("train: no --train blocks given");
   if (options.output_path.empty()) throw Error("train: --output_path is required");
-  torch::set_num_threads(options.num_threads);
+  SetCpuThreads(options.num_threads);
   torch::manual_seed(options.seed);
   const std::string checkpoint =
       options.checkpoint_path.empty() ? options.output_path + ".ckpt" : options.checkpoint_path;

@@ -126,7 +126,6 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
   ba.refine_focal_length = refine_focal != 0;
   ba.refine_principal_point = refine_principal != 0;
   ba.refine_extra_params = refine_extra != 0;
-  options.initial.bundle_adjustment = ba;
   options.use_gps_prior = use_gps_prior != 0;
   options.readmit_outliers = readmit_outliers != 0;
   options.refinement.triangulation.max_reproj_error_px = options.refinement.max_reproj_error_px;

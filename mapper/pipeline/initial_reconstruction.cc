@@ -17,6 +17,12 @@ InitialReconstructionOptions::InitialReconstructionOptions() {
   triangulation.max_reproj_error_px = 1e4;
   triangulation.min_tri_angle_deg = 1.0;
   triangulation.robust = false;
+  // The coarse rounds only bring the poses within a pixel or two of the
+  // global BA's basin: a smaller subset and a looser stop (the global BA
+  // converges fully). odm_test_data: coarse rounds 2.2 s -> 0.4 s.
+  bundle_adjustment.max_points_per_image = 80;
+  bundle_adjustment.max_observations_per_point = 6;
+  bundle_adjustment.rms_tolerance_px = 0.02;
 }
 
 double MedianPointError(SparseModel* model) {

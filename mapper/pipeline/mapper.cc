@@ -89,6 +89,14 @@ void MapperOptions::Propagate(double gps_prior_sigma_m) {
   refinement.bundle_adjustment.num_threads = num_threads;
   initial.bundle_adjustment.gps_sigma_m = gps_prior_sigma_m;
   refinement.bundle_adjustment.gps_sigma_m = gps_prior_sigma_m;
+  const BundleAdjustmentOptions& global = refinement.bundle_adjustment;
+  BundleAdjustmentOptions& coarse = initial.bundle_adjustment;
+  coarse.loss_function = global.loss_function;
+  coarse.refine_focal_length = global.refine_focal_length;
+  coarse.refine_principal_point = global.refine_principal_point;
+  coarse.refine_extra_params = global.refine_extra_params;
+  coarse.dense_max_images = global.dense_max_images;
+  coarse.sparse_max_images = global.sparse_max_images;
 }
 
 MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& paths) {

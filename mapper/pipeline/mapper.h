@@ -47,7 +47,9 @@ struct MapperOptions {
   // Propagates to the scene loader, network, triangulation and BA.
   int num_threads = -1;
 
-  // Copies num_threads and the GPS sigma into the stage options.
+  // Copies num_threads and the GPS sigma into the stage options, and the
+  // global BA's loss function, refined intrinsics and solver choice into the
+  // coarse rounds' (whose subset and stop are their own).
   void Propagate(double gps_prior_sigma_m);
 };
 

@@ -34,16 +34,13 @@ struct PlanarPose {
   int num_inliers = 0;
 };
 
-// Homography by RANSAC, decomposed (K = I); of the solutions that keep the
-// inliers in front of both cameras, the one whose plane normal is closest
-// to the first camera's optical axis (ground below a near-nadir camera).
-bool EstimatePlanarPose(const std::vector<cv::Point2d>& points1,
-                        const std::vector<cv::Point2d>& points2, double threshold,
-                        int max_iterations, PlanarPose* pose) {
-  cv::Mat mask;
-  const cv::Mat H =
-      cv::findHomography(points1, points2, cv::RANSAC, threshold, mask, max_iterations, 0.999);
-  if (H.empty()) return false;
+// Pose from a homography of normalised points (K = I): of the
+// decompositions that keep the inliers (mask) in front of both cameras, the
+// one whose plane normal is closest to the first camera's optical axis
+// (ground below a near-nadir camera).
+bool PoseFromHomography(const cv::Mat& H, const std::vector<cv::Point2d>& points1,
+                        const std::vector<cv::Point2d>& points2, const cv::Mat& mask,
+                        PlanarPose* pose) {
   pose->num_inliers = cv::countNonZero(mask);
   std::vector<cv::Mat> rotations, translations, normals;
   cv::decomposeHomographyMat(H, cv::Mat::eye(3, 3, CV_64F), rotations, translations, normals);
@@ -69,9 +66,71 @@ bool EstimatePlanarPose(const std::vector<cv::Point2d>& points1,
   return best >= 0.0;
 }
 
+// Homography by RANSAC, then its pose.
+bool EstimatePlanarPose(const std::vector<cv::Point2d>& points1,
+                        const std::vector<cv::Point2d>& points2, double threshold,
+                        int max_iterations, PlanarPose* pose) {
+  cv::Mat mask;
+  const cv::Mat H =
+      cv::findHomography(points1, points2, cv::RANSAC, threshold, mask, max_iterations, 0.999);
+  return !H.empty() && PoseFromHomography(H, points1, points2, mask, pose);
+}
+
+// Pixels -> ImageToCam coordinates of a camera without distortion.
+Eigen::Matrix3d CalibrationMatrix(const Camera& camera) {
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  const std::vector<int> focal = camera.FocalLengthIdxs(), principal = camera.PrincipalPointIdxs();
+  K(0, 0) = camera.params[focal.front()];
+  K(1, 1) = camera.params[focal.back()];
+  K(0, 2) = camera.params[principal[0]];
+  K(1, 2) = camera.params[principal[1]];
+  return K;
+}
+
+// Pose from the matcher's pixel homography, carried to normalised points
+// (exact for the distortion-free prior cameras a database starts with).
+bool StoredPlanarPose(const Eigen::Matrix3d& H_pixels, const Camera& camera1,
+                      const Camera& camera2, const std::vector<cv::Point2d>& points1,
+                      const std::vector<cv::Point2d>& points2, double threshold,
+                      PlanarPose* pose) {
+  const Eigen::Matrix3d H =
+      CalibrationMatrix(camera2).inverse() * H_pixels * CalibrationMatrix(camera1);
+  cv::Mat mask(static_cast<int>(points1.size()), 1, CV_8U);
+  for (size_t k = 0; k < points1.size(); ++k) {
+    const Eigen::Vector2d mapped = (H * Eigen::Vector3d(points1[k].x, points1[k].y, 1.0)).hnormalized();
+    mask.at<uchar>(static_cast<int>(k)) =
+        (mapped - Eigen::Vector2d(points2[k].x, points2[k].y)).norm() <= threshold;
+  }
+  cv::Mat H_cv;
+  cv::eigen2cv(H, H_cv);
+  return PoseFromHomography(H_cv, points1, points2, mask, pose);
+}
+
+// A cluster pair: cluster-local indices i < j and the scene's pair.
+struct SelectedPair {
+  uint32_t i = 0, j = 0;
+  const ImagePair* pair = nullptr;
+};
+
+// Correspondences with a Sampson distance to E below threshold (normalised
+// image units), as recoverPose's mask.
+cv::Mat SampsonInlierMask(const Eigen::Matrix3d& E, const std::vector<cv::Point2d>& points1,
+                          const std::vector<cv::Point2d>& points2, double threshold) {
+  cv::Mat mask(static_cast<int>(points1.size()), 1, CV_8U);
+  for (size_t k = 0; k < points1.size(); ++k) {
+    const Eigen::Vector3d x1(points1[k].x, points1[k].y, 1.0), x2(points2[k].x, points2[k].y, 1.0);
+    const Eigen::Vector3d Ex1 = E * x1, Etx2 = E.transpose() * x2;
+    const double numerator = x2.dot(Ex1);
+    const double denominator = Ex1.head<2>().squaredNorm() + Etx2.head<2>().squaredNorm();
+    mask.at<uchar>(static_cast<int>(k)) =
+        denominator > 0 && numerator * numerator <= threshold * threshold * denominator;
+  }
+  return mask;
+}
+
 bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
-                          uint32_t image1, uint32_t image2, const RotationAveragingOptions& options,
-                          RelativePose* pose) {
+                          uint32_t image1, uint32_t image2, const ImagePair& pair,
+                          const RotationAveragingOptions& options, RelativePose* pose) {
   const auto& tracks1 = image_tracks[image1];
   const auto& tracks2 = image_tracks[image2];
   std::vector<uint32_t> common;
@@ -88,20 +147,44 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
     points2.emplace_back(x2.x(), x2.y());
   }
   const double focal = 0.5 * (camera1.MeanFocalLength() + camera2.MeanFocalLength());
-  cv::Mat mask;
-  const cv::Mat E = cv::findEssentialMat(points1, points2, 1.0, cv::Point2d(0, 0), cv::RANSAC,
-                                         0.999, options.ransac_threshold_px / focal, mask);
-  if (E.rows != 3 || E.cols != 3) return false;  // several solutions or none
+  const double threshold = options.ransac_threshold_px / focal;
+  // The matcher already ran RANSAC on this pair and decided whether it is
+  // planar; its stored geometry saves repeating RANSAC here.
+  const bool forward = pair.image_index1 == image1;
+  const bool planar_config = pair.config == TwoViewConfig::kPlanar ||
+                             pair.config == TwoViewConfig::kPlanarOrPanoramic;
   cv::Mat R, t;
-  const int inliers = cv::recoverPose(E, points1, points2, R, t, 1.0, cv::Point2d(0, 0), mask);
-  if (inliers < options.min_pair_inliers) return false;
-  PlanarPose planar;
-  if (EstimatePlanarPose(points1, points2, options.ransac_threshold_px / focal,
-                         options.homography_ransac_iterations, &planar) &&
-      planar.num_inliers >= options.min_planar_inlier_ratio * inliers) {
+  int inliers = 0;
+  if (options.use_stored_geometry && planar_config && !pair.H.isZero()) {
+    PlanarPose planar;
+    const Eigen::Matrix3d H = forward ? pair.H : Eigen::Matrix3d(pair.H.inverse());
+    if (!StoredPlanarPose(H, camera1, camera2, points1, points2, threshold, &planar)) return false;
     R = planar.R;
     t = planar.t;
+    inliers = planar.num_inliers;
+  } else if (options.use_stored_geometry && pair.config == TwoViewConfig::kCalibrated &&
+             !pair.E.isZero()) {
+    const Eigen::Matrix3d E = forward ? pair.E : Eigen::Matrix3d(pair.E.transpose());
+    cv::Mat E_cv;
+    cv::eigen2cv(E, E_cv);
+    cv::Mat mask = SampsonInlierMask(E, points1, points2, threshold);
+    inliers = cv::recoverPose(E_cv, points1, points2, R, t, 1.0, cv::Point2d(0, 0), mask);
+  } else {
+    cv::Mat mask;
+    const cv::Mat E = cv::findEssentialMat(points1, points2, 1.0, cv::Point2d(0, 0), cv::RANSAC,
+                                           0.999, threshold, mask);
+    if (E.rows != 3 || E.cols != 3) return false;  // several solutions or none
+    inliers = cv::recoverPose(E, points1, points2, R, t, 1.0, cv::Point2d(0, 0), mask);
+    PlanarPose planar;
+    if (inliers >= options.min_pair_inliers &&
+        EstimatePlanarPose(points1, points2, threshold, options.homography_ransac_iterations,
+                           &planar) &&
+        planar.num_inliers >= options.min_planar_inlier_ratio * inliers) {
+      R = planar.R;
+      t = planar.t;
+    }
   }
+  if (inliers < options.min_pair_inliers) return false;
   cv::cv2eigen(R, pose->R_ij);
   Eigen::Vector3d t_eigen;
   cv::cv2eigen(t, t_eigen);
@@ -111,28 +194,37 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
 }
 
 // Pairs of the cluster: for each image its strongest verified pairs.
-std::vector<std::pair<uint32_t, uint32_t>> SelectPairs(const Scene& scene,
-                                                       const std::vector<uint32_t>& cluster,
-                                                       int max_pairs_per_image) {
+std::vector<SelectedPair> SelectPairs(const Scene& scene, const std::vector<uint32_t>& cluster,
+                                      int max_pairs_per_image) {
   std::unordered_map<uint32_t, uint32_t> local;
   for (size_t k = 0; k < cluster.size(); ++k) local[cluster[k]] = uint32_t(k);
-  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> by_image(cluster.size());  // (weight, other)
-  for (const ImagePair& pair : scene.image_pairs) {
+  // Per image: (weight, index into scene.image_pairs).
+  std::vector<std::vector<std::pair<uint32_t, size_t>>> by_image(cluster.size());
+  for (size_t p = 0; p < scene.image_pairs.size(); ++p) {
+    const ImagePair& pair = scene.image_pairs[p];
     const auto a = local.find(pair.image_index1), b = local.find(pair.image_index2);
     if (a == local.end() || b == local.end()) continue;
-    by_image[a->second].push_back({pair.num_inliers, b->second});
-    by_image[b->second].push_back({pair.num_inliers, a->second});
+    by_image[a->second].push_back({pair.num_inliers, p});
+    by_image[b->second].push_back({pair.num_inliers, p});
   }
-  std::vector<std::pair<uint32_t, uint32_t>> pairs;
-  for (uint32_t k = 0; k < cluster.size(); ++k) {
-    auto& list = by_image[k];
+  std::vector<size_t> chosen;
+  for (auto& list : by_image) {
     std::sort(list.rbegin(), list.rend());
     for (size_t n = 0; n < list.size() && n < size_t(max_pairs_per_image); ++n) {
-      pairs.push_back({std::min(k, list[n].second), std::max(k, list[n].second)});
+      chosen.push_back(list[n].second);
     }
   }
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  std::sort(chosen.begin(), chosen.end());
+  chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
+  std::vector<SelectedPair> pairs;
+  for (size_t p : chosen) {
+    const ImagePair& pair = scene.image_pairs[p];
+    const uint32_t a = local.at(pair.image_index1), b = local.at(pair.image_index2);
+    pairs.push_back({std::min(a, b), std::max(a, b), &pair});
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const SelectedPair& x, const SelectedPair& y) {
+    return std::make_pair(x.i, x.j) < std::make_pair(y.i, y.j);
+  });
   return pairs;
 }
 
@@ -228,10 +320,10 @@ std::vector<RelativePose> EstimateClusterRelativePoses(
   for (int w = 0; w < num_threads; ++w) {
     workers.emplace_back([&] {
       for (size_t p = next++; p < pairs.size(); p = next++) {
-        estimated[p].i = pairs[p].first;
-        estimated[p].j = pairs[p].second;
-        ok[p] = EstimateRelativePose(scene, image_tracks, cluster[pairs[p].first],
-                                     cluster[pairs[p].second], options, &estimated[p]);
+        estimated[p].i = pairs[p].i;
+        estimated[p].j = pairs[p].j;
+        ok[p] = EstimateRelativePose(scene, image_tracks, cluster[pairs[p].i],
+                                     cluster[pairs[p].j], *pairs[p].pair, options, &estimated[p]);
       }
     });
   }

@@ -1,9 +1,10 @@
 #pragma once
 // Rotations of a cluster's images from its verified pairs, for
 // initialisations that have GPS centres but no reliable rotations:
-// relative rotations and translation directions per pair (essential matrix
-// by RANSAC on the pair's track correspondences, cheirality by
-// recoverPose; the homography's decomposition for planar pairs), propagated along a maximum spanning tree, refined by
+// relative rotations and translation directions per pair (the matcher's
+// essential matrix from the database, or one by RANSAC on the pair's track
+// correspondences; cheirality by recoverPose; the homography's decomposition
+// for planar pairs), propagated along a maximum spanning tree, refined by
 // robust chordal averaging, and finally rotated into ENU by aligning the
 // pairs' translation directions with their GPS baselines (plus a weak
 // "views look down" prior for single-strip blocks).
@@ -28,6 +29,10 @@ struct RotationAveragingOptions {
   // relief would otherwise run RANSAC's full default budget for nothing
   // (2,000 iterations doubled the pose initialisation of a 250-image block).
   int homography_ransac_iterations = 200;
+  // Take the matcher's essential matrix and planar verdict from the
+  // database (two_view_geometries) instead of re-estimating them by RANSAC
+  // where it stored a calibrated or planar geometry.
+  bool use_stored_geometry = true;
   int num_refinement_iterations = 10;
   double max_residual_deg = 10.0;     // edges disagreeing more are ignored
   double min_gps_baseline_m = 1.0;    // pairs shorter than this do not align

@@ -30,6 +30,11 @@ struct ImagePair {
   uint32_t image_index1 = 0;  // into Scene::images
   uint32_t image_index2 = 0;
   uint32_t num_inliers = 0;
+  // The matcher's two-view geometry (x2^T E x1 = 0 on ImageToCam points;
+  // H maps pixels of image 1 to image 2); zero where it stored none.
+  TwoViewConfig config = TwoViewConfig::kUndefined;
+  Eigen::Matrix3d E = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
 };
 
 struct TrackObservation {

@@ -179,6 +179,9 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
     pair.image_index1 = it1->second;
     pair.image_index2 = it2->second;
     pair.num_inliers = static_cast<uint32_t>(geometry.inlier_matches.rows());
+    pair.config = geometry.config;
+    pair.E = geometry.E;
+    pair.H = geometry.H;
     scene.image_pairs.push_back(pair);
     pair_matches.push_back(std::move(geometry.inlier_matches));
   }

@@ -7,6 +7,9 @@
 #include <iostream>
 #include <numeric>
 
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
 #include "mapper/sim/ground_truth.h"
 #include "mapper/sim/gps_model.h"
 #include "mapper/sim/matching.h"
@@ -208,17 +211,45 @@ TwoViewGeometry SurveyTwoViewGeometry(const SimulatedSurvey& survey, const Simul
   geometry.image_id1 = survey.images[pair.image_index1].image_id;
   geometry.image_id2 = survey.images[pair.image_index2].image_id;
   if (pair.verified.rows() == 0) return geometry;  // config UNDEFINED, as COLMAP leaves failures
-  geometry.config = TwoViewConfig::kCalibrated;
   geometry.inlier_matches = pair.verified;
-  geometry.E = EssentialMatrix(survey.images[pair.image_index1].pose,
-                               survey.images[pair.image_index2].pose);
+  // Estimated from the noisy verified matches with the prior camera as
+  // COLMAP's matcher does (RANSAC, 4 px, planar if the homography explains
+  // more than 80 % of the essential matrix's inliers), never copied from
+  // the true relative pose.
+  const Camera& camera = survey.prior_camera;
+  std::vector<cv::Point2d> x1, x2;
+  for (Eigen::Index r = 0; r < pair.verified.rows(); ++r) {
+    const SimKeypoint& k1 = survey.images[pair.image_index1].keypoints[pair.verified(r, 0)];
+    const SimKeypoint& k2 = survey.images[pair.image_index2].keypoints[pair.verified(r, 1)];
+    const Eigen::Vector2d n1 = camera.ImageToCam(Eigen::Vector2d(k1.x, k1.y));
+    const Eigen::Vector2d n2 = camera.ImageToCam(Eigen::Vector2d(k2.x, k2.y));
+    x1.emplace_back(n1.x(), n1.y());
+    x2.emplace_back(n2.x(), n2.y());
+  }
+  const double threshold = 4.0 / camera.MeanFocalLength();
+  cv::Mat e_mask, h_mask;
+  const cv::Mat E = cv::findEssentialMat(x1, x2, 1.0, cv::Point2d(0, 0), cv::RANSAC, 0.999,
+                                         threshold, e_mask);
+  const cv::Mat H = cv::findHomography(x1, x2, cv::RANSAC, threshold, h_mask, 2000, 0.999);
+  geometry.config = TwoViewConfig::kCalibrated;
+  if (E.rows >= 3 && E.cols == 3 && !H.empty()) {
+    cv::cv2eigen(E.rowRange(0, 3), geometry.E);  // several solutions: the first
+    Eigen::Matrix3d H_normalised;
+    cv::cv2eigen(H, H_normalised);
+    geometry.config = cv::countNonZero(h_mask) > 0.8 * cv::countNonZero(e_mask)
+                          ? TwoViewConfig::kPlanarOrPanoramic
+                          : TwoViewConfig::kCalibrated;
+    geometry.H = H_normalised;  // carried to pixels below
+  }
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-  K(0, 0) = K(1, 1) = survey.prior_camera.params[0];
-  K(0, 2) = survey.prior_camera.params[1];
-  K(1, 2) = survey.prior_camera.params[2];
+  K(0, 0) = K(1, 1) = camera.params[0];
+  K(0, 2) = camera.params[1];
+  K(1, 2) = camera.params[2];
   const Eigen::Matrix3d K_inv = K.inverse();
+  geometry.H = K * geometry.H * K_inv;
+  if (geometry.H(2, 2) != 0) geometry.H /= geometry.H(2, 2);
   geometry.F = K_inv.transpose() * geometry.E * K_inv;
-  geometry.F /= geometry.F.norm();
+  if (geometry.F.norm() > 0) geometry.F /= geometry.F.norm();
   return geometry;
 }
 

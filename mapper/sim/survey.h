@@ -99,8 +99,10 @@ SimulatedSurvey SimulateSurvey(const SimulationOptions& options);
 // (x, y, a11, a12, a21, a22) like SIFT, and 128-d uint8 descriptors.
 FeatureKeypoints SurveyKeypoints(const SimulatedSurvey& survey, size_t image_index);
 
-// Essential and fundamental matrices of a pair from the true relative pose
-// (F with the database's prior camera), config CALIBRATED if verified.
+// Two-view geometry of a verified pair as a matcher would store it: E, H
+// (pixels) and F estimated from the noisy verified matches with the
+// database's prior camera; config PLANAR_OR_PANORAMIC when H explains most
+// of E's inliers, else CALIBRATED.
 TwoViewGeometry SurveyTwoViewGeometry(const SimulatedSurvey& survey, const SimulatedPair& pair);
 
 // `matches` table rows: verified and rejected, sorted by keypoint in image 1.

@@ -40,6 +40,28 @@ class TextFile {
   FILE* file_;
 };
 
+// Items [0, n) in batches: prepare(batch size), then compute(item, slot)
+// on num_threads threads, then write(item, slot) in order on this thread;
+// progress(items done) every 16 batches and at the end.
+template <typename Prepare, typename Compute, typename Write, typename Progress>
+void InParallelBatches(size_t n, int num_threads, Prepare prepare, Compute compute, Write write,
+                       Progress progress) {
+  const size_t batch = 64;
+  prepare(batch);
+  for (size_t begin = 0; begin < n; begin += batch) {
+    const size_t end = std::min(n, begin + batch);
+    std::vector<std::thread> threads;
+    for (int thread = 0; thread < num_threads; ++thread) {
+      threads.emplace_back([&, thread]() {
+        for (size_t i = begin + thread; i < end; i += num_threads) compute(i, i - begin);
+      });
+    }
+    for (std::thread& thread : threads) thread.join();
+    for (size_t i = begin; i < end; ++i) write(i, i - begin);
+    if (end == n || (end / batch) % 16 == 0) progress(end);
+  }
+}
+
 void WriteDatabase(const SimulatedSurvey& survey, const std::string& path, bool verbose) {
   DatabaseWriter writer(path);
   Camera camera = survey.prior_camera;
@@ -56,37 +78,47 @@ void WriteDatabase(const SimulatedSurvey& survey, const std::string& path, bool 
     row.position_prior = prior;
     writer.WriteImage(row);
   }
-  // Descriptors are generated in parallel batches, written in order.
-  const size_t batch = 64;
+  // Rows are computed in parallel batches and written in order (SQLite
+  // takes one writer).
   const int num_threads = std::max(1, survey.options.num_threads);
-  std::vector<FeatureKeypoints> keypoints(batch);
-  std::vector<FeatureDescriptors> descriptors(batch);
-  for (size_t begin = 0; begin < survey.images.size(); begin += batch) {
-    const size_t end = std::min(survey.images.size(), begin + batch);
-    std::vector<std::thread> threads;
-    for (int thread = 0; thread < num_threads; ++thread) {
-      threads.emplace_back([&, thread]() {
-        for (size_t i = begin + thread; i < end; i += num_threads) {
-          keypoints[i - begin] = SurveyKeypoints(survey, i);
-          descriptors[i - begin] = SurveyDescriptors(survey, i);
+  std::vector<FeatureKeypoints> keypoints;
+  std::vector<FeatureDescriptors> descriptors;
+  InParallelBatches(
+      survey.images.size(), num_threads,
+      [&](size_t batch_size) {
+        keypoints.resize(batch_size);
+        descriptors.resize(batch_size);
+      },
+      [&](size_t i, size_t slot) {
+        keypoints[slot] = SurveyKeypoints(survey, i);
+        descriptors[slot] = SurveyDescriptors(survey, i);
+      },
+      [&](size_t i, size_t slot) {
+        writer.WriteKeypoints(survey.images[i].image_id, keypoints[slot]);
+        writer.WriteDescriptors(survey.images[i].image_id, descriptors[slot]);
+      },
+      [&](size_t done) {
+        if (verbose) {
+          std::cout << "simulate: wrote features of " << done << "/" << survey.images.size()
+                    << " images" << std::endl;
         }
       });
-    }
-    for (std::thread& thread : threads) thread.join();
-    for (size_t i = begin; i < end; ++i) {
-      writer.WriteKeypoints(survey.images[i].image_id, keypoints[i - begin]);
-      writer.WriteDescriptors(survey.images[i].image_id, descriptors[i - begin]);
-    }
-    if (verbose && (end == survey.images.size() || (end / batch) % 16 == 0)) {
-      std::cout << "simulate: wrote features of " << end << "/" << survey.images.size()
-                << " images" << std::endl;
-    }
-  }
-  for (const SimulatedPair& pair : survey.pairs) {
-    writer.WriteMatches(survey.images[pair.image_index1].image_id,
-                        survey.images[pair.image_index2].image_id, PutativeMatches(pair));
-    writer.WriteTwoViewGeometry(SurveyTwoViewGeometry(survey, pair));
-  }
+  std::vector<TwoViewGeometry> geometries;
+  InParallelBatches(
+      survey.pairs.size(), num_threads, [&](size_t batch_size) { geometries.resize(batch_size); },
+      [&](size_t p, size_t slot) { geometries[slot] = SurveyTwoViewGeometry(survey, survey.pairs[p]); },
+      [&](size_t p, size_t slot) {
+        const SimulatedPair& pair = survey.pairs[p];
+        writer.WriteMatches(survey.images[pair.image_index1].image_id,
+                            survey.images[pair.image_index2].image_id, PutativeMatches(pair));
+        writer.WriteTwoViewGeometry(geometries[slot]);
+      },
+      [&](size_t done) {
+        if (verbose) {
+          std::cout << "simulate: wrote matches of " << done << "/" << survey.pairs.size()
+                    << " pairs" << std::endl;
+        }
+      });
   writer.Commit();
 }
 

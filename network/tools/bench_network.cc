@@ -12,6 +12,7 @@
 #include <random>
 
 #include "colmap_ext/error.h"
+#include "network/cpu_threads.h"
 #include "network/inference.h"
 #include "network/model.h"
 #include "network/tensors.h"
@@ -114,7 +115,7 @@ void BenchBlock(const Network& network, const std::string& dir, int num_clusters
 
 // Forward time of a random 130-image cluster with `nnz` observations.
 void BenchSpeed(const std::string& weights, int num_threads, int64_t nnz) {
-  torch::set_num_threads(num_threads);
+  SetCpuThreads(num_threads);
   DeepAATModel model = LoadWeights(weights);
   const int64_t m = 130, n = nnz / 6;
   torch::manual_seed(0);

@@ -88,10 +88,44 @@ SparseModel TwoComponentModel() {
   return model;
 }
 
+// What the pairs of PairRotationErrors carry from the "matcher".
+enum class StoredGeometry { kNone, kEssential, kHomography };
+
+// The true two-view geometry of images i, j as a matcher stores it: E (x_j^T
+// E x_i = 0 on ImageToCam points), or the pixel homography of the ground
+// plane z = ground_z.
+void StoreTrueGeometry(const test::SyntheticScene& synthetic, StoredGeometry kind,
+                       double ground_z, ImagePair* pair) {
+  const ImagePose& a = synthetic.poses[pair->image_index1];
+  const ImagePose& b = synthetic.poses[pair->image_index2];
+  const Eigen::Matrix3d R = b.R * a.R.transpose();
+  const Eigen::Vector3d t = b.t - R * a.t;
+  if (kind == StoredGeometry::kEssential) {
+    pair->config = TwoViewConfig::kCalibrated;
+    Eigen::Matrix3d skew;
+    skew << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+    pair->E = skew * R;
+  } else {
+    pair->config = TwoViewConfig::kPlanarOrPanoramic;
+    const Eigen::Vector3d n = a.R * Eigen::Vector3d::UnitZ();  // plane normal, camera a
+    const double d = ground_z + n.dot(a.t);                    // n^T X_a = d on the plane
+    const Camera& camera = synthetic.scene.cameras.front();
+    Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+    K(0, 0) = K(1, 1) = camera.params[0];
+    K(0, 2) = camera.params[1];
+    K(1, 2) = camera.params[2];
+    pair->H = K * (R + t * n.transpose() / d) * K.inverse();
+  }
+}
+
 // Relative rotations of every pair of `synthetic` against the truth (deg).
+// Pairs alternate their stored order (image_index1 > image_index2 for
+// every other pair), as the scene's pairs follow image ids.
 std::vector<double> PairRotationErrors(const test::SyntheticScene& synthetic,
-                                       const RotationAveragingOptions& options) {
+                                       const RotationAveragingOptions& options,
+                                       StoredGeometry stored = StoredGeometry::kNone) {
   Scene scene = synthetic.scene;
+  const double ground_z = synthetic.ground_truth.points3D.front().xyz.z();
   const auto image_tracks = BuildImageTrackIndex(scene);
   for (uint32_t i = 0; i < scene.images.size(); ++i) {
     for (uint32_t j = i + 1; j < scene.images.size(); ++j) {
@@ -99,7 +133,14 @@ std::vector<double> PairRotationErrors(const test::SyntheticScene& synthetic,
       std::set_intersection(image_tracks[i].begin(), image_tracks[i].end(),
                             image_tracks[j].begin(), image_tracks[j].end(),
                             std::back_inserter(common));
-      if (common.size() >= 50) scene.image_pairs.push_back({i, j, uint32_t(common.size())});
+      if (common.size() < 50) continue;
+      ImagePair pair;
+      const bool reversed = scene.image_pairs.size() % 2 == 1;
+      pair.image_index1 = reversed ? j : i;
+      pair.image_index2 = reversed ? i : j;
+      pair.num_inliers = uint32_t(common.size());
+      if (stored != StoredGeometry::kNone) StoreTrueGeometry(synthetic, stored, ground_z, &pair);
+      scene.image_pairs.push_back(pair);
     }
   }
   std::vector<uint32_t> cluster(scene.images.size());
@@ -117,15 +158,20 @@ double Median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
+// A 3 x 5 block over terrain of the given relief.
+test::SyntheticScene SmallBlock(double terrain_amplitude_m) {
+  test::SyntheticSceneOptions options;
+  options.terrain_amplitude_m = terrain_amplitude_m;
+  options.num_strips = 3;
+  options.images_per_strip = 5;
+  options.num_points = 1500;
+  return test::MakeSyntheticScene(options);
+}
+
 TEST(PairRotations, FlatGroundSeenFromAboveGivesTheTrueRelativeRotations) {
   // A planar scene: the essential matrix has a second, wrong decomposition
   // there; the homography path must pick the ground plane.
-  test::SyntheticSceneOptions flat;
-  flat.terrain_amplitude_m = 0.0;
-  flat.num_strips = 3;
-  flat.images_per_strip = 5;
-  flat.num_points = 1500;
-  const test::SyntheticScene flat_scene = test::MakeSyntheticScene(flat);
+  const test::SyntheticScene flat_scene = SmallBlock(0.0);
   const std::vector<double> errors = PairRotationErrors(flat_scene, RotationAveragingOptions());
   ASSERT_GE(errors.size(), 40u);
   EXPECT_LT(Median(errors), 0.5);
@@ -138,13 +184,35 @@ TEST(PairRotations, FlatGroundSeenFromAboveGivesTheTrueRelativeRotations) {
 
   // With relief the homography explains too few matches: the essential
   // matrix serves, as accurate as these short baselines allow.
-  test::SyntheticSceneOptions hilly = flat;
-  hilly.terrain_amplitude_m = 15.0;
   const std::vector<double> hilly_errors =
-      PairRotationErrors(test::MakeSyntheticScene(hilly), RotationAveragingOptions());
+      PairRotationErrors(SmallBlock(15.0), RotationAveragingOptions());
   ASSERT_GE(hilly_errors.size(), 40u);
   EXPECT_LT(Median(hilly_errors), 1.5);
   EXPECT_LT(*std::max_element(hilly_errors.begin(), hilly_errors.end()), 6.0);
+}
+
+TEST(PairRotations, TheMatchersStoredGeometryIsUsedInEitherPairOrder) {
+  // With the exact geometry stored, the stored path must return the true
+  // rotations for pairs stored as (i, j) and as (j, i); a wrong
+  // orientation (E not transposed, H not inverted) would give the inverse
+  // rotation, degrees off.
+  const test::SyntheticScene hilly_scene = SmallBlock(15.0);
+  const std::vector<double> essential =
+      PairRotationErrors(hilly_scene, RotationAveragingOptions(), StoredGeometry::kEssential);
+  ASSERT_GE(essential.size(), 40u);
+  EXPECT_LT(*std::max_element(essential.begin(), essential.end()), 0.01);
+
+  const std::vector<double> planar =
+      PairRotationErrors(SmallBlock(0.0), RotationAveragingOptions(), StoredGeometry::kHomography);
+  ASSERT_GE(planar.size(), 40u);
+  EXPECT_LT(*std::max_element(planar.begin(), planar.end()), 0.01);
+
+  // Off, the same pairs go through RANSAC (noisy keypoints: not exact).
+  RotationAveragingOptions ransac;
+  ransac.use_stored_geometry = false;
+  const std::vector<double> estimated =
+      PairRotationErrors(hilly_scene, ransac, StoredGeometry::kEssential);
+  EXPECT_GT(*std::max_element(estimated.begin(), estimated.end()), 0.01);
 }
 
 TEST(RotationGuard, ARotationMostOfItsPairsContradictIsUnsupported) {

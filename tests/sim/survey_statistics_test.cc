@@ -1,7 +1,9 @@
 // The statistics docs/simulator.md claims, measured on simulated surveys.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 
 #include "mapper/sim/descriptors.h"
@@ -17,6 +19,11 @@ namespace {
 using sim::KeypointKind;
 using sim::KeypointLabel;
 using sim::SimulatedSurvey;
+
+double Median(std::vector<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
 
 // Ground point seen at pixel (x, y): ray cut with the ground height under the camera.
 Eigen::Vector3d GroundPoint(const SimulatedSurvey& survey, size_t i, double x, double y) {
@@ -344,35 +351,60 @@ TEST(SurveyStatistics, DescriptorsOfTrueMatchesAreCloserThanRandomAndWrongMatche
   EXPECT_LT(wrong_mean, 1.4 * true_mean);
 }
 
-TEST(SurveyStatistics, TwoViewGeometryIsConsistentWithTheTruePoses) {
+TEST(SurveyStatistics, TwoViewGeometryIsEstimatedFromTheMatchesAsAMatcherWould) {
   const SimulatedSurvey& survey = test::DefaultSurvey();
-  size_t checked = 0;
+  const Camera& camera = survey.prior_camera;
+  std::vector<double> sampson_px, transfer_px;
+  size_t planar = 0, calibrated = 0, identical_to_truth = 0;
   for (const auto& pair : survey.pairs) {
     const TwoViewGeometry geometry = sim::SurveyTwoViewGeometry(survey, pair);
     if (pair.verified.rows() == 0) {
       EXPECT_EQ(geometry.config, TwoViewConfig::kUndefined);
       continue;
     }
-    ASSERT_EQ(geometry.config, TwoViewConfig::kCalibrated);
+    ASSERT_TRUE(geometry.config == TwoViewConfig::kCalibrated ||
+                geometry.config == TwoViewConfig::kPlanarOrPanoramic);
+    (geometry.config == TwoViewConfig::kCalibrated ? calibrated : planar)++;
     // E has two equal singular values and one zero.
     const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::Matrix3d>(geometry.E).singularValues();
-    EXPECT_NEAR(s(0), s(1), 1e-9);
-    EXPECT_NEAR(s(2), 0.0, 1e-9);
-    // F is E seen through the prior camera: x2^T F x1 ~ 0 for true matches.
+    EXPECT_NEAR(s(1) / s(0), 1.0, 1e-4);
+    EXPECT_NEAR(s(2) / s(0), 0.0, 1e-4);
+    // Estimated, not copied from the true relative pose.
+    const Eigen::Matrix3d truth = sim::EssentialMatrix(survey.images[pair.image_index1].pose,
+                                                       survey.images[pair.image_index2].pose);
+    const double difference = std::min((geometry.E.normalized() - truth.normalized()).norm(),
+                                       (geometry.E.normalized() + truth.normalized()).norm());
+    identical_to_truth += difference < 1e-6;
+    // The true matches fit E (Sampson distance) and, where planar, H.
     const auto& k1 = survey.images[pair.image_index1].keypoints;
     const auto& k2 = survey.images[pair.image_index2].keypoints;
-    for (Eigen::Index r = 0; r < pair.verified.rows(); r += 10) {
+    for (Eigen::Index r = 0; r < pair.verified.rows(); ++r) {
       const auto& a = k1[pair.verified(r, 0)];
       const auto& b = k2[pair.verified(r, 1)];
       if (a.kind != KeypointKind::kPoint || b.kind != KeypointKind::kPoint) continue;
-      const Eigen::Vector3d x1(a.x, a.y, 1), x2(b.x, b.y, 1);
-      const Eigen::Vector3d line = geometry.F * x1;
-      // Pixel distance; the prior focal length and k = 0 allow tens of px.
-      EXPECT_LT(std::abs(x2.dot(line)) / line.head<2>().norm(), 60.0);
-      ++checked;
+      const Eigen::Vector3d x1 = camera.ImageToCam(Eigen::Vector2d(a.x, a.y)).homogeneous();
+      const Eigen::Vector3d x2 = camera.ImageToCam(Eigen::Vector2d(b.x, b.y)).homogeneous();
+      const Eigen::Vector3d Ex1 = geometry.E * x1, Etx2 = geometry.E.transpose() * x2;
+      sampson_px.push_back(std::abs(x2.dot(Ex1)) /
+                           std::sqrt(Ex1.head<2>().squaredNorm() + Etx2.head<2>().squaredNorm()) *
+                           camera.MeanFocalLength());
+      if (geometry.config == TwoViewConfig::kPlanarOrPanoramic) {
+        const Eigen::Vector2d mapped = (geometry.H * Eigen::Vector3d(a.x, a.y, 1)).hnormalized();
+        transfer_px.push_back((mapped - Eigen::Vector2d(b.x, b.y)).norm());
+      }
     }
   }
-  EXPECT_GT(checked, 500u);
+  std::printf("[ figures  ] %zu calibrated, %zu planar pairs; true matches: median Sampson "
+              "%.2f px, median planar transfer %.2f px\n",
+              calibrated, planar, Median(sampson_px), transfer_px.empty() ? 0.0 : Median(transfer_px));
+  EXPECT_GT(calibrated + planar, 100u);
+  EXPECT_EQ(identical_to_truth, 0u);
+  EXPECT_GT(sampson_px.size(), 5000u);
+  // Keypoint noise is ~0.5 px; the fit also absorbs the prior focal's error.
+  EXPECT_LT(Median(sampson_px), 1.0);
+  if (!transfer_px.empty()) {
+    EXPECT_LT(Median(transfer_px), 4.0);
+  }
 }
 
 TEST(SurveyStatistics, PairsAreTheNearestGpsNeighboursWithinTheMaximumDistance) {

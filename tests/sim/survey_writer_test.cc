@@ -59,8 +59,10 @@ TEST(SurveyWriter, DatabaseAndGroundTruthReadBack) {
   for (const TwoViewGeometry& geometry : geometries) {
     if (geometry.inlier_matches.rows() == 0) continue;
     ++verified;
-    EXPECT_EQ(geometry.config, TwoViewConfig::kCalibrated);
+    EXPECT_TRUE(geometry.config == TwoViewConfig::kCalibrated ||
+                geometry.config == TwoViewConfig::kPlanarOrPanoramic);
     EXPECT_GT(geometry.E.norm(), 0.0);
+    EXPECT_GT(geometry.H.norm(), 0.0);
     EXPECT_GT(geometry.F.norm(), 0.0);
   }
   EXPECT_EQ(verified, survey.stats.num_verified_pairs);
