@@ -138,6 +138,14 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
                 std::to_string(options.scene.min_num_matches) +
                 " inlier matches (run a matcher first, or lower --Mapper.min_num_matches)");
   }
+  std::unique_ptr<PointColorReader> colors;
+  if (options.extract_colors) {
+    if (paths.image_path.empty() || !std::filesystem::is_directory(paths.image_path)) {
+      Log("  warning: image path '" + paths.image_path + "' is not a folder; point colours skipped");
+    } else {
+      colors = std::make_unique<PointColorReader>(paths.image_path, scene);
+    }
+  }
 
   std::vector<std::vector<uint32_t>> components, clusters;
   {
@@ -215,13 +223,9 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
     throw Error("no model could be reconstructed from " + paths.database_path +
                 " (every image failed; see the log)");
   }
-  if (options.extract_colors) {
-    StageTimer timer(&time.colors_s);
-    if (paths.image_path.empty() || !std::filesystem::is_directory(paths.image_path)) {
-      Log("  warning: image path '" + paths.image_path + "' is not a folder; point colours skipped");
-    } else {
-      for (SparseModel& part : report.models) ExtractPointColors(paths.image_path, &part);
-    }
+  if (colors != nullptr) {
+    StageTimer timer(&time.colors_s);  // what is left of the background reading
+    for (SparseModel& part : report.models) colors->Apply(&part);
   }
   {
     StageTimer timer(&time.write_s);

@@ -1,11 +1,14 @@
 #include "mapper/pipeline/point_colors.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
-#include <unordered_map>
 
 namespace deepaat {
 namespace {
@@ -25,43 +28,76 @@ bool SampleBgr(const cv::Mat& image, const Eigen::Vector2d& xy, Eigen::Vector3d*
   return true;
 }
 
+uint8_t ToByte(double value) { return uint8_t(std::lround(std::clamp(value, 0.0, 255.0))); }
+
 }  // namespace
 
-PointColorStats ExtractPointColors(const std::string& image_path, SparseModel* model) {
+PointColorReader::PointColorReader(const std::string& image_path, const Scene& scene)
+    : image_path_(image_path), scene_(scene), colors_(scene.images.size()) {
+  for (size_t i = 0; i < scene.images.size(); ++i) image_index_[scene.images[i].image_id] = i;
+  thread_ = std::thread([this] { ReadImages(); });
+}
+
+PointColorReader::~PointColorReader() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+void PointColorReader::ReadImages() {
+  // Idle cycles only: the pose computation keeps its cores (Linux nice is
+  // per thread).
+  setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
+  for (size_t i = 0; i < scene_.images.size() && !stop_; ++i) {
+    const SceneImage& image = scene_.images[i];
+    const std::string path = (std::filesystem::path(image_path_) / image.name).string();
+    const cv::Mat pixels =
+        std::filesystem::exists(path) ? cv::imread(path, cv::IMREAD_COLOR) : cv::Mat();
+    if (pixels.empty()) continue;
+    std::vector<KeypointColor>& colors = colors_[i];
+    colors.resize(image.keypoints.size());
+    for (size_t k = 0; k < image.keypoints.size(); ++k) {
+      Eigen::Vector3d bgr;
+      if (!SampleBgr(pixels, image.keypoints[k], &bgr)) continue;
+      colors[k] = {ToByte(bgr[0]), ToByte(bgr[1]), ToByte(bgr[2]), true};
+    }
+  }
+}
+
+PointColorStats PointColorReader::Apply(SparseModel* model) {
+  if (thread_.joinable()) thread_.join();
   PointColorStats stats;
   std::unordered_map<uint64_t, size_t> point_index;
   for (size_t i = 0; i < model->points3D.size(); ++i) point_index[model->points3D[i].point3D_id] = i;
   std::vector<Eigen::Vector3d> sum(model->points3D.size(), Eigen::Vector3d::Zero());
   std::vector<int> count(model->points3D.size(), 0);
-  std::string first_missing;
   for (const ModelImage& image : model->images) {
-    const std::string path = (std::filesystem::path(image_path) / image.name).string();
-    const cv::Mat pixels =
-        std::filesystem::exists(path) ? cv::imread(path, cv::IMREAD_COLOR) : cv::Mat();
-    if (pixels.empty()) {
-      if (stats.num_images_missing++ == 0) first_missing = path;
+    const auto scene_image = image_index_.find(image.image_id);
+    const std::vector<KeypointColor>* colors =
+        scene_image == image_index_.end() ? nullptr : &colors_[scene_image->second];
+    if (colors == nullptr || colors->empty()) {
+      if (stats.num_images_missing++ == 0) {
+        stats.first_missing = (std::filesystem::path(image_path_) / image.name).string();
+      }
       continue;
     }
     ++stats.num_images_read;
-    for (const ModelPoint2D& point2D : image.points2D) {
-      if (point2D.point3D_id == kInvalidPoint3DId) continue;
-      const auto it = point_index.find(point2D.point3D_id);
-      Eigen::Vector3d bgr;
-      if (it == point_index.end() || !SampleBgr(pixels, point2D.xy, &bgr)) continue;
-      sum[it->second] += bgr;
+    for (size_t k = 0; k < image.points2D.size() && k < colors->size(); ++k) {
+      const KeypointColor& color = (*colors)[k];
+      if (image.points2D[k].point3D_id == kInvalidPoint3DId || !color.inside) continue;
+      const auto it = point_index.find(image.points2D[k].point3D_id);
+      if (it == point_index.end()) continue;
+      sum[it->second] += Eigen::Vector3d(color.b, color.g, color.r);
       ++count[it->second];
     }
   }
   for (size_t i = 0; i < model->points3D.size(); ++i) {
     if (count[i] == 0) continue;
     const Eigen::Vector3d bgr = sum[i] / count[i];
-    for (int c = 0; c < 3; ++c) {
-      model->points3D[i].rgb[c] = uint8_t(std::lround(std::clamp(bgr[2 - c], 0.0, 255.0)));
-    }
+    for (int c = 0; c < 3; ++c) model->points3D[i].rgb[c] = ToByte(bgr[2 - c]);
   }
   if (stats.num_images_missing > 0) {
     std::printf("  warning: %zu of %zu images not readable (first: %s); their colours skipped\n",
-                stats.num_images_missing, model->images.size(), first_missing.c_str());
+                stats.num_images_missing, model->images.size(), stats.first_missing.c_str());
   }
   return stats;
 }

@@ -6,12 +6,14 @@
 #include <algorithm>
 #include <filesystem>
 #include <numeric>
+#include <opencv2/imgcodecs.hpp>
 
 #include "colmap_ext/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/image_checks.h"
 #include "mapper/pipeline/model_output.h"
+#include "mapper/pipeline/point_colors.h"
 #include "mapper/pipeline/rotation_averaging.h"
 #include "tests/sfm/synthetic_scene.h"
 #include "tests/test_util.h"
@@ -313,6 +315,45 @@ TEST(ModelOutput, WritesEveryComponentWithOriginAndNoStagingLeft) {
   EXPECT_THROW(WriteModels(parts, frame, temp.path().string(), ModelOutputOptions()), Error);
   EXPECT_EQ(std::distance(fs::directory_iterator(temp.path()), fs::directory_iterator()), 2)
       << "a failed write left a staging folder behind";
+}
+
+TEST(PointColors, MeanOfBilinearSamplesOverTheTrackAsColmap) {
+  // img1: B = 10 x, G = 20 y, R = 100 per pixel; img2: uniform (50, 60, 70);
+  // img3 missing. COLMAP pixel centres are at +0.5.
+  test::TempDir temp;
+  cv::Mat ramp(10, 20, CV_8UC3);
+  for (int y = 0; y < ramp.rows; ++y) {
+    for (int x = 0; x < ramp.cols; ++x) ramp.at<cv::Vec3b>(y, x) = cv::Vec3b(10 * x, 20 * y, 100);
+  }
+  ASSERT_TRUE(cv::imwrite(temp / "img1.png", ramp));
+  ASSERT_TRUE(cv::imwrite(temp / "img2.png",
+                          cv::Mat(10, 20, CV_8UC3, cv::Scalar(50, 60, 70))));
+  Scene scene;
+  SparseModel model = TwoComponentModel();  // images img1..img5, 2 points2D each
+  for (const ModelImage& image : model.images) {
+    SceneImage scene_image;
+    scene_image.image_id = image.image_id;
+    scene_image.name = image.name + ".png";
+    scene_image.keypoints = {Eigen::Vector2d(3.5, 2.5), Eigen::Vector2d(3.0, 2.5)};
+    scene.images.push_back(scene_image);
+  }
+  for (ModelImage& image : model.images) {
+    image.name += ".png";
+    for (size_t k = 0; k < image.points2D.size(); ++k) {
+      image.points2D[k].xy = scene.images[image.image_id - 1].keypoints[k];
+    }
+  }
+  PointColorReader reader(temp.path().string(), scene);
+  const PointColorStats stats = reader.Apply(&model);
+  EXPECT_EQ(stats.num_images_read, 2u);
+  EXPECT_EQ(stats.num_images_missing, 3u);
+  // Point 1 (img1, img2 at pixel (3, 2)): mean of (30, 40, 100) and (50, 60, 70), as RGB.
+  using Rgb = Eigen::Matrix<uint8_t, 3, 1>;
+  EXPECT_EQ(model.points3D[0].rgb, Rgb(85, 50, 40));
+  // Point 2 halfway between pixels 2 and 3: B = 25 in img1; mean (37.5, 50, 85).
+  EXPECT_EQ(model.points3D[1].rgb, Rgb(85, 50, 38));
+  // Point 3 is seen in img3-img5 only, none readable: its colour stays.
+  EXPECT_EQ(model.points3D[2].rgb, Rgb(0, 0, 0));
 }
 
 }  // namespace
