@@ -240,6 +240,9 @@ void ResolveLinearSolver(const BundleAdjustmentOptions& options, size_t num_imag
       ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE);
   if (static_cast<int>(num_images) <= options.dense_max_images) {
     solver_options->linear_solver_type = ceres::DENSE_SCHUR;
+    if (ceres::IsDenseLinearAlgebraLibraryTypeAvailable(ceres::LAPACK)) {
+      solver_options->dense_linear_algebra_library_type = ceres::LAPACK;
+    }
     *name = "DENSE_SCHUR";
   } else if (static_cast<int>(num_images) <= options.sparse_max_images && have_sparse) {
     solver_options->linear_solver_type = ceres::SPARSE_SCHUR;

@@ -69,8 +69,12 @@ struct BundleAdjustmentOptions {
   // switches to the iterative solver at 1,000 images; on the subset problem
   // the sparse Cholesky stays cheaper well beyond: on 5,000 images (175 k
   // points, 1.7 M observations) an iteration took 7-8 s against 18-34 s
-  // (docs/benchmarks.md, 5,000-image survey).
-  int dense_max_images = 50;
+  // (docs/benchmarks.md, 5,000-image survey). The dense Schur complement
+  // (LAPACK's Cholesky where Ceres has it) beats the sparse one up to a few
+  // hundred images: its sparse path re-sorts the reduced camera matrix's
+  // triplets every iteration. BA time, dense vs sparse: 172 images 2.9 vs
+  // 3.5 s, 250 images 5.3 vs 5.8 s, 500 images 13.3 vs 11.6 s.
+  int dense_max_images = 300;
   int sparse_max_images = 10000;
   bool print_progress = false;  // Ceres per-iteration lines on stdout
 };
