@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <unordered_map>
 
 #include "colmap_ext/error.h"
 
@@ -142,20 +143,23 @@ std::vector<Track> BuildTracks(const std::vector<size_t>& num_keypoints_per_imag
   };
 
   // 1. Union of all inlier matches of the usable pairs; collect matched nodes.
+  // (A flag per node, not a sorted list of matched nodes: sorting two
+  // entries per match cost testerarm's 1.2 M matches 0.1 s.)
   UnionFind union_find(num_nodes);
-  std::vector<uint32_t> matched_nodes;
+  std::vector<uint8_t> is_matched(num_nodes, 0);
   for (size_t p = 0; p < pairs.size(); ++p) {
     if (!usable(p)) continue;
     for (int r = 0; r < pair_matches[p].rows(); ++r) {
       const uint32_t a = node_of(p, r, 0), b = node_of(p, r, 1);
       union_find.Union(a, b);
-      matched_nodes.push_back(a);
-      matched_nodes.push_back(b);
+      is_matched[a] = is_matched[b] = 1;
     }
   }
-  std::sort(matched_nodes.begin(), matched_nodes.end());
-  matched_nodes.erase(std::unique(matched_nodes.begin(), matched_nodes.end()),
-                      matched_nodes.end());
+  std::vector<uint32_t> matched_nodes;
+  for (size_t node = 0; node < num_nodes; ++node) {
+    if (is_matched[node]) matched_nodes.push_back(static_cast<uint32_t>(node));
+  }
+  std::vector<uint8_t>().swap(is_matched);
 
   auto image_of = [&](uint32_t node) {
     return static_cast<uint32_t>(
@@ -216,14 +220,16 @@ std::vector<Track> BuildTracks(const std::vector<size_t>& num_keypoints_per_imag
 
   // 3. Split the conflicting components (usually a small fraction).
   if (!conflicting_roots.empty()) {
-    // conflicting_roots is sorted (by_root was); gather each one's edges.
+    // Gather each one's edges (component by root: a lookup per match).
     std::vector<std::vector<Edge>> edges(conflicting_roots.size());
     std::vector<std::vector<uint32_t>> component_nodes(conflicting_roots.size());
-    auto component_of = [&](uint32_t root) -> int {
-      auto it = std::lower_bound(conflicting_roots.begin(), conflicting_roots.end(), root);
-      return (it != conflicting_roots.end() && *it == root)
-                 ? static_cast<int>(it - conflicting_roots.begin())
-                 : -1;
+    std::unordered_map<uint32_t, int> component_by_root;
+    for (size_t c = 0; c < conflicting_roots.size(); ++c) {
+      component_by_root[conflicting_roots[c]] = static_cast<int>(c);
+    }
+    auto component_of = [&](uint32_t root) {
+      const auto it = component_by_root.find(root);
+      return it == component_by_root.end() ? -1 : it->second;
     };
     for (size_t p = 0; p < pairs.size(); ++p) {
       if (!usable(p)) continue;
