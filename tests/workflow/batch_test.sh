@@ -33,9 +33,10 @@ check "the CSV row of the broken job says failed" grep -q '^"broken",.*,failed,'
 # Figures of a good job match colmap model_analyzer on the model it wrote.
 read -r registered points _ _ reprojection < <(model_stats "$out/survey_a/sparse/0") ||
   fail "no model for survey_a"
-check "survey_a figures are model_analyzer's" test \
-  "$(jq -r '.[] | select(.name == "survey_a") | "\(.images) \(.registered) \(.points) \(.mean_reprojection_px)"' "$json")" \
-  = "18 $registered $points $reprojection"
+# (The error compared as a number: jq drops trailing zeros, 0.393180 -> 0.39318.)
+check "survey_a figures are model_analyzer's" json_true "$json" \
+  ".[] | select(.name == \"survey_a\") | .images == 18 and .registered == $registered and
+   .points == $points and ((.mean_reprojection_px - $reprojection) | fabs) < 1e-6"
 check "survey_b read its images for colours" not_contains "$out/survey_b/log.txt" "colours skipped"
 check "survey_a had no images to read" contains "$out/survey_a/log.txt" "colours skipped"
 check "inputs unchanged" test "$(sha256sum "$set_dir/survey_a.db" "$set_dir/survey_b/database.db")" = "$checksum_before"
