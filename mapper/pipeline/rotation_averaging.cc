@@ -29,7 +29,8 @@ Eigen::Vector2d Keypoint(const Scene& scene, uint32_t track, uint32_t image) {
   return Eigen::Vector2d::Zero();
 }
 
-struct PlanarPose {
+// Relative pose of a pair (x2 = R x1 + t, |t| = 1) and its inlier count.
+struct PairPose {
   cv::Mat R, t;
   int num_inliers = 0;
 };
@@ -40,7 +41,7 @@ struct PlanarPose {
 // (ground below a near-nadir camera).
 bool PoseFromHomography(const cv::Mat& H, const std::vector<cv::Point2d>& points1,
                         const std::vector<cv::Point2d>& points2, const cv::Mat& mask,
-                        PlanarPose* pose) {
+                        PairPose* pose) {
   pose->num_inliers = cv::countNonZero(mask);
   std::vector<cv::Mat> rotations, translations, normals;
   cv::decomposeHomographyMat(H, cv::Mat::eye(3, 3, CV_64F), rotations, translations, normals);
@@ -69,7 +70,7 @@ bool PoseFromHomography(const cv::Mat& H, const std::vector<cv::Point2d>& points
 // Homography by RANSAC, then its pose.
 bool EstimatePlanarPose(const std::vector<cv::Point2d>& points1,
                         const std::vector<cv::Point2d>& points2, double threshold,
-                        int max_iterations, PlanarPose* pose) {
+                        int max_iterations, PairPose* pose) {
   cv::Mat mask;
   const cv::Mat H =
       cv::findHomography(points1, points2, cv::RANSAC, threshold, mask, max_iterations, 0.999);
@@ -92,7 +93,7 @@ Eigen::Matrix3d CalibrationMatrix(const Camera& camera) {
 bool StoredPlanarPose(const Eigen::Matrix3d& H_pixels, const Camera& camera1,
                       const Camera& camera2, const std::vector<cv::Point2d>& points1,
                       const std::vector<cv::Point2d>& points2, double threshold,
-                      PlanarPose* pose) {
+                      PairPose* pose) {
   const Eigen::Matrix3d H =
       CalibrationMatrix(camera2).inverse() * H_pixels * CalibrationMatrix(camera1);
   cv::Mat mask(static_cast<int>(points1.size()), 1, CV_8U);
@@ -128,6 +129,41 @@ cv::Mat SampsonInlierMask(const Eigen::Matrix3d& E, const std::vector<cv::Point2
   return mask;
 }
 
+// Pose from the matcher's essential matrix: cheirality (recoverPose) on the
+// correspondences it explains; false if none does.
+bool StoredEssentialPose(const Eigen::Matrix3d& E, const std::vector<cv::Point2d>& points1,
+                         const std::vector<cv::Point2d>& points2, double threshold,
+                         PairPose* pose) {
+  cv::Mat E_cv;
+  cv::eigen2cv(E, E_cv);
+  cv::Mat mask = SampsonInlierMask(E, points1, points2, threshold);
+  pose->num_inliers =
+      cv::recoverPose(E_cv, points1, points2, pose->R, pose->t, 1.0, cv::Point2d(0, 0), mask);
+  return pose->num_inliers > 0;
+}
+
+// Essential matrix by RANSAC, or the homography's pose where it explains at
+// least min_planar_inlier_ratio of the essential matrix's inliers (flat
+// ground: the essential matrix is ambiguous there).
+bool RansacPose(const std::vector<cv::Point2d>& points1, const std::vector<cv::Point2d>& points2,
+                double threshold, const RotationAveragingOptions& options, PairPose* pose) {
+  cv::Mat mask;
+  const cv::Mat E = cv::findEssentialMat(points1, points2, 1.0, cv::Point2d(0, 0), cv::RANSAC,
+                                         0.999, threshold, mask);
+  if (E.rows != 3 || E.cols != 3) return false;  // several solutions or none
+  pose->num_inliers =
+      cv::recoverPose(E, points1, points2, pose->R, pose->t, 1.0, cv::Point2d(0, 0), mask);
+  PairPose planar;
+  if (pose->num_inliers >= options.min_pair_inliers &&
+      EstimatePlanarPose(points1, points2, threshold, options.homography_ransac_iterations,
+                         &planar) &&
+      planar.num_inliers >= options.min_planar_inlier_ratio * pose->num_inliers) {
+    pose->R = planar.R;
+    pose->t = planar.t;
+  }
+  return true;
+}
+
 bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
                           uint32_t image1, uint32_t image2, const ImagePair& pair,
                           const RotationAveragingOptions& options, RelativePose* pose) {
@@ -151,45 +187,26 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   // The matcher already ran RANSAC on this pair and decided whether it is
   // planar; its stored geometry saves repeating RANSAC here.
   const bool forward = pair.image_index1 == image1;
-  const bool planar_config = pair.config == TwoViewConfig::kPlanar ||
-                             pair.config == TwoViewConfig::kPlanarOrPanoramic;
-  cv::Mat R, t;
-  int inliers = 0;
-  if (options.use_stored_geometry && planar_config && !pair.H.isZero()) {
-    PlanarPose planar;
+  const bool planar = pair.config == TwoViewConfig::kPlanar ||
+                      pair.config == TwoViewConfig::kPlanarOrPanoramic;
+  PairPose estimate;
+  bool ok = false;
+  if (options.use_stored_geometry && planar && !pair.H.isZero()) {
     const Eigen::Matrix3d H = forward ? pair.H : Eigen::Matrix3d(pair.H.inverse());
-    if (!StoredPlanarPose(H, camera1, camera2, points1, points2, threshold, &planar)) return false;
-    R = planar.R;
-    t = planar.t;
-    inliers = planar.num_inliers;
+    ok = StoredPlanarPose(H, camera1, camera2, points1, points2, threshold, &estimate);
   } else if (options.use_stored_geometry && pair.config == TwoViewConfig::kCalibrated &&
              !pair.E.isZero()) {
     const Eigen::Matrix3d E = forward ? pair.E : Eigen::Matrix3d(pair.E.transpose());
-    cv::Mat E_cv;
-    cv::eigen2cv(E, E_cv);
-    cv::Mat mask = SampsonInlierMask(E, points1, points2, threshold);
-    inliers = cv::recoverPose(E_cv, points1, points2, R, t, 1.0, cv::Point2d(0, 0), mask);
+    ok = StoredEssentialPose(E, points1, points2, threshold, &estimate);
   } else {
-    cv::Mat mask;
-    const cv::Mat E = cv::findEssentialMat(points1, points2, 1.0, cv::Point2d(0, 0), cv::RANSAC,
-                                           0.999, threshold, mask);
-    if (E.rows != 3 || E.cols != 3) return false;  // several solutions or none
-    inliers = cv::recoverPose(E, points1, points2, R, t, 1.0, cv::Point2d(0, 0), mask);
-    PlanarPose planar;
-    if (inliers >= options.min_pair_inliers &&
-        EstimatePlanarPose(points1, points2, threshold, options.homography_ransac_iterations,
-                           &planar) &&
-        planar.num_inliers >= options.min_planar_inlier_ratio * inliers) {
-      R = planar.R;
-      t = planar.t;
-    }
+    ok = RansacPose(points1, points2, threshold, options, &estimate);
   }
-  if (inliers < options.min_pair_inliers) return false;
-  cv::cv2eigen(R, pose->R_ij);
+  if (!ok || estimate.num_inliers < options.min_pair_inliers) return false;
+  cv::cv2eigen(estimate.R, pose->R_ij);
   Eigen::Vector3d t_eigen;
-  cv::cv2eigen(t, t_eigen);
+  cv::cv2eigen(estimate.t, t_eigen);
   pose->t_ij = t_eigen.normalized();
-  pose->num_inliers = inliers;
+  pose->num_inliers = estimate.num_inliers;
   return true;
 }
 

@@ -231,15 +231,15 @@ TwoViewGeometry SurveyTwoViewGeometry(const SimulatedSurvey& survey, const Simul
   const cv::Mat E = cv::findEssentialMat(x1, x2, 1.0, cv::Point2d(0, 0), cv::RANSAC, 0.999,
                                          threshold, e_mask);
   const cv::Mat H = cv::findHomography(x1, x2, cv::RANSAC, threshold, h_mask, 2000, 0.999);
+  // Where RANSAC finds no model, E and H stay zero (readers then estimate
+  // their own).
   geometry.config = TwoViewConfig::kCalibrated;
   if (E.rows >= 3 && E.cols == 3 && !H.empty()) {
     cv::cv2eigen(E.rowRange(0, 3), geometry.E);  // several solutions: the first
-    Eigen::Matrix3d H_normalised;
-    cv::cv2eigen(H, H_normalised);
-    geometry.config = cv::countNonZero(h_mask) > 0.8 * cv::countNonZero(e_mask)
-                          ? TwoViewConfig::kPlanarOrPanoramic
-                          : TwoViewConfig::kCalibrated;
-    geometry.H = H_normalised;  // carried to pixels below
+    cv::cv2eigen(H, geometry.H);                 // normalised; carried to pixels below
+    if (cv::countNonZero(h_mask) > 0.8 * cv::countNonZero(e_mask)) {
+      geometry.config = TwoViewConfig::kPlanarOrPanoramic;
+    }
   }
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   K(0, 0) = K(1, 1) = camera.params[0];
