@@ -189,17 +189,29 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   const bool forward = pair.image_index1 == image1;
   const bool planar = pair.config == TwoViewConfig::kPlanar ||
                       pair.config == TwoViewConfig::kPlanarOrPanoramic;
+  // (Zero: nothing stored; not finite or a singular H: a damaged row,
+  // estimated afresh.)
+  const Eigen::Matrix3d H = forward ? pair.H : Eigen::Matrix3d(pair.H.inverse());
+  const Eigen::Matrix3d E = forward ? pair.E : Eigen::Matrix3d(pair.E.transpose());
+  const bool invertible_H = pair.H.allFinite() && !pair.H.isZero() && [&] {
+    const Eigen::Vector3d sigma = Eigen::JacobiSVD<Eigen::Matrix3d>(pair.H).singularValues();
+    return sigma(2) > 1e-12 * sigma(0);
+  }();
+  const bool use_H = options.use_stored_geometry && planar && invertible_H;
+  const bool use_E = options.use_stored_geometry && pair.config == TwoViewConfig::kCalibrated &&
+                     !E.isZero() && E.allFinite();
   PairPose estimate;
   bool ok = false;
-  if (options.use_stored_geometry && planar && !pair.H.isZero()) {
-    const Eigen::Matrix3d H = forward ? pair.H : Eigen::Matrix3d(pair.H.inverse());
-    ok = StoredPlanarPose(H, camera1, camera2, points1, points2, threshold, &estimate);
-  } else if (options.use_stored_geometry && pair.config == TwoViewConfig::kCalibrated &&
-             !pair.E.isZero()) {
-    const Eigen::Matrix3d E = forward ? pair.E : Eigen::Matrix3d(pair.E.transpose());
-    ok = StoredEssentialPose(E, points1, points2, threshold, &estimate);
-  } else {
-    ok = RansacPose(points1, points2, threshold, options, &estimate);
+  try {
+    if (use_H) {
+      ok = StoredPlanarPose(H, camera1, camera2, points1, points2, threshold, &estimate);
+    } else if (use_E) {
+      ok = StoredEssentialPose(E, points1, points2, threshold, &estimate);
+    } else {
+      ok = RansacPose(points1, points2, threshold, options, &estimate);
+    }
+  } catch (const cv::Exception&) {
+    return false;  // degenerate geometry OpenCV rejects: the pair is skipped
   }
   if (!ok || estimate.num_inliers < options.min_pair_inliers) return false;
   cv::cv2eigen(estimate.R, pose->R_ij);

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 
@@ -91,7 +92,7 @@ SparseModel TwoComponentModel() {
 }
 
 // What the pairs of PairRotationErrors carry from the "matcher".
-enum class StoredGeometry { kNone, kEssential, kHomography };
+enum class StoredGeometry { kNone, kEssential, kHomography, kDamaged };
 
 // The true two-view geometry of images i, j as a matcher stores it: E (x_j^T
 // E x_i = 0 on ImageToCam points), or the pixel homography of the ground
@@ -102,6 +103,14 @@ void StoreTrueGeometry(const test::SyntheticScene& synthetic, StoredGeometry kin
   const ImagePose& b = synthetic.poses[pair->image_index2];
   const Eigen::Matrix3d R = b.R * a.R.transpose();
   const Eigen::Vector3d t = b.t - R * a.t;
+  if (kind == StoredGeometry::kDamaged) {  // NaN E, singular H: unusable rows
+    pair->config = pair->image_index1 % 2 ? TwoViewConfig::kCalibrated
+                                          : TwoViewConfig::kPlanarOrPanoramic;
+    pair->E.setConstant(std::numeric_limits<double>::quiet_NaN());
+    pair->H.setZero();
+    pair->H(0, 0) = 1.0;
+    return;
+  }
   if (kind == StoredGeometry::kEssential) {
     pair->config = TwoViewConfig::kCalibrated;
     Eigen::Matrix3d skew;
@@ -208,6 +217,12 @@ TEST(PairRotations, TheMatchersStoredGeometryIsUsedInEitherPairOrder) {
       PairRotationErrors(SmallBlock(0.0), RotationAveragingOptions(), StoredGeometry::kHomography);
   ASSERT_GE(planar.size(), 40u);
   EXPECT_LT(*std::max_element(planar.begin(), planar.end()), 0.01);
+
+  // Damaged rows are estimated afresh (as RANSAC: within the noise).
+  const std::vector<double> damaged =
+      PairRotationErrors(hilly_scene, RotationAveragingOptions(), StoredGeometry::kDamaged);
+  ASSERT_GE(damaged.size(), 40u);
+  EXPECT_LT(Median(damaged), 1.5);
 
   // Off, the same pairs go through RANSAC (noisy keypoints: not exact).
   RotationAveragingOptions ransac;
