@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -131,6 +132,28 @@ class RmsToleranceCallback : public ceres::IterationCallback {
   size_t num_residuals_;
   double tolerance_px_;
   double last_rms_ = 0.0;
+};
+
+// Prints an iteration line when interval_s passed since the last line (or
+// the solve's start).
+class ProgressCallback : public ceres::IterationCallback {
+ public:
+  ProgressCallback(size_t num_residuals, double interval_s)
+      : num_residuals_(std::max<size_t>(1, num_residuals)), interval_s_(interval_s) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (Seconds(last_) >= interval_s_) {
+      std::printf("    BA iteration %d: RMS %.4g px (robust cost), %.1f s\n", summary.iteration,
+                  std::sqrt(2.0 * summary.cost / num_residuals_), Seconds(start_));
+      std::fflush(stdout);
+      last_ = Clock::now();
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  size_t num_residuals_;
+  double interval_s_;
+  Clock::time_point start_ = Clock::now(), last_ = start_;
 };
 
 // Views of one model point, for point-wise work with cameras fixed.
@@ -455,6 +478,9 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
   solver_options.logging_type =
       options.print_progress ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   RmsToleranceCallback rms_callback(summary.num_residuals, options.rms_tolerance_px);
+  // Progress first: Ceres calls no callback after one that terminates.
+  ProgressCallback progress_callback(summary.num_residuals, options.progress_interval_s);
+  if (options.progress_interval_s > 0) solver_options.callbacks.push_back(&progress_callback);
   if (options.rms_tolerance_px > 0) solver_options.callbacks.push_back(&rms_callback);
 
   summary.initial_median_error_px = ProblemMedianError(*model, observations);

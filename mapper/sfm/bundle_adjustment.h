@@ -77,6 +77,10 @@ struct BundleAdjustmentOptions {
   int dense_max_images = 300;
   int sparse_max_images = 10000;
   bool print_progress = false;  // Ceres per-iteration lines on stdout
+  // A one-line progress report ("BA iteration k: ...") whenever this many
+  // seconds passed since the solve's last one (<= 0: off): silent on small
+  // blocks, alive on long ones (a 5,000-image solve runs 30-70 s).
+  double progress_interval_s = 5.0;
 };
 
 struct BundleAdjustmentSummary {

@@ -183,6 +183,28 @@ TEST_F(BundleAdjustmentTest, FilterByTriangulationAngle) {
   }
 }
 
+TEST_F(BundleAdjustmentTest, ReportsProgressOnlyAfterTheInterval) {
+  SparseModel model = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 3);
+  BundleAdjustmentOptions options;
+  options.progress_interval_s = 1e-9;  // every iteration
+  testing::internal::CaptureStdout();
+  const BundleAdjustmentSummary summary = BundleAdjust(options, nullptr, &model);
+  const std::string every = testing::internal::GetCapturedStdout();
+  ASSERT_TRUE(summary.success);
+  const std::regex line(R"(    BA iteration \d+: RMS [0-9.e+-]+ px \(robust cost\), [0-9.]+ s\n)");
+  const auto count = [&](const std::string& text) {
+    return std::distance(std::sregex_iterator(text.begin(), text.end(), line),
+                         std::sregex_iterator());
+  };
+  EXPECT_EQ(count(every), summary.num_iterations + 1) << every;  // iteration 0 too
+
+  model = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 3);
+  options.progress_interval_s = 3600.0;  // a solve this small never reaches it
+  testing::internal::CaptureStdout();
+  BundleAdjust(options, nullptr, &model);
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+}
+
 TEST_F(BundleAdjustmentTest, EmptyModelFailsSoftly) {
   SparseModel model;
   EXPECT_FALSE(BundleAdjust(BundleAdjustmentOptions(), nullptr, &model).success);
