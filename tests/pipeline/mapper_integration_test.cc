@@ -181,11 +181,18 @@ TEST_F(MapperIntegration, PredictWritesUnadjustedModel) {
 TEST_F(MapperIntegration, KilledRunLeavesNoModel) {
   const std::string out = *temp_ / "out_killed";
   fs::create_directories(out);
-  // Kill it mid-run (the mapper needs several seconds on this survey).
+  // SIGKILL mid-run: once the log reaches the global BA (a fixed point, not
+  // a timeout a faster mapper could outrun).
+  const std::string log = *temp_ / "killed.log";
   const test::CommandResult run = test::RunCommand(
-      "timeout -s KILL 3 " + test::DeepaatBinary() + " mapper --database_path " + survey_ +
-      "/database.db --output_path " + out + " --DeepAAT.pose_init gps_rotavg");
+      "bash -c '" + test::DeepaatBinary() + " mapper --database_path " + survey_ +
+      "/database.db --output_path " + out + " --DeepAAT.pose_init gps_rotavg > " + log +
+      " 2>&1 & pid=$!; for i in $(seq 1200); do grep -q \"Global bundle adjustment\" " + log +
+      " && break; sleep 0.01; done; kill -KILL $pid; wait $pid'");
   EXPECT_NE(run.exit_code, 0);
+  const std::string output = test::ReadFileBytes(log);
+  EXPECT_NE(output.find("Global bundle adjustment"), std::string::npos) << output;
+  EXPECT_EQ(output.find("Wrote "), std::string::npos) << "the run finished before the kill";
   EXPECT_FALSE(fs::exists(out + "/0"));
 }
 
