@@ -98,11 +98,9 @@ int RunBundleAdjuster(int argc, char** argv) {
     options.bundle_adjustment = ba;
     options.max_reproj_error_px = filter_max_reproj_error;
     options.min_tri_angle_deg = filter_min_tri_angle;
+    options.log_adjustments = true;
     const GlobalRefinementSummary summary =
         RefineGlobally(options, nullptr, nullptr, nullptr, &model);
-    for (const BundleAdjustmentSummary& adjustment : summary.adjustments) {
-      std::cout << adjustment.ToString() << std::endl;
-    }
     std::cout << "Filtered " << summary.num_filtered_observations << " observations, "
               << summary.num_filtered_points << " points" << std::endl;
   } else {

@@ -196,13 +196,13 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
   if (adjust) {
     Log("Global bundle adjustment over all " + std::to_string(model.images.size()) + " images");
     const auto ba_start = std::chrono::steady_clock::now();
+    GlobalRefinementOptions refinement = options.refinement;
+    refinement.log_adjustments = true;
     const GlobalRefinementSummary refined =
-        RefineGlobally(options.refinement, &scene, options.readmit_outliers ? nullptr : &initial.keep,
+        RefineGlobally(refinement, &scene, options.readmit_outliers ? nullptr : &initial.keep,
                        gps_prior, &model);
-    for (const BundleAdjustmentSummary& ba : refined.adjustments) {
-      Log("  " + ba.ToString());
-      report.adjustments.push_back(ba);
-    }
+    report.adjustments.insert(report.adjustments.end(), refined.adjustments.begin(),
+                              refined.adjustments.end());
     std::snprintf(line, sizeof(line),
                   "  filtered %zu observations, %zu points; re-triangulated %zu points",
                   refined.num_filtered_observations, refined.num_filtered_points,

@@ -9,7 +9,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
-#include <iostream>
 #include <memory>
 #include <numeric>
 #include <sstream>
@@ -563,8 +562,9 @@ GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
   triangulation.min_tri_angle_deg = options.min_tri_angle_deg;
   auto adjust = [&] {
     summary.adjustments.push_back(BundleAdjust(options.bundle_adjustment, gps, model));
-    if (options.bundle_adjustment.print_progress) {
-      std::cout << summary.adjustments.back().ToString() << std::endl;
+    if (options.log_adjustments) {
+      std::printf("  %s\n", summary.adjustments.back().ToString().c_str());
+      std::fflush(stdout);
     }
   };
   auto filter = [&] {

@@ -127,6 +127,9 @@ struct GlobalRefinementOptions {
   double min_tri_angle_deg = 1.5;    // COLMAP's filter_min_tri_angle
   // Rounds of (BA, filter, re-triangulate); a final BA follows.
   int num_rounds = 1;
+  // Print each BA's summary line (indented) as it completes, not only in
+  // the returned summary: on large blocks a solve takes minutes.
+  bool log_adjustments = false;
 };
 
 struct GlobalRefinementSummary {
