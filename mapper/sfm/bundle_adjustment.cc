@@ -15,6 +15,7 @@
 
 #include "colmap_ext/error.h"
 #include "mapper/sfm/parallel.h"
+#include "mapper/sfm/reprojection_cost.h"
 
 namespace deepaat {
 namespace {
@@ -31,47 +32,16 @@ double Seconds(Clock::time_point start) {
 constexpr int kPoseSize = 7;
 using PoseBlock = std::array<double, kPoseSize>;
 
-// Pixel residual of one observation: (pose, point, camera params) ->
-// projected - observed.
-template <int kNumParams>
-struct ReprojectionCost {
-  ReprojectionCost(CameraModelId model, const Eigen::Vector2d& observed)
-      : model(model), observed(observed) {}
-
-  template <typename T>
-  bool operator()(const T* pose, const T* X, const T* params, T* residual) const {
-    T local[3];
-    ceres::UnitQuaternionRotatePoint(pose, X, local);
-    local[0] += pose[4];
-    local[1] += pose[5];
-    local[2] += pose[6];
-    const T u = local[0] / local[2];
-    const T v = local[1] / local[2];
-    T x, y;
-    CamToImageT(model, params, u, v, &x, &y);
-    residual[0] = x - T(observed.x());
-    residual[1] = y - T(observed.y());
-    return true;
-  }
-
-  CameraModelId model;
-  Eigen::Vector2d observed;
-};
-
 ceres::CostFunction* MakeReprojectionCost(CameraModelId model, const Eigen::Vector2d& xy) {
   switch (CameraModelNumParams(model)) {
     case 3:
-      return new ceres::AutoDiffCostFunction<ReprojectionCost<3>, 2, kPoseSize, 3, 3>(
-          new ReprojectionCost<3>(model, xy));
+      return new ReprojectionCost<3>(model, xy);
     case 4:
-      return new ceres::AutoDiffCostFunction<ReprojectionCost<4>, 2, kPoseSize, 3, 4>(
-          new ReprojectionCost<4>(model, xy));
+      return new ReprojectionCost<4>(model, xy);
     case 5:
-      return new ceres::AutoDiffCostFunction<ReprojectionCost<5>, 2, kPoseSize, 3, 5>(
-          new ReprojectionCost<5>(model, xy));
+      return new ReprojectionCost<5>(model, xy);
     case 8:
-      return new ceres::AutoDiffCostFunction<ReprojectionCost<8>, 2, kPoseSize, 3, 8>(
-          new ReprojectionCost<8>(model, xy));
+      return new ReprojectionCost<8>(model, xy);
   }
   throw Error("bundle adjustment: camera model " + CameraModelName(model) + " not supported");
 }
