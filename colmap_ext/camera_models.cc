@@ -117,6 +117,16 @@ double Camera::MeanFocalLength() const {
   return sum / idxs.size();
 }
 
+Eigen::Matrix3d Camera::CalibrationMatrix() const {
+  const ModelInfo& info = Info(model);
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  K(0, 0) = params.at(info.focal_idxs.front());
+  K(1, 1) = params.at(info.focal_idxs.back());
+  K(0, 2) = params.at(info.principal_point_idxs[0]);
+  K(1, 2) = params.at(info.principal_point_idxs[1]);
+  return K;
+}
+
 Eigen::Vector2d Camera::CamToImage(const Eigen::Vector2d& normalized) const {
   Validate();
   Eigen::Vector2d pixel;

@@ -40,6 +40,8 @@ struct Camera {
   // Normalised image plane -> distorted pixel.
   Eigen::Vector2d CamToImage(const Eigen::Vector2d& normalized) const;
   double MeanFocalLength() const;
+  // K = [fx 0 cx; 0 fy cy; 0 0 1] (distortion not included), as COLMAP's.
+  Eigen::Matrix3d CalibrationMatrix() const;
   // Index lists into params, as COLMAP's focal_length_idxs etc.
   std::vector<int> FocalLengthIdxs() const;
   std::vector<int> PrincipalPointIdxs() const;

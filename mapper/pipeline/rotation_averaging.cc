@@ -77,17 +77,6 @@ bool EstimatePlanarPose(const std::vector<cv::Point2d>& points1,
   return !H.empty() && PoseFromHomography(H, points1, points2, mask, pose);
 }
 
-// Pixels -> ImageToCam coordinates of a camera without distortion.
-Eigen::Matrix3d CalibrationMatrix(const Camera& camera) {
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-  const std::vector<int> focal = camera.FocalLengthIdxs(), principal = camera.PrincipalPointIdxs();
-  K(0, 0) = camera.params[focal.front()];
-  K(1, 1) = camera.params[focal.back()];
-  K(0, 2) = camera.params[principal[0]];
-  K(1, 2) = camera.params[principal[1]];
-  return K;
-}
-
 // Pose from the matcher's pixel homography, carried to normalised points
 // (exact for the distortion-free prior cameras a database starts with).
 bool StoredPlanarPose(const Eigen::Matrix3d& H_pixels, const Camera& camera1,
@@ -95,7 +84,7 @@ bool StoredPlanarPose(const Eigen::Matrix3d& H_pixels, const Camera& camera1,
                       const std::vector<cv::Point2d>& points2, double threshold,
                       PairPose* pose) {
   const Eigen::Matrix3d H =
-      CalibrationMatrix(camera2).inverse() * H_pixels * CalibrationMatrix(camera1);
+      camera2.CalibrationMatrix().inverse() * H_pixels * camera1.CalibrationMatrix();
   cv::Mat mask(static_cast<int>(points1.size()), 1, CV_8U);
   for (size_t k = 0; k < points1.size(); ++k) {
     const Eigen::Vector2d mapped = (H * Eigen::Vector3d(points1[k].x, points1[k].y, 1.0)).hnormalized();
@@ -127,6 +116,16 @@ cv::Mat SampsonInlierMask(const Eigen::Matrix3d& E, const std::vector<cv::Point2
         denominator > 0 && numerator * numerator <= threshold * threshold * denominator;
   }
   return mask;
+}
+
+// A stored matrix is used unless it is zero (nothing stored), not finite
+// or, for H, singular (a damaged row): those pairs are estimated afresh.
+bool UsableEssentialMatrix(const Eigen::Matrix3d& E) { return !E.isZero() && E.allFinite(); }
+
+bool UsableHomography(const Eigen::Matrix3d& H) {
+  if (H.isZero() || !H.allFinite()) return false;
+  const Eigen::Vector3d sigma = Eigen::JacobiSVD<Eigen::Matrix3d>(H).singularValues();
+  return sigma(2) > 1e-12 * sigma(0);
 }
 
 // Pose from the matcher's essential matrix: cheirality (recoverPose) on the
@@ -189,23 +188,17 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   const bool forward = pair.image_index1 == image1;
   const bool planar = pair.config == TwoViewConfig::kPlanar ||
                       pair.config == TwoViewConfig::kPlanarOrPanoramic;
-  // (Zero: nothing stored; not finite or a singular H: a damaged row,
-  // estimated afresh.)
-  const Eigen::Matrix3d H = forward ? pair.H : Eigen::Matrix3d(pair.H.inverse());
-  const Eigen::Matrix3d E = forward ? pair.E : Eigen::Matrix3d(pair.E.transpose());
-  const bool invertible_H = pair.H.allFinite() && !pair.H.isZero() && [&] {
-    const Eigen::Vector3d sigma = Eigen::JacobiSVD<Eigen::Matrix3d>(pair.H).singularValues();
-    return sigma(2) > 1e-12 * sigma(0);
-  }();
-  const bool use_H = options.use_stored_geometry && planar && invertible_H;
+  const bool use_H = options.use_stored_geometry && planar && UsableHomography(pair.H);
   const bool use_E = options.use_stored_geometry && pair.config == TwoViewConfig::kCalibrated &&
-                     !E.isZero() && E.allFinite();
+                     UsableEssentialMatrix(pair.E);
   PairPose estimate;
   bool ok = false;
   try {
     if (use_H) {
+      const Eigen::Matrix3d H = forward ? pair.H : Eigen::Matrix3d(pair.H.inverse());
       ok = StoredPlanarPose(H, camera1, camera2, points1, points2, threshold, &estimate);
     } else if (use_E) {
+      const Eigen::Matrix3d E = forward ? pair.E : Eigen::Matrix3d(pair.E.transpose());
       ok = StoredEssentialPose(E, points1, points2, threshold, &estimate);
     } else {
       ok = RansacPose(points1, points2, threshold, options, &estimate);

@@ -77,15 +77,21 @@ std::unique_ptr<ceres::LossFunction> MakeLoss(LossFunctionType type, double scal
   return nullptr;
 }
 
-// Stops when the RMS of the reprojection residuals (from the cost, so
-// including loss and priors: a stopping signal, not a report) improves by
-// less than a pixel tolerance on a successful step.
+// RMS reprojection error implied by a Ceres cost (0.5 sum of squared
+// residuals, so including loss and priors: a stopping and progress signal,
+// not a report).
+double RmsFromCost(double cost, size_t num_residuals) {
+  return std::sqrt(2.0 * cost / static_cast<double>(std::max<size_t>(1, num_residuals)));
+}
+
+// Stops when the RMS (RmsFromCost) improves by less than a pixel tolerance
+// on a successful step.
 class RmsToleranceCallback : public ceres::IterationCallback {
  public:
   RmsToleranceCallback(size_t num_residuals, double tolerance_px)
-      : num_residuals_(std::max<size_t>(1, num_residuals)), tolerance_px_(tolerance_px) {}
+      : num_residuals_(num_residuals), tolerance_px_(tolerance_px) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
-    const double rms = std::sqrt(2.0 * summary.cost / num_residuals_);
+    const double rms = RmsFromCost(summary.cost, num_residuals_);
     if (summary.iteration == 0) {
       last_rms_ = rms;
       return ceres::SOLVER_CONTINUE;
@@ -108,11 +114,11 @@ class RmsToleranceCallback : public ceres::IterationCallback {
 class ProgressCallback : public ceres::IterationCallback {
  public:
   ProgressCallback(size_t num_residuals, double interval_s)
-      : num_residuals_(std::max<size_t>(1, num_residuals)), interval_s_(interval_s) {}
+      : num_residuals_(num_residuals), interval_s_(interval_s) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     if (Seconds(last_) >= interval_s_) {
       std::printf("    BA iteration %d: RMS %.4g px (robust cost), %.1f s\n", summary.iteration,
-                  std::sqrt(2.0 * summary.cost / num_residuals_), Seconds(start_));
+                  RmsFromCost(summary.cost, num_residuals_), Seconds(start_));
       std::fflush(stdout);
       last_ = Clock::now();
     }

@@ -241,10 +241,7 @@ TwoViewGeometry SurveyTwoViewGeometry(const SimulatedSurvey& survey, const Simul
       geometry.config = TwoViewConfig::kPlanarOrPanoramic;
     }
   }
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-  K(0, 0) = K(1, 1) = camera.params[0];
-  K(0, 2) = camera.params[1];
-  K(1, 2) = camera.params[2];
+  const Eigen::Matrix3d K = camera.CalibrationMatrix();
   const Eigen::Matrix3d K_inv = K.inverse();
   geometry.H = K * geometry.H * K_inv;
   if (geometry.H(2, 2) != 0) geometry.H /= geometry.H(2, 2);

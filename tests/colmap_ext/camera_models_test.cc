@@ -2,6 +2,7 @@
 // undistortion round trips, bad model ids.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <random>
 
 #include "colmap_ext/camera_models.h"
@@ -76,6 +77,21 @@ TEST(CameraModels, PrincipalPointMapsToOpticalAxis) {
     const Eigen::Vector2d centre(camera.params[pp[0]], camera.params[pp[1]]);
     EXPECT_LT(camera.ImageToCam(centre).norm(), 1e-12) << CameraModelName(camera.model);
   }
+}
+
+TEST(CameraModels, CalibrationMatrixIsTheDistortionFreeProjection) {
+  // K [u v 1]^T is CamToImage without distortion: exact for the pinhole
+  // models, and the distorted models' K holds their f and principal point.
+  for (const Camera& camera : AllModels()) {
+    Camera pinhole = camera;
+    for (const int idx : camera.ExtraParamsIdxs()) pinhole.params[idx] = 0.0;
+    const Eigen::Vector2d normalized(0.3, -0.2);
+    const Eigen::Vector2d pixel =
+        (camera.CalibrationMatrix() * normalized.homogeneous()).hnormalized();
+    EXPECT_LT((pixel - pinhole.CamToImage(normalized)).norm(), 1e-9) << CameraModelName(camera.model);
+    EXPECT_EQ(camera.CalibrationMatrix().row(2), Eigen::RowVector3d(0, 0, 1));
+  }
+  EXPECT_EQ(AllModels()[1].CalibrationMatrix()(1, 1), 1020.0);  // PINHOLE fy
 }
 
 TEST(CameraModels, UndistortDistortRoundTripsOverTheImage) {

@@ -120,11 +120,7 @@ void StoreTrueGeometry(const test::SyntheticScene& synthetic, StoredGeometry kin
     pair->config = TwoViewConfig::kPlanarOrPanoramic;
     const Eigen::Vector3d n = a.R * Eigen::Vector3d::UnitZ();  // plane normal, camera a
     const double d = ground_z + n.dot(a.t);                    // n^T X_a = d on the plane
-    const Camera& camera = synthetic.scene.cameras.front();
-    Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-    K(0, 0) = K(1, 1) = camera.params[0];
-    K(0, 2) = camera.params[1];
-    K(1, 2) = camera.params[2];
+    const Eigen::Matrix3d K = synthetic.scene.cameras.front().CalibrationMatrix();
     pair->H = K * (R + t * n.transpose() / d) * K.inverse();
   }
 }
