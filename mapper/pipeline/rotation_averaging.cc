@@ -29,9 +29,19 @@ Eigen::Vector2d Keypoint(const Scene& scene, uint32_t track, uint32_t image) {
   return Eigen::Vector2d::Zero();
 }
 
+using Points = std::vector<Eigen::Vector2d>;
+
+// OpenCV's view (N x 2, no copy) of normalised points.
+cv::Mat CvPoints(const Points& points) {
+  if (points.empty()) return cv::Mat();
+  return cv::Mat(static_cast<int>(points.size()), 2, CV_64F,
+                 const_cast<double*>(points.front().data()));
+}
+
 // Relative pose of a pair (x2 = R x1 + t, |t| = 1) and its inlier count.
 struct PairPose {
-  cv::Mat R, t;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
   int num_inliers = 0;
 };
 
@@ -39,17 +49,16 @@ struct PairPose {
 // decompositions that keep the inliers (mask) in front of both cameras, the
 // one whose plane normal is closest to the first camera's optical axis
 // (ground below a near-nadir camera).
-bool PoseFromHomography(const cv::Mat& H, const std::vector<cv::Point2d>& points1,
-                        const std::vector<cv::Point2d>& points2, const cv::Mat& mask,
-                        PairPose* pose) {
+bool PoseFromHomography(const cv::Mat& H, const Points& points1, const Points& points2,
+                        const cv::Mat& mask, PairPose* pose) {
   pose->num_inliers = cv::countNonZero(mask);
   std::vector<cv::Mat> rotations, translations, normals;
   cv::decomposeHomographyMat(H, cv::Mat::eye(3, 3, CV_64F), rotations, translations, normals);
   std::vector<cv::Point2f> inliers1, inliers2;  // OpenCV's filter takes float points only
   for (int k = 0; k < mask.rows; ++k) {
     if (mask.at<uchar>(k)) {
-      inliers1.emplace_back(points1[k]);
-      inliers2.emplace_back(points2[k]);
+      inliers1.emplace_back(float(points1[k].x()), float(points1[k].y()));
+      inliers2.emplace_back(float(points2[k].x()), float(points2[k].y()));
     }
   }
   std::vector<int> visible;
@@ -60,36 +69,33 @@ bool PoseFromHomography(const cv::Mat& H, const std::vector<cv::Point2d>& points
     const double length = cv::norm(translations[s]);
     if (facing > best && length > 0) {  // no baseline: no direction to keep
       best = facing;
-      pose->R = rotations[s];
-      pose->t = translations[s] / length;
+      cv::cv2eigen(rotations[s], pose->R);
+      cv::cv2eigen(cv::Mat(translations[s] / length), pose->t);
     }
   }
   return best >= 0.0;
 }
 
 // Homography by RANSAC, then its pose.
-bool EstimatePlanarPose(const std::vector<cv::Point2d>& points1,
-                        const std::vector<cv::Point2d>& points2, double threshold,
+bool EstimatePlanarPose(const Points& points1, const Points& points2, double threshold,
                         int max_iterations, PairPose* pose) {
   cv::Mat mask;
-  const cv::Mat H =
-      cv::findHomography(points1, points2, cv::RANSAC, threshold, mask, max_iterations, 0.999);
+  const cv::Mat H = cv::findHomography(CvPoints(points1), CvPoints(points2), cv::RANSAC,
+                                       threshold, mask, max_iterations, 0.999);
   return !H.empty() && PoseFromHomography(H, points1, points2, mask, pose);
 }
 
 // Pose from the matcher's pixel homography, carried to normalised points
 // (exact for the distortion-free prior cameras a database starts with).
 bool StoredPlanarPose(const Eigen::Matrix3d& H_pixels, const Camera& camera1,
-                      const Camera& camera2, const std::vector<cv::Point2d>& points1,
-                      const std::vector<cv::Point2d>& points2, double threshold,
-                      PairPose* pose) {
+                      const Camera& camera2, const Points& points1, const Points& points2,
+                      double threshold, PairPose* pose) {
   const Eigen::Matrix3d H =
       camera2.CalibrationMatrix().inverse() * H_pixels * camera1.CalibrationMatrix();
   cv::Mat mask(static_cast<int>(points1.size()), 1, CV_8U);
   for (size_t k = 0; k < points1.size(); ++k) {
-    const Eigen::Vector2d mapped = (H * Eigen::Vector3d(points1[k].x, points1[k].y, 1.0)).hnormalized();
-    mask.at<uchar>(static_cast<int>(k)) =
-        (mapped - Eigen::Vector2d(points2[k].x, points2[k].y)).norm() <= threshold;
+    const Eigen::Vector2d mapped = (H * points1[k].homogeneous()).hnormalized();
+    mask.at<uchar>(static_cast<int>(k)) = (mapped - points2[k]).norm() <= threshold;
   }
   cv::Mat H_cv;
   cv::eigen2cv(H, H_cv);
@@ -104,16 +110,15 @@ struct SelectedPair {
 
 // Correspondences with a Sampson distance to E below threshold (normalised
 // image units), as recoverPose's mask.
-cv::Mat SampsonInlierMask(const Eigen::Matrix3d& E, const std::vector<cv::Point2d>& points1,
-                          const std::vector<cv::Point2d>& points2, double threshold) {
-  cv::Mat mask(static_cast<int>(points1.size()), 1, CV_8U);
+std::vector<char> SampsonInlierMask(const Eigen::Matrix3d& E, const Points& points1,
+                                    const Points& points2, double threshold) {
+  std::vector<char> mask(points1.size());
   for (size_t k = 0; k < points1.size(); ++k) {
-    const Eigen::Vector3d x1(points1[k].x, points1[k].y, 1.0), x2(points2[k].x, points2[k].y, 1.0);
+    const Eigen::Vector3d x1 = points1[k].homogeneous(), x2 = points2[k].homogeneous();
     const Eigen::Vector3d Ex1 = E * x1, Etx2 = E.transpose() * x2;
     const double numerator = x2.dot(Ex1);
     const double denominator = Ex1.head<2>().squaredNorm() + Etx2.head<2>().squaredNorm();
-    mask.at<uchar>(static_cast<int>(k)) =
-        denominator > 0 && numerator * numerator <= threshold * threshold * denominator;
+    mask[k] = denominator > 0 && numerator * numerator <= threshold * threshold * denominator;
   }
   return mask;
 }
@@ -128,30 +133,28 @@ bool UsableHomography(const Eigen::Matrix3d& H) {
   return sigma(2) > 1e-12 * sigma(0);
 }
 
-// Pose from the matcher's essential matrix: cheirality (recoverPose) on the
+// Pose from the matcher's essential matrix: cheirality on the
 // correspondences it explains; false if none does.
-bool StoredEssentialPose(const Eigen::Matrix3d& E, const std::vector<cv::Point2d>& points1,
-                         const std::vector<cv::Point2d>& points2, double threshold,
-                         PairPose* pose) {
-  cv::Mat E_cv;
-  cv::eigen2cv(E, E_cv);
-  cv::Mat mask = SampsonInlierMask(E, points1, points2, threshold);
-  pose->num_inliers =
-      cv::recoverPose(E_cv, points1, points2, pose->R, pose->t, 1.0, cv::Point2d(0, 0), mask);
+bool StoredEssentialPose(const Eigen::Matrix3d& E, const Points& points1, const Points& points2,
+                         double threshold, PairPose* pose) {
+  const std::vector<char> mask = SampsonInlierMask(E, points1, points2, threshold);
+  pose->num_inliers = PoseFromEssentialMatrix(E, points1, points2, mask, &pose->R, &pose->t);
   return pose->num_inliers > 0;
 }
 
 // Essential matrix by RANSAC, or the homography's pose where it explains at
 // least min_planar_inlier_ratio of the essential matrix's inliers (flat
 // ground: the essential matrix is ambiguous there).
-bool RansacPose(const std::vector<cv::Point2d>& points1, const std::vector<cv::Point2d>& points2,
-                double threshold, const RotationAveragingOptions& options, PairPose* pose) {
+bool RansacPose(const Points& points1, const Points& points2, double threshold,
+                const RotationAveragingOptions& options, PairPose* pose) {
   cv::Mat mask;
-  const cv::Mat E = cv::findEssentialMat(points1, points2, 1.0, cv::Point2d(0, 0), cv::RANSAC,
-                                         0.999, threshold, mask);
-  if (E.rows != 3 || E.cols != 3) return false;  // several solutions or none
-  pose->num_inliers =
-      cv::recoverPose(E, points1, points2, pose->R, pose->t, 1.0, cv::Point2d(0, 0), mask);
+  const cv::Mat E_cv = cv::findEssentialMat(CvPoints(points1), CvPoints(points2), 1.0,
+                                            cv::Point2d(0, 0), cv::RANSAC, 0.999, threshold, mask);
+  if (E_cv.rows != 3 || E_cv.cols != 3) return false;  // several solutions or none
+  Eigen::Matrix3d E;
+  cv::cv2eigen(E_cv, E);
+  const std::vector<char> inliers(mask.data, mask.data + mask.total());
+  pose->num_inliers = PoseFromEssentialMatrix(E, points1, points2, inliers, &pose->R, &pose->t);
   PairPose planar;
   if (pose->num_inliers >= options.min_pair_inliers &&
       EstimatePlanarPose(points1, points2, threshold, options.homography_ransac_iterations,
@@ -174,12 +177,10 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   if (common.size() < size_t(options.min_pair_inliers)) return false;
   const Camera& camera1 = scene.CameraOf(scene.images[image1]);
   const Camera& camera2 = scene.CameraOf(scene.images[image2]);
-  std::vector<cv::Point2d> points1, points2;
+  Points points1, points2;
   for (uint32_t track : common) {
-    const Eigen::Vector2d x1 = camera1.ImageToCam(Keypoint(scene, track, image1));
-    const Eigen::Vector2d x2 = camera2.ImageToCam(Keypoint(scene, track, image2));
-    points1.emplace_back(x1.x(), x1.y());
-    points2.emplace_back(x2.x(), x2.y());
+    points1.push_back(camera1.ImageToCam(Keypoint(scene, track, image1)));
+    points2.push_back(camera2.ImageToCam(Keypoint(scene, track, image2)));
   }
   const double focal = 0.5 * (camera1.MeanFocalLength() + camera2.MeanFocalLength());
   const double threshold = options.ransac_threshold_px / focal;
@@ -207,10 +208,8 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
     return false;  // degenerate geometry OpenCV rejects: the pair is skipped
   }
   if (!ok || estimate.num_inliers < options.min_pair_inliers) return false;
-  cv::cv2eigen(estimate.R, pose->R_ij);
-  Eigen::Vector3d t_eigen;
-  cv::cv2eigen(estimate.t, t_eigen);
-  pose->t_ij = t_eigen.normalized();
+  pose->R_ij = estimate.R;
+  pose->t_ij = estimate.t.normalized();
   pose->num_inliers = estimate.num_inliers;
   return true;
 }
@@ -317,6 +316,46 @@ void RefineRotations(const std::vector<RelativePose>& edges, const RotationAvera
 }
 
 }  // namespace
+
+int PoseFromEssentialMatrix(const Eigen::Matrix3d& E, const std::vector<Eigen::Vector2d>& points1,
+                            const std::vector<Eigen::Vector2d>& points2,
+                            const std::vector<char>& mask, Eigen::Matrix3d* R,
+                            Eigen::Vector3d* t, double max_depth) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d U = svd.matrixU(), V = svd.matrixV();
+  if (U.determinant() < 0) U = -U;
+  if (V.determinant() < 0) V = -V;
+  Eigen::Matrix3d W;
+  W << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  const Eigen::Matrix3d rotations[2] = {U * W * V.transpose(), U * W.transpose() * V.transpose()};
+  const Eigen::Vector3d direction = U.col(2);
+  int best = 0;
+  for (const Eigen::Matrix3d& rotation : rotations) {
+    for (const double sign : {1.0, -1.0}) {
+      const Eigen::Vector3d translation = sign * direction;
+      int in_front = 0;
+      for (size_t k = 0; k < points1.size(); ++k) {
+        if (!mask[k]) continue;
+        // Depths (z) along both rays: least squares of l1 R x1 + t = l2 x2.
+        const Eigen::Vector3d a = rotation * points1[k].homogeneous();
+        const Eigen::Vector3d b = points2[k].homogeneous();
+        const double aa = a.dot(a), bb = b.dot(b), ab = a.dot(b);
+        const double at = a.dot(translation), bt = b.dot(translation);
+        const double det = aa * bb - ab * ab;
+        if (det <= 1e-12 * aa * bb) continue;  // parallel rays: at infinity
+        const double depth1 = (ab * bt - bb * at) / det;
+        const double depth2 = (aa * bt - ab * at) / det;
+        in_front += depth1 > 0 && depth2 > 0 && depth1 < max_depth && depth2 < max_depth;
+      }
+      if (in_front > best) {
+        best = in_front;
+        *R = rotation;
+        *t = translation;
+      }
+    }
+  }
+  return best;
+}
 
 std::vector<std::vector<uint32_t>> BuildImageTrackIndex(const Scene& scene) {
   std::vector<std::vector<uint32_t>> index(scene.images.size());

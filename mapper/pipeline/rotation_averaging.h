@@ -3,7 +3,7 @@
 // initialisations that have GPS centres but no reliable rotations:
 // relative rotations and translation directions per pair (the matcher's
 // essential matrix from the database, or one by RANSAC on the pair's track
-// correspondences; cheirality by recoverPose; the homography's decomposition
+// correspondences; cheirality as recoverPose; the homography's decomposition
 // for planar pairs), propagated along a maximum spanning tree, refined by
 // robust chordal averaging, and finally rotated into ENU by aligning the
 // pairs' translation directions with their GPS baselines (plus a weak
@@ -86,6 +86,20 @@ std::vector<Eigen::Matrix3d> AlignToFrameOf(const std::vector<Eigen::Matrix3d>& 
                                             const std::vector<int>& component,
                                             const std::vector<Eigen::Matrix3d>& target,
                                             double max_outlier_deg);
+
+// Relative pose (x2 ~ R x1 + t, |t| = 1, normalised image points) from an
+// essential matrix, as COLMAP's PoseFromEssentialMatrix and OpenCV's
+// recoverPose: of E's four decompositions, the one that puts most of the
+// correspondences flagged in `mask` in front of both cameras, nearer than
+// max_depth baselines (recoverPose's distance threshold). Returns that
+// count; 0 leaves R and t unset. Closed-form depths instead of
+// recoverPose's SVD triangulation: odm_test_data's pair poses (stored
+// essential matrices) took 0.27 s with it, 0.02-0.03 s with these, with
+// the same mapper result.
+int PoseFromEssentialMatrix(const Eigen::Matrix3d& E, const std::vector<Eigen::Vector2d>& points1,
+                            const std::vector<Eigen::Vector2d>& points2,
+                            const std::vector<char>& mask, Eigen::Matrix3d* R,
+                            Eigen::Vector3d* t, double max_depth = 50.0);
 
 // Angle of A B^T, degrees.
 double RotationAngleDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B);

@@ -7,7 +7,10 @@
 #include <filesystem>
 #include <limits>
 #include <numeric>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <random>
 
 #include "colmap_ext/error.h"
 #include "colmap_ext/model_io.h"
@@ -226,6 +229,50 @@ TEST(PairRotations, TheMatchersStoredGeometryIsUsedInEitherPairOrder) {
   const std::vector<double> estimated =
       PairRotationErrors(hilly_scene, ransac, StoredGeometry::kEssential);
   EXPECT_GT(*std::max_element(estimated.begin(), estimated.end()), 0.01);
+}
+
+TEST(PairRotations, PoseFromEssentialMatrixAgreesWithOpenCvsRecoverPose) {
+  // Forward motion; points 4-20 baselines away, ten behind both cameras
+  // and ten between them (behind camera 1 only): the true decomposition
+  // must win, with the same count of points in front as recoverPose's
+  // triangulation finds.
+  const Eigen::Matrix3d R_true =
+      Eigen::AngleAxisd(0.15, Eigen::Vector3d(0.3, -0.2, 1.0).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t_true = Eigen::Vector3d(-0.5, 0.3, 0.8).normalized();
+  Eigen::Matrix3d t_cross;
+  t_cross << 0, -t_true.z(), t_true.y(), t_true.z(), 0, -t_true.x(), -t_true.y(), t_true.x(), 0;
+  const Eigen::Matrix3d E = t_cross * R_true;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> lateral(-0.6, 0.6), depth(4.0, 20.0);
+  std::vector<Eigen::Vector2d> points1, points2;
+  std::vector<cv::Point2d> cv1, cv2;
+  for (int k = 0; k < 200; ++k) {
+    const double z = depth(rng);
+    Eigen::Vector3d X(lateral(rng) * z, lateral(rng) * z, z);
+    if (k % 20 == 0) X = R_true.transpose() * (Eigen::Vector3d(0.1, 0.1, -3.0) - t_true);
+    if (k % 20 == 10) X = Eigen::Vector3d(0.05, -0.05, -0.3);
+    points1.push_back(X.hnormalized());
+    points2.push_back((R_true * X + t_true).hnormalized());
+    cv1.emplace_back(points1.back().x(), points1.back().y());
+    cv2.emplace_back(points2.back().x(), points2.back().y());
+  }
+  std::vector<char> mask(points1.size(), 1);
+  mask[1] = 0;
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  const int in_front = PoseFromEssentialMatrix(E, points1, points2, mask, &R, &t);
+  EXPECT_LT(RotationAngleDeg(R, R_true), 1e-4);
+  EXPECT_LT((t - t_true).norm(), 1e-6);
+  EXPECT_EQ(in_front, 200 - 20 - 1);  // twenty behind a camera, one masked out
+
+  cv::Mat E_cv, R_cv, t_cv, mask_cv(static_cast<int>(mask.size()), 1, CV_8U, mask.data());
+  cv::eigen2cv(E, E_cv);
+  const int opencv_in_front =
+      cv::recoverPose(E_cv, cv1, cv2, R_cv, t_cv, 1.0, cv::Point2d(0, 0), mask_cv);
+  EXPECT_EQ(in_front, opencv_in_front);
+
+  std::vector<char> none(points1.size(), 0);
+  EXPECT_EQ(PoseFromEssentialMatrix(E, points1, points2, none, &R, &t), 0);
 }
 
 TEST(RotationGuard, ARotationMostOfItsPairsContradictIsUnsupported) {
