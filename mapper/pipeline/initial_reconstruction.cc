@@ -23,6 +23,8 @@ InitialReconstructionOptions::InitialReconstructionOptions() {
   bundle_adjustment.max_points_per_image = 80;
   bundle_adjustment.max_observations_per_point = 6;
   bundle_adjustment.rms_tolerance_px = 0.02;
+  // Each round re-triangulates every track after its BA.
+  bundle_adjustment.refine_other_points = false;
 }
 
 double MedianPointError(SparseModel* model) {

@@ -536,8 +536,8 @@ GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
   TriangulationOptions triangulation = options.triangulation;
   triangulation.max_reproj_error_px = options.max_reproj_error_px;
   triangulation.min_tri_angle_deg = options.min_tri_angle_deg;
-  auto adjust = [&] {
-    summary.adjustments.push_back(BundleAdjust(options.bundle_adjustment, gps, model));
+  auto adjust = [&](const BundleAdjustmentOptions& bundle_adjustment) {
+    summary.adjustments.push_back(BundleAdjust(bundle_adjustment, gps, model));
     if (options.log_adjustments) {
       std::printf("  %s\n", summary.adjustments.back().ToString().c_str());
       std::fflush(stdout);
@@ -549,15 +549,22 @@ GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
     summary.num_filtered_points +=
         FilterPointsByTriangulationAngle(options.min_tri_angle_deg, model);
   };
+  // With a scene, a round's re-triangulation replaces every point (and
+  // applies the filter's thresholds itself): refining the points outside
+  // the BA's subset or filtering before it would be discarded work
+  // (0.2 s of testerarm's 3 s BA).
+  BundleAdjustmentOptions round_adjustment = options.bundle_adjustment;
+  if (scene != nullptr) round_adjustment.refine_other_points = false;
   for (int round = 0; round < std::max(1, options.num_rounds); ++round) {
-    adjust();
-    filter();
+    adjust(round_adjustment);
     if (scene != nullptr) {
       summary.num_retriangulated_points =
           RetriangulateScene(*scene, keep, triangulation, model).num_points;
+    } else {
+      filter();
     }
   }
-  adjust();
+  adjust(options.bundle_adjustment);
   filter();
   model->UpdatePointErrors();
   summary.time_s = Seconds(start);

@@ -125,7 +125,7 @@ struct GlobalRefinementOptions {
   TriangulationOptions triangulation;
   double max_reproj_error_px = 4.0;  // COLMAP's filter_max_reproj_error
   double min_tri_angle_deg = 1.5;    // COLMAP's filter_min_tri_angle
-  // Rounds of (BA, filter, re-triangulate); a final BA follows.
+  // Rounds of (BA, re-triangulate or filter); a final BA + filter follows.
   int num_rounds = 1;
   // Print each BA's summary line (indented) as it completes, not only in
   // the returned summary: on large blocks a solve takes minutes.
@@ -140,10 +140,11 @@ struct GlobalRefinementSummary {
   double time_s = 0.0;
 };
 
-// BA -> filter -> re-triangulate (from the scene's tracks, masked by
-// `keep`, when scene is given; points need ids = track index + 1, as
-// TriangulateScene makes) -> BA. scene may be nullptr (a COLMAP model):
-// then the filtered model is simply adjusted again.
+// BA -> re-triangulate (from the scene's tracks, masked by `keep`, with
+// the filter's thresholds; points need ids = track index + 1, as
+// TriangulateScene makes) -> BA -> filter. scene may be nullptr (a COLMAP
+// model): then the model is filtered instead of re-triangulated and
+// adjusted again. num_filtered_* count the filters run.
 GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
                                        const Scene* scene, const ObservationMask* keep,
                                        const GpsPriors* gps, SparseModel* model);

@@ -156,7 +156,6 @@ TEST_F(BundleAdjustmentTest, FiltersAndRefinesGlobally) {
   const GlobalRefinementSummary summary =
       RefineGlobally(options, &scene, nullptr, &synthetic_.true_centers, &model);
   ASSERT_EQ(summary.adjustments.size(), 2u);
-  EXPECT_GE(summary.num_filtered_observations, corrupted.size());
   EXPECT_LE(model.MeanReprojectionError(), 0.5);
   // No observation left above the threshold, and the wrong ones are gone.
   SparseModel check = model;
