@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <limits>
+#include <vector>
 
 #include "colmap_ext/error.h"
 
@@ -87,6 +88,13 @@ double SparseModel::MeanReprojectionError() const {
 
 void SparseModel::UpdatePointErrors() {
   RebuildIndex();
+  // Rotation matrices once per image, not once per observation.
+  std::vector<Eigen::Matrix3d> rotations(images.size());
+  std::vector<const Camera*> cameras(images.size());
+  for (size_t i = 0; i < images.size(); ++i) {
+    rotations[i] = images[i].Rotation();
+    cameras[i] = FindCamera(images[i].camera_id);
+  }
   for (ModelPoint3D& point : points3D) {
     if (point.track.empty()) {
       point.error = -1.0;
@@ -94,20 +102,21 @@ void SparseModel::UpdatePointErrors() {
     }
     double sum = 0.0;
     for (const TrackElement& element : point.track) {
-      const ModelImage* image = FindImage(element.image_id);
-      const Camera* camera = image == nullptr ? nullptr : FindCamera(image->camera_id);
-      if (camera == nullptr || element.point2D_idx >= image->points2D.size()) {
+      const auto position = image_index_.find(element.image_id);
+      const size_t i = position == image_index_.end() ? images.size() : position->second;
+      if (i == images.size() || cameras[i] == nullptr ||
+          element.point2D_idx >= images[i].points2D.size()) {
         throw Error("point3D " + std::to_string(point.point3D_id) +
                     ": track refers to a missing image, camera or 2D point");
       }
-      const Eigen::Vector3d local = image->Rotation() * point.xyz + image->tvec;
+      const Eigen::Vector3d local = rotations[i] * point.xyz + images[i].tvec;
       // COLMAP counts a point behind the camera as an infinite error.
       if (local.z() < std::numeric_limits<double>::epsilon()) {
         sum += std::numeric_limits<double>::infinity();
         continue;
       }
-      const Eigen::Vector2d projected = camera->CamToImage(local.hnormalized());
-      sum += (projected - image->points2D[element.point2D_idx].xy).norm();
+      const Eigen::Vector2d projected = cameras[i]->CamToImage(local.hnormalized());
+      sum += (projected - images[i].points2D[element.point2D_idx].xy).norm();
     }
     point.error = sum / point.track.size();
   }

@@ -27,11 +27,10 @@ InitialReconstructionOptions::InitialReconstructionOptions() {
   bundle_adjustment.refine_other_points = false;
 }
 
-double MedianPointError(SparseModel* model) {
-  model->UpdatePointErrors();
+double MedianPointError(const SparseModel& model) {
   std::vector<double> errors;
-  errors.reserve(model->points3D.size());
-  for (const ModelPoint3D& point : model->points3D) errors.push_back(point.error);
+  errors.reserve(model.points3D.size());
+  for (const ModelPoint3D& point : model.points3D) errors.push_back(point.error);
   if (errors.empty()) return 0.0;
   std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
   return errors[errors.size() / 2];
@@ -45,7 +44,7 @@ SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& i
   SparseModel model = TriangulateScene(scene, initial.poses, &initial.keep, options.triangulation,
                                        &summary->triangulation);
   summary->triangulation_time_s += SecondsSince(start);
-  summary->initial_median_error_px = summary->final_median_error_px = MedianPointError(&model);
+  summary->initial_median_error_px = summary->final_median_error_px = MedianPointError(model);
   std::printf("  initial triangulation: %zu points, %zu observations, median error %.2f px\n",
               summary->triangulation.num_points, summary->triangulation.num_observations,
               summary->initial_median_error_px);
@@ -65,7 +64,7 @@ SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& i
     RetriangulateScene(scene, &initial.keep, options.triangulation, &model);
     summary->triangulation_time_s += SecondsSince(start);
     const double previous = summary->final_median_error_px;
-    summary->final_median_error_px = MedianPointError(&model);
+    summary->final_median_error_px = MedianPointError(model);
     std::printf("  coarse BA round %d (loss scale %.1f px): %s; median error %.2f px\n", round + 1,
                 ba.loss_scale_px, adjusted.ToString().c_str(), summary->final_median_error_px);
     std::fflush(stdout);

@@ -38,8 +38,9 @@ struct InitialReconstructionSummary {
   double adjustment_time_s = 0.0;
 };
 
-// Median of the points' mean reprojection errors (recomputed).
-double MedianPointError(SparseModel* model);
+// Median of the points' mean reprojection errors as stored (the
+// triangulation stores them for the poses it used).
+double MedianPointError(const SparseModel& model);
 
 // gps may be nullptr (no prior in the coarse rounds). If
 // run_coarse_adjustment is false, only the triangulation is done.
