@@ -444,7 +444,9 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
   ceres::Solver::Options solver_options;
   ResolveLinearSolver(options, summary.num_images, &solver_options, &summary.linear_solver);
   solver_options.linear_solver_ordering = ordering;
-  solver_options.num_threads = ResolveNumThreads(options.num_threads);
+  solver_options.num_threads = solver_options.linear_solver_type == ceres::DENSE_SCHUR
+                                   ? std::max(1, options.dense_solver_threads)
+                                   : ResolveNumThreads(options.num_threads);
   solver_options.max_num_iterations = options.max_num_iterations;
   solver_options.function_tolerance = options.function_tolerance;
   solver_options.gradient_tolerance = options.gradient_tolerance;

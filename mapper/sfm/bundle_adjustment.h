@@ -76,6 +76,12 @@ struct BundleAdjustmentOptions {
   // 3.5 s, 250 images 5.3 vs 5.8 s, 500 images 13.3 vs 11.6 s.
   int dense_max_images = 300;
   int sparse_max_images = 10000;
+  // Ceres threads for a DENSE_SCHUR problem (num_threads still runs the
+  // point-wise work). Every point's Schur update locks the blocks of the
+  // shared intrinsics, so a second thread mostly waits: BA of
+  // odm_test_data 0.91-0.93 s with two threads, 0.79-0.80 s with one;
+  // testerarm (172 images) 2.19-2.64 s vs 2.09-2.43 s.
+  int dense_solver_threads = 1;
   bool print_progress = false;  // Ceres per-iteration lines on stdout
   // A one-line progress report ("BA iteration k: ...") whenever this many
   // seconds passed since the solve's last one (<= 0: off): silent on small
