@@ -1,5 +1,17 @@
-add_library(deepaat_network
+# Torch-free half: what the mapper builds, reads and loads.
+add_library(deepaat_network_api
+  blas_threads.cc
   cluster.cc
+  pose_network.cc
+  torch_module.cc
+)
+target_compile_definitions(deepaat_network_api PRIVATE
+  DEEPAAT_NETWORK_WEIGHTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/weights"
+  DEEPAAT_TORCH_MODULE_PATH="$<TARGET_FILE:deepaat_torch>")
+target_link_libraries(deepaat_network_api PUBLIC deepaat_scene colmap_ext PRIVATE ${CMAKE_DL_LIBS})
+
+# libtorch half: the network, its training; tests and tools link it directly.
+add_library(deepaat_network
   cpu_threads.cc
   training.cc
   training_data.cc
@@ -9,11 +21,16 @@ add_library(deepaat_network
   tensors.cc
   weights.cc
 )
-target_compile_definitions(deepaat_network PRIVATE
-  DEEPAAT_NETWORK_WEIGHTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/weights")
 target_link_libraries(deepaat_network PUBLIC
-  deepaat_scene colmap_ext ${TORCH_LIBRARIES} PkgConfig::FLANN nlohmann_json::nlohmann_json
-  PRIVATE ${CMAKE_DL_LIBS})
+  deepaat_network_api ${TORCH_LIBRARIES} PkgConfig::FLANN nlohmann_json::nlohmann_json)
+
+# The run-time module `deepaat` loads (torch_module.h). Only its entry point
+# is exported; the static libraries inside stay private to it.
+add_library(deepaat_torch MODULE torch_module_entry.cc train_command.cc)
+target_link_libraries(deepaat_torch PRIVATE deepaat_network CLI11::CLI11)
+set_target_properties(deepaat_torch PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
+target_link_options(deepaat_torch PRIVATE -Wl,--exclude-libs,ALL)
+install(TARGETS deepaat_torch LIBRARY DESTINATION lib/deepaat)
 
 # Benchmark tool for scripts/bench_network.sh (not part of the product CLI).
 add_executable(deepaat_bench_network tools/bench_network.cc)

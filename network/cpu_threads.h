@@ -1,17 +1,10 @@
 #pragma once
 // Threads of the CPU kernels: torch's pool, and the system BLAS.
+#include "network/blas_threads.h"
+
 namespace deepaat {
 
-// OpenBLAS (libtorch's GEMM and the bundle adjustment's Cholesky when it is
-// the system BLAS) held to one thread, process-wide. Its own workers spin
-// (sched_yield) after each call and then compete with torch's pool and
-// Ceres' threads for the same cores: on 2 cores a 300k-observation forward
-// took 1.42 s with both pools, 1.19-1.24 s with OpenBLAS single-threaded
-// (CPU time 2.8 s -> 1.9-2.0 s); the BA's solver crossovers were measured
-// this way. A no-op for other BLAS libraries.
-void UseSingleThreadedBlas();
-
-// torch's intra-op pool gets num_threads, BLAS one (above).
+// torch's intra-op pool gets num_threads, BLAS one (blas_threads.h).
 void SetCpuThreads(int num_threads);
 
 }  // namespace deepaat

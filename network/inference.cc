@@ -56,6 +56,4 @@ ClusterPrediction Network::Predict(const ClusterInput& input) const {
   return prediction;
 }
 
-std::string DefaultWeightsPath() { return std::string(DEEPAAT_NETWORK_WEIGHTS_DIR) + "/deepaat_default.pt"; }
-
 }  // namespace deepaat

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "colmap_ext/error.h"
+#include "network/pose_network.h"
 
 namespace deepaat {
 namespace {
@@ -62,9 +63,7 @@ void SaveWeights(DeepAATModel model, const WeightsMetadata& metadata, const std:
 }
 
 DeepAATModel LoadWeights(const std::string& path, WeightsMetadata* metadata) {
-  if (!std::filesystem::is_regular_file(path)) {
-    throw Error(path + ": weights file not found");
-  }
+  CheckWeightsArchive(path);
   torch::serialize::InputArchive archive;
   try {
     archive.load_from(path);

@@ -8,5 +8,7 @@ add_executable(deepaat
   bundle_adjuster_command.cc
   train_command.cc
 )
-target_link_libraries(deepaat PRIVATE colmap_ext deepaat_scene deepaat_sfm deepaat_pipeline deepaat_sim deepaat_network CLI11::CLI11 ${TCMALLOC_LIBRARY})
+target_link_libraries(deepaat PRIVATE colmap_ext deepaat_scene deepaat_sfm deepaat_pipeline deepaat_sim deepaat_network_api CLI11::CLI11 ${TCMALLOC_LIBRARY})
+# The network runs from the torch module, loaded at run time.
+add_dependencies(deepaat deepaat_torch)
 install(TARGETS deepaat RUNTIME DESTINATION bin)

@@ -12,7 +12,7 @@
 #include "colmap_ext/error.h"
 #include "mapper/cli/commands.h"
 #include "mapper/cli/mapper_flags.h"
-#include "network/inference.h"
+#include "network/pose_network.h"
 
 namespace deepaat {
 namespace {

@@ -12,4 +12,4 @@ add_library(deepaat_pipeline
   mapper.cc
 )
 target_link_libraries(deepaat_pipeline PUBLIC
-  deepaat_scene deepaat_sfm deepaat_network Eigen3::Eigen opencv_core opencv_imgcodecs opencv_calib3d)
+  deepaat_scene deepaat_sfm deepaat_network_api Eigen3::Eigen opencv_core opencv_imgcodecs opencv_calib3d)

@@ -10,7 +10,7 @@
 #include "colmap_ext/error.h"
 #include "mapper/pipeline/image_graph.h"
 #include "mapper/pipeline/point_colors.h"
-#include "network/cpu_threads.h"
+#include "network/blas_threads.h"
 
 namespace deepaat {
 namespace {
@@ -105,7 +105,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
   MapperReport report;
   MapperTimings& time = report.timings;
   CheckOutputPath(paths.output_path);
-  UseSingleThreadedBlas();  // whichever pose initialisation runs (network/cpu_threads.h)
+  UseSingleThreadedBlas();  // whichever pose initialisation runs (network/blas_threads.h)
 
   // Everything that can reject the input happens before the long work.
   std::unique_ptr<PoseInitializer> initializer = CreatePoseInitializer(options.pose_init);

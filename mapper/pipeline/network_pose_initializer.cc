@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <thread>
 
+#include "network/torch_module.h"
+
 namespace deepaat {
 namespace {
 
@@ -25,12 +27,25 @@ std::string WeightsPath(const PoseInitOptions& options) {
 }  // namespace
 
 NetworkPoseInitializer::NetworkPoseInitializer(const PoseInitOptions& options)
-    : options_(options),
-      weights_path_(WeightsPath(options)),
-      network_(ToNetworkOptions(options), weights_path_) {}
+    : options_(options), weights_path_(WeightsPath(options)) {
+  CheckWeightsArchive(weights_path_);  // a missing file fails before any work
+  // libtorch's start-up (~0.4 s) overlaps the database read and clustering.
+  loading_ = std::async(std::launch::async, [network = ToNetworkOptions(options),
+                                             path = weights_path_] {
+    return LoadTorchModule().load_network(network, path);
+  });
+}
 
 std::string NetworkPoseInitializer::Describe() const {
-  return "DeepAAT network (" + network_.Describe() + ", " + weights_path_ + ")";
+  return "DeepAAT network (" + weights_path_ + ")";
+}
+
+const PoseNetwork& NetworkPoseInitializer::Network() {
+  if (network_ == nullptr) {
+    network_ = loading_.get();
+    std::printf("  network: %s\n", network_->Describe().c_str());
+  }
+  return *network_;
 }
 
 void NetworkPoseInitializer::InitializeCluster(const Scene& scene,
@@ -38,7 +53,7 @@ void NetworkPoseInitializer::InitializeCluster(const Scene& scene,
                                                InitialPoses* initial) {
   const ClusterInput input = BuildClusterInput(scene, cluster);
   if (input.NumObservations() == 0) return;  // no shared track: images stay uninitialised
-  const ClusterPrediction prediction = network_.Predict(input);
+  const ClusterPrediction prediction = Network().Predict(input);
   std::vector<Eigen::Matrix3d> rotations = prediction.rotations;
   if (options_.max_rotation_disagreement_deg > 0) {
     if (image_tracks_.size() != scene.images.size()) image_tracks_ = BuildImageTrackIndex(scene);

@@ -5,26 +5,33 @@
 // are not scored and stay kept. A predicted rotation that most of its
 // image's pairs contradict is replaced by the averaged pair rotation
 // (rotation_averaging.h), so that one wrong prediction cannot break the BA.
+#include <future>
 #include <memory>
 #include <string>
 
 #include "mapper/pipeline/pose_initializer.h"
-#include "network/inference.h"
+#include "network/pose_network.h"
 
 namespace deepaat {
 
 class NetworkPoseInitializer : public PoseInitializer {
  public:
-  // Loads the weights (deepaat::Error naming the file if unusable).
+  // Checks that the weights file is a torch archive (deepaat::Error naming
+  // it if not), then loads the torch module and the weights on a worker
+  // thread; the first cluster waits for them (and throws the error of a
+  // file that is not DeepAAT weights of this version).
   explicit NetworkPoseInitializer(const PoseInitOptions& options);
   std::string Describe() const override;
   void InitializeCluster(const Scene& scene, const std::vector<uint32_t>& cluster,
                          InitialPoses* initial) override;
 
  private:
+  const PoseNetwork& Network();
+
   PoseInitOptions options_;
   std::string weights_path_;
-  Network network_;
+  std::future<std::unique_ptr<PoseNetwork>> loading_;
+  std::unique_ptr<PoseNetwork> network_;
   std::vector<std::vector<uint32_t>> image_tracks_;  // scene-wide, on first use
 };
 

@@ -381,7 +381,9 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
   }
   summary.num_residuals = observations.size();
   for (char used : point_used) summary.num_points += used;
-  for (uint8_t alone : refine_alone) summary.num_other_points += alone;
+  if (options.refine_other_points) {
+    for (uint8_t alone : refine_alone) summary.num_other_points += alone;
+  }
 
   std::vector<size_t> used_images;
   for (size_t i = 0; i < model->images.size(); ++i) {

@@ -87,6 +87,10 @@ TEST_F(MapperBadInput, MissingWeights) {
               "absent.pt");
   ExpectError(survey_ + "/database.db", "--DeepAAT.weights_path " + (*temp_ / "absent.pt"),
               "absent.pt", "predict");
+  // Not a torch archive.
+  const std::string garbage = *temp_ / "garbage.pt";
+  std::ofstream(garbage) << "not weights\n";
+  ExpectError(survey_ + "/database.db", "--DeepAAT.weights_path " + garbage, "garbage.pt");
 }
 
 TEST_F(MapperBadInput, OutputPathMissingOrHoldingAModel) {

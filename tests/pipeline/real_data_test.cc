@@ -8,7 +8,7 @@
 
 #include "colmap_ext/model_io.h"
 #include "mapper/sfm/evaluation.h"
-#include "network/inference.h"
+#include "network/pose_network.h"
 #include "tests/pipeline/pipeline_test_util.h"
 
 namespace deepaat {

@@ -3,6 +3,7 @@
 # inputs a one-line error (exit 1), -h the options (exit 0); nothing is run.
 source "$(dirname "$0")/test_lib.sh"
 scripts=$SOURCE_DIR/scripts
+rm -rf "$WORK_DIR/usage"  # a failed earlier run may have left its workspace
 mkdir -p "$WORK_DIR/usage"
 log=$WORK_DIR/usage/out.log
 for script in reconstruct.sh batch.sh bench_vs_colmap.sh run_example.sh; do

@@ -1,0 +1,51 @@
+#pragma once
+// The DeepAAT network as the mapper sees it, without torch: options, the
+// per-cluster prediction, and the interface the libtorch implementation
+// (network/inference.h) provides through the torch module
+// (network/torch_module.h).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "network/cluster.h"
+
+namespace deepaat {
+
+struct NetworkOptions {
+  int num_threads = 2;           // SetCpuThreads (cpu_threads.h)
+  float inlier_threshold = 0.5f;  // tau: inlier iff score > tau
+};
+
+struct ClusterPrediction {
+  std::vector<float> inlier_scores;        // [nnz] sigmoid, order of ClusterInput::observations
+  std::vector<Eigen::Matrix3d> rotations;  // [M] world->camera (X_c = R X_w + t)
+  std::vector<Eigen::Vector4d> qvecs;      // [M] same rotation, (w, x, y, z), w >= 0
+  std::vector<Eigen::Vector3d> centers;    // [M] camera centres in the scene's ENU frame
+  float inlier_threshold = 0.5f;
+
+  bool IsInlier(size_t observation) const {
+    return inlier_scores[observation] > inlier_threshold;
+  }
+  // t = -R c, for COLMAP's image pose.
+  Eigen::Vector3d Translation(size_t camera) const { return -rotations[camera] * centers[camera]; }
+};
+
+class PoseNetwork {
+ public:
+  virtual ~PoseNetwork() = default;
+  // Thread-safe for concurrent calls is NOT promised; call from one thread.
+  virtual ClusterPrediction Predict(const ClusterInput& input) const = 0;
+  // "width=128 depth=3 pe_levels=4 ..." for logs.
+  virtual std::string Describe() const = 0;
+};
+
+// The checks of a weights file that need no torch: it exists and is a torch
+// archive (zip). deepaat::Error naming the file otherwise; LoadWeights
+// (weights.h) starts with them and checks the rest.
+void CheckWeightsArchive(const std::string& path);
+
+// The weights shipped with the source tree (absolute path baked in at build
+// time: DEEPAAT_SOURCE_DIR/network/weights/deepaat_default.pt).
+std::string DefaultWeightsPath();
+
+}  // namespace deepaat
