@@ -1,6 +1,9 @@
 #include "mapper/pipeline/model_output.h"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <filesystem>
@@ -66,20 +69,47 @@ std::vector<SparseModel> SplitModel(const SparseModel& model,
   return kept;
 }
 
+namespace {
+
+constexpr const char* kStagingPrefix = ".deepaat_partial_";
+
+// Staging folders of runs killed while writing (SIGKILL skips the cleanup):
+// those whose process is gone.
+void RemoveStaleStagingFolders(const fs::path& output_path) {
+  std::error_code ec;
+  for (const fs::directory_entry& entry : fs::directory_iterator(output_path, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(kStagingPrefix, 0) != 0) continue;
+    const std::string pid_text = name.substr(std::string(kStagingPrefix).size());
+    if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stoll(pid_text));
+    if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH) fs::remove_all(entry, ec);
+  }
+}
+
+}  // namespace
+
 std::vector<std::string> WriteModels(const std::vector<SparseModel>& models,
                                      const EnuFrame& frame, const std::string& output_path,
                                      const ModelOutputOptions& options) {
-  const fs::path staging =
-      fs::path(output_path) / (".deepaat_partial_" + std::to_string(::getpid()));
+  RemoveStaleStagingFolders(output_path);
+  const fs::path staging = fs::path(output_path) / (kStagingPrefix + std::to_string(::getpid()));
   std::error_code ec;
   fs::remove_all(staging, ec);
   fs::create_directories(staging, ec);
   if (ec) throw Error("cannot create " + staging.string() + ": " + ec.message());
   std::vector<std::string> written;
   try {
+    std::vector<fs::path> targets;
     for (size_t k = 0; k < models.size(); ++k) {
-      const fs::path target = fs::path(output_path) / std::to_string(k);
-      if (fs::exists(target)) throw Error("output folder " + target.string() + " already exists");
+      targets.push_back(fs::path(output_path) / std::to_string(k));
+      if (fs::exists(targets.back())) {
+        throw Error("output folder " + targets.back().string() + " already exists");
+      }
+    }
+    // Every model first, then the renames: an interruption leaves either
+    // no model or (within the microseconds of the renames) the first ones.
+    for (size_t k = 0; k < models.size(); ++k) {
       const fs::path folder = staging / std::to_string(k);
       fs::create_directories(folder);
       if (options.frame == OutputFrame::kEcef) {
@@ -93,8 +123,10 @@ std::vector<std::string> WriteModels(const std::vector<SparseModel>& models,
         WriteModel(models[k], folder.string(), options.format);
         frame.Write((folder / "origin.txt").string());
       }
-      fs::rename(folder, target);  // atomic on one file system
-      written.push_back(target.string());
+    }
+    for (size_t k = 0; k < models.size(); ++k) {
+      fs::rename(staging / std::to_string(k), targets[k]);  // atomic on one file system
+      written.push_back(targets[k].string());
     }
   } catch (const fs::filesystem_error& error) {
     fs::remove_all(staging, ec);

@@ -35,8 +35,10 @@ std::vector<SparseModel> SplitModel(const SparseModel& model,
                                     const std::vector<std::vector<uint32_t>>& image_id_groups,
                                     size_t min_num_images);
 
-// Writes models[k] to OUT/k (converted to ECEF if asked), plus origin.txt.
-// Returns the folders written.
+// Writes models[k] to OUT/k (converted to ECEF if asked), plus origin.txt:
+// all of them in the staging folder OUT/.deepaat_partial_PID, then renamed
+// into place. Staging folders left by killed runs (their PID gone) are
+// removed first. Returns the folders written.
 std::vector<std::string> WriteModels(const std::vector<SparseModel>& models,
                                      const EnuFrame& frame, const std::string& output_path,
                                      const ModelOutputOptions& options);

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "colmap_ext/camera_models.h"
+#include "colmap_ext/pose.h"
 
 namespace deepaat {
 
@@ -53,16 +54,11 @@ class ReprojectionCost : public ceres::SizedCostFunction<2, 7, 3, kNumParams> {
     Eigen::Matrix<double, 2, 3> uv_local;
     uv_local << inv_z, 0.0, -u * inv_z, 0.0, inv_z, -vv * inv_z;
     const Eigen::Matrix<double, 2, 3> d_local = d_uv * uv_local;
-    auto skew = [](const Eigen::Vector3d& a) {
-      Eigen::Matrix3d S;
-      S << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
-      return S;
-    };
     if (jacobians[0] != nullptr) {  // pose: d local / d(w, v), then I for t
       Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
       Eigen::Matrix<double, 3, 4> local_q;
       local_q.col(0) = 2.0 * vxp;
-      local_q.rightCols<3>() = -2.0 * w * skew(p) + 2.0 * (v * p.transpose() +
+      local_q.rightCols<3>() = -2.0 * w * CrossProductMatrix(p) + 2.0 * (v * p.transpose() +
                                                             v.dot(p) * Eigen::Matrix3d::Identity() -
                                                             2.0 * p * v.transpose());
       J.leftCols<4>() = d_local * local_q;
@@ -70,7 +66,7 @@ class ReprojectionCost : public ceres::SizedCostFunction<2, 7, 3, kNumParams> {
     }
     if (jacobians[1] != nullptr) {  // point: d local / d p
       Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J(jacobians[1]);
-      const Eigen::Matrix3d S = skew(v);
+      const Eigen::Matrix3d S = CrossProductMatrix(v);
       J = d_local * (Eigen::Matrix3d::Identity() + 2.0 * w * S + 2.0 * S * S);
     }
     if (jacobians[2] != nullptr) {  // camera params, from the Jet

@@ -4,16 +4,12 @@
 #include <cmath>
 #include <functional>
 
+#include "colmap_ext/pose.h"
 #include "mapper/sim/random.h"
 
 namespace deepaat::sim {
 namespace {
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
 
 // Sorted (point index, keypoint index) of the point keypoints of an image.
 std::vector<std::pair<uint32_t, uint32_t>> PointKeypoints(const SimulatedImage& image) {
@@ -298,7 +294,7 @@ std::vector<std::pair<uint32_t, uint32_t>> SelectImagePairs(
 Eigen::Matrix3d EssentialMatrix(const CameraPose& pose1, const CameraPose& pose2) {
   const Eigen::Matrix3d R = pose2.R * pose1.R.transpose();
   const Eigen::Vector3d t = pose2.t - R * pose1.t;
-  return Skew(t.normalized()) * R;
+  return EssentialMatrixFromPose(R, t);
 }
 
 double EpipolarDistancePx(const SimulatedSurvey& survey, size_t image1, const Eigen::Vector2d& x1,

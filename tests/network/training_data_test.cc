@@ -144,7 +144,9 @@ TEST_F(NetworkDataTest, SamplesAreGpsNeighbourhoodsWithConsistentTracks) {
         block.scene().tracks[obs.track_index].observations[obs.observation_index];
     EXPECT_EQ(track_obs.image_index, input.image_indices[obs.camera]);
     EXPECT_EQ(sample.labels[i].item<float>(), block.Label(obs.track_index, obs.observation_index));
-    if (i > 0) EXPECT_LE(input.observations[i - 1].camera, obs.camera);
+    if (i > 0) {
+      EXPECT_LE(input.observations[i - 1].camera, obs.camera);
+    }
   }
   for (const int v : views) EXPECT_GE(v, 2);
   // FLANN neighbours are the true nearest by GPS distance.

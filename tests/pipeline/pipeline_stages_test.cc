@@ -1,6 +1,10 @@
 // Library-level tests of the mapper stages that need no survey: GPS
 // baseline rotations, image removal, model splitting and atomic output.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -14,6 +18,7 @@
 
 #include "colmap_ext/error.h"
 #include "colmap_ext/model_io.h"
+#include "colmap_ext/pose.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/image_checks.h"
 #include "mapper/pipeline/model_output.h"
@@ -116,9 +121,7 @@ void StoreTrueGeometry(const test::SyntheticScene& synthetic, StoredGeometry kin
   }
   if (kind == StoredGeometry::kEssential) {
     pair->config = TwoViewConfig::kCalibrated;
-    Eigen::Matrix3d skew;
-    skew << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-    pair->E = skew * R;
+    pair->E = EssentialMatrixFromPose(R, t);
   } else {
     pair->config = TwoViewConfig::kPlanarOrPanoramic;
     const Eigen::Vector3d n = a.R * Eigen::Vector3d::UnitZ();  // plane normal, camera a
@@ -239,9 +242,7 @@ TEST(PairRotations, PoseFromEssentialMatrixAgreesWithOpenCvsRecoverPose) {
   const Eigen::Matrix3d R_true =
       Eigen::AngleAxisd(0.15, Eigen::Vector3d(0.3, -0.2, 1.0).normalized()).toRotationMatrix();
   const Eigen::Vector3d t_true = Eigen::Vector3d(-0.5, 0.3, 0.8).normalized();
-  Eigen::Matrix3d t_cross;
-  t_cross << 0, -t_true.z(), t_true.y(), t_true.z(), 0, -t_true.x(), -t_true.y(), t_true.x(), 0;
-  const Eigen::Matrix3d E = t_cross * R_true;
+  const Eigen::Matrix3d E = EssentialMatrixFromPose(R_true, t_true);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> lateral(-0.6, 0.6), depth(4.0, 20.0);
   std::vector<Eigen::Vector2d> points1, points2;
@@ -373,6 +374,24 @@ TEST(ModelOutput, WritesEveryComponentWithOriginAndNoStagingLeft) {
   EXPECT_THROW(WriteModels(parts, frame, temp.path().string(), ModelOutputOptions()), Error);
   EXPECT_EQ(std::distance(fs::directory_iterator(temp.path()), fs::directory_iterator()), 2)
       << "a failed write left a staging folder behind";
+}
+
+TEST(ModelOutput, RemovesTheStagingFolderOfAKilledRunButNotOfALiveOne) {
+  test::TempDir temp;
+  pid_t dead = 0;  // a PID no process has
+  for (pid_t pid = 4000000; pid > 1000 && dead == 0; pid -= 997) {
+    if (::kill(pid, 0) != 0 && errno == ESRCH) dead = pid;
+  }
+  ASSERT_NE(dead, 0);
+  const fs::path killed = temp / (".deepaat_partial_" + std::to_string(dead));
+  const fs::path alive = temp / (".deepaat_partial_" + std::to_string(::getppid()));
+  fs::create_directories(killed / "0");
+  fs::create_directories(alive / "0");
+  const auto parts = SplitModel(TwoComponentModel(), {{1, 2}, {3, 4, 5}}, 2);
+  WriteModels(parts, EnuFrame(47.0, 8.0, 400.0), temp.path().string(), ModelOutputOptions());
+  EXPECT_FALSE(fs::exists(killed));
+  EXPECT_TRUE(fs::exists(alive)) << "another running mapper's staging folder was removed";
+  EXPECT_TRUE(fs::exists(temp / "0") && fs::exists(temp / "1"));
 }
 
 TEST(PointColors, MeanOfBilinearSamplesOverTheTrackAsColmap) {
