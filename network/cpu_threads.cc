@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include "network/blas_threads.h"
+
 namespace deepaat {
 
 void SetCpuThreads(int num_threads) {

@@ -1,6 +1,5 @@
 #pragma once
 // Threads of the CPU kernels: torch's pool, and the system BLAS.
-#include "network/blas_threads.h"
 
 namespace deepaat {
 

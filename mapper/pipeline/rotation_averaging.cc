@@ -102,14 +102,8 @@ bool StoredPlanarPose(const Eigen::Matrix3d& H_pixels, const Camera& camera1,
   return PoseFromHomography(H_cv, points1, points2, mask, pose);
 }
 
-// A cluster pair: cluster-local indices i < j and the scene's pair.
-struct SelectedPair {
-  uint32_t i = 0, j = 0;
-  const ImagePair* pair = nullptr;
-};
-
 // Correspondences with a Sampson distance to E below threshold (normalised
-// image units), as recoverPose's mask.
+// image units): those the cheirality check counts.
 std::vector<char> SampsonInlierMask(const Eigen::Matrix3d& E, const Points& points1,
                                     const Points& points2, double threshold) {
   std::vector<char> mask(points1.size());
@@ -213,6 +207,12 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   pose->num_inliers = estimate.num_inliers;
   return true;
 }
+
+// A cluster pair: cluster-local indices i < j and the scene's pair.
+struct SelectedPair {
+  uint32_t i = 0, j = 0;
+  const ImagePair* pair = nullptr;
+};
 
 // Pairs of the cluster: for each image its strongest verified pairs.
 std::vector<SelectedPair> SelectPairs(const Scene& scene, const std::vector<uint32_t>& cluster,

@@ -58,9 +58,10 @@ class ReprojectionCost : public ceres::SizedCostFunction<2, 7, 3, kNumParams> {
       Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
       Eigen::Matrix<double, 3, 4> local_q;
       local_q.col(0) = 2.0 * vxp;
-      local_q.rightCols<3>() = -2.0 * w * CrossProductMatrix(p) + 2.0 * (v * p.transpose() +
-                                                            v.dot(p) * Eigen::Matrix3d::Identity() -
-                                                            2.0 * p * v.transpose());
+      local_q.rightCols<3>() =
+          -2.0 * w * CrossProductMatrix(p) +
+          2.0 * (v * p.transpose() + v.dot(p) * Eigen::Matrix3d::Identity() -
+                 2.0 * p * v.transpose());
       J.leftCols<4>() = d_local * local_q;
       J.rightCols<3>() = d_local;
     }

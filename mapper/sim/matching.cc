@@ -10,7 +10,6 @@
 namespace deepaat::sim {
 namespace {
 
-
 // Sorted (point index, keypoint index) of the point keypoints of an image.
 std::vector<std::pair<uint32_t, uint32_t>> PointKeypoints(const SimulatedImage& image) {
   std::vector<std::pair<uint32_t, uint32_t>> list;

@@ -4,10 +4,9 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include <cerrno>
-
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cerrno>
 #include <filesystem>
 #include <limits>
 #include <numeric>
