@@ -26,8 +26,8 @@ Network& Network::operator=(Network&&) noexcept = default;
 
 std::string Network::Describe() const { return impl_->model->options().Describe(); }
 
-ClusterPrediction Network::Predict(const ClusterInput& input) const {
-  SetCpuThreads(options_.num_threads);
+ClusterPrediction Network::Predict(const ClusterInput& input, int num_threads) const {
+  SetCpuThreads(num_threads);
   c10::InferenceMode inference_mode;
   const ModelInput model_input = ToModelInput(input, impl_->metadata.descriptor_scale);
   const ModelOutput output = impl_->model->forward(model_input);

@@ -6,7 +6,7 @@
 //
 //   Network network(NetworkOptions{}, "network/weights/deepaat_default.pt");
 //   ClusterInput input = BuildClusterInput(scene, image_indices);
-//   ClusterPrediction prediction = network.Predict(input);
+//   ClusterPrediction prediction = network.Predict(input, /*num_threads=*/2);
 //   // prediction.inlier_scores[i] belongs to input.observations[i], i.e. to
 //   // scene.tracks[obs.track_index].observations[obs.observation_index].
 #include <Eigen/Core>
@@ -27,7 +27,7 @@ class Network : public PoseNetwork {
   Network(Network&&) noexcept;
   Network& operator=(Network&&) noexcept;
 
-  ClusterPrediction Predict(const ClusterInput& input) const override;
+  ClusterPrediction Predict(const ClusterInput& input, int num_threads) const override;
   std::string Describe() const override;
 
   const NetworkOptions& options() const { return options_; }

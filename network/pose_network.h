@@ -12,7 +12,6 @@
 namespace deepaat {
 
 struct NetworkOptions {
-  int num_threads = 2;           // SetCpuThreads (cpu_threads.h)
   float inlier_threshold = 0.5f;  // tau: inlier iff score > tau
 };
 
@@ -33,8 +32,9 @@ struct ClusterPrediction {
 class PoseNetwork {
  public:
   virtual ~PoseNetwork() = default;
-  // Thread-safe for concurrent calls is NOT promised; call from one thread.
-  virtual ClusterPrediction Predict(const ClusterInput& input) const = 0;
+  // One forward pass on num_threads threads (SetCpuThreads, cpu_threads.h).
+  // Concurrent calls from different threads are safe.
+  virtual ClusterPrediction Predict(const ClusterInput& input, int num_threads) const = 0;
   // "width=128 depth=3 pe_levels=4 ..." for logs.
   virtual std::string Describe() const = 0;
 };

@@ -73,25 +73,34 @@ std::string GpsPoseInitializer::Describe() const {
                             : "GPS-only baseline (GPS centres, nadir, flight-direction yaw)";
 }
 
-void GpsPoseInitializer::InitializeCluster(const Scene& scene, const std::vector<uint32_t>& cluster,
-                                           InitialPoses* initial) {
-  if (directions_.size() != scene.images.size()) directions_ = EstimateFlightDirections(scene);
+void GpsPoseInitializer::Prepare(const Scene& scene) {
+  directions_ = EstimateFlightDirections(scene);
+  if (average_rotations_) image_tracks_ = BuildImageTrackIndex(scene);
+}
+
+ClusterInitialization GpsPoseInitializer::InitializeCluster(const Scene& scene,
+                                                            const std::vector<uint32_t>& cluster,
+                                                            int num_threads) const {
   std::vector<Eigen::Matrix3d> rotations;
   for (uint32_t i : cluster) rotations.push_back(NadirRotation(directions_[i]));
   if (average_rotations_) {
-    if (image_tracks_.size() != scene.images.size()) image_tracks_ = BuildImageTrackIndex(scene);
+    RotationAveragingOptions averaging = options_;
+    averaging.num_threads = num_threads;
     const std::vector<Eigen::Matrix3d> nadir = rotations;
     std::vector<int> component;
     AverageClusterRotations(scene, cluster,
-                            EstimateClusterRelativePoses(scene, image_tracks_, cluster, options_),
-                            options_, nadir, &rotations, &component);
+                            EstimateClusterRelativePoses(scene, image_tracks_, cluster, averaging),
+                            averaging, nadir, &rotations, &component);
   }
+  ClusterInitialization result;
+  result.images = cluster;
   for (size_t k = 0; k < cluster.size(); ++k) {
-    ImagePose& pose = initial->poses[cluster[k]];
+    ImagePose pose;
     pose.R = rotations[k];
     pose.t = -pose.R * scene.images[cluster[k]].gps_enu;
-    pose.registered = true;
+    result.poses.push_back(pose);
   }
+  return result;
 }
 
 }  // namespace deepaat

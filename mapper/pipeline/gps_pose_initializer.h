@@ -27,13 +27,15 @@ class GpsPoseInitializer : public PoseInitializer {
   GpsPoseInitializer(bool average_rotations, const RotationAveragingOptions& options)
       : average_rotations_(average_rotations), options_(options) {}
   std::string Describe() const override;
-  void InitializeCluster(const Scene& scene, const std::vector<uint32_t>& cluster,
-                         InitialPoses* initial) override;
+  void Prepare(const Scene& scene) override;
+  ClusterInitialization InitializeCluster(const Scene& scene,
+                                          const std::vector<uint32_t>& cluster,
+                                          int num_threads) const override;
 
  private:
   bool average_rotations_;
   RotationAveragingOptions options_;
-  // Scene-wide, computed on first use.
+  // Scene-wide (Prepare).
   std::vector<Eigen::Vector3d> directions_;
   std::vector<std::vector<uint32_t>> image_tracks_;
 };

@@ -176,7 +176,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
   {
     StageTimer timer(&time.network_s);
     Log("Pose initialisation of " + std::to_string(clusters.size()) + " clusters");
-    initial = InitializePoses(scene, clusters, initializer.get());
+    initial = InitializePoses(scene, clusters, options.num_threads, initializer.get());
     std::snprintf(line, sizeof(line), "  %zu of %zu scored observations predicted outliers (%.2f s)",
                   initial.num_outliers, initial.num_scored_observations, timer.Seconds());
     Log(line);

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <thread>
 
 #include "network/torch_module.h"
 
@@ -13,9 +12,6 @@ namespace {
 
 NetworkOptions ToNetworkOptions(const PoseInitOptions& options) {
   NetworkOptions network;
-  network.num_threads = options.num_threads > 0
-                            ? options.num_threads
-                            : int(std::max(1u, std::thread::hardware_concurrency()));
   network.inlier_threshold = options.inlier_threshold;
   return network;
 }
@@ -40,25 +36,22 @@ std::string NetworkPoseInitializer::Describe() const {
   return "DeepAAT network (" + weights_path_ + ")";
 }
 
-const PoseNetwork& NetworkPoseInitializer::Network() {
-  if (network_ == nullptr) {
-    network_ = loading_.get();
-    std::printf("  network: %s\n", network_->Describe().c_str());
-  }
-  return *network_;
+void NetworkPoseInitializer::Prepare(const Scene& scene) {
+  network_ = loading_.get();
+  std::printf("  network: %s\n", network_->Describe().c_str());
+  if (options_.max_rotation_disagreement_deg > 0) image_tracks_ = BuildImageTrackIndex(scene);
 }
 
-void NetworkPoseInitializer::InitializeCluster(const Scene& scene,
-                                               const std::vector<uint32_t>& cluster,
-                                               InitialPoses* initial) {
+ClusterInitialization NetworkPoseInitializer::InitializeCluster(
+    const Scene& scene, const std::vector<uint32_t>& cluster, int num_threads) const {
+  ClusterInitialization result;
   const ClusterInput input = BuildClusterInput(scene, cluster);
-  if (input.NumObservations() == 0) return;  // no shared track: images stay uninitialised
-  const ClusterPrediction prediction = Network().Predict(input);
+  if (input.NumObservations() == 0) return result;  // no shared track: images stay uninitialised
+  const ClusterPrediction prediction = network_->Predict(input, num_threads);
   std::vector<Eigen::Matrix3d> rotations = prediction.rotations;
   if (options_.max_rotation_disagreement_deg > 0) {
-    if (image_tracks_.size() != scene.images.size()) image_tracks_ = BuildImageTrackIndex(scene);
     RotationAveragingOptions averaging = options_.rotation_averaging;
-    averaging.num_threads = options_.num_threads;
+    averaging.num_threads = num_threads;
     const std::vector<RelativePose> edges =
         EstimateClusterRelativePoses(scene, image_tracks_, input.image_indices, averaging);
     const double max_deg = options_.max_rotation_disagreement_deg;
@@ -82,25 +75,29 @@ void NetworkPoseInitializer::InitializeCluster(const Scene& scene,
       }
     }
     if (replaced > 0) {
-      std::printf("  %zu of %zu predicted rotations disagree with most of their pairs by "
-                  "> %.1f deg: replaced by averaged pair rotations\n",
-                  replaced, rotations.size(), options_.max_rotation_disagreement_deg);
+      char note[160];
+      std::snprintf(note, sizeof(note),
+                    "%zu of %zu predicted rotations disagree with most of their pairs by "
+                    "> %.1f deg: replaced by averaged pair rotations",
+                    replaced, rotations.size(), options_.max_rotation_disagreement_deg);
+      result.notes.push_back(note);
     }
   }
+  result.images = input.image_indices;
   for (size_t m = 0; m < input.NumCameras(); ++m) {
-    ImagePose& pose = initial->poses[input.image_indices[m]];
+    ImagePose pose;
     pose.R = rotations[m];
     pose.t = -rotations[m] * prediction.centers[m];
-    pose.registered = true;
+    result.poses.push_back(pose);
   }
+  result.num_scored_observations = input.NumObservations();
   for (size_t i = 0; i < input.NumObservations(); ++i) {
-    const ClusterObservation& obs = input.observations[i];
-    ++initial->num_scored_observations;
     if (!prediction.IsInlier(i)) {
-      initial->keep[obs.track_index][obs.observation_index] = 0;
-      ++initial->num_outliers;
+      const ClusterObservation& obs = input.observations[i];
+      result.outliers.emplace_back(obs.track_index, obs.observation_index);
     }
   }
+  return result;
 }
 
 }  // namespace deepaat

@@ -18,21 +18,21 @@ class NetworkPoseInitializer : public PoseInitializer {
  public:
   // Checks that the weights file is a torch archive (deepaat::Error naming
   // it if not), then loads the torch module and the weights on a worker
-  // thread; the first cluster waits for them (and throws the error of a
-  // file that is not DeepAAT weights of this version).
+  // thread; Prepare waits for them (and throws the error of a file that is
+  // not DeepAAT weights of this version).
   explicit NetworkPoseInitializer(const PoseInitOptions& options);
   std::string Describe() const override;
-  void InitializeCluster(const Scene& scene, const std::vector<uint32_t>& cluster,
-                         InitialPoses* initial) override;
+  void Prepare(const Scene& scene) override;
+  ClusterInitialization InitializeCluster(const Scene& scene,
+                                          const std::vector<uint32_t>& cluster,
+                                          int num_threads) const override;
 
  private:
-  const PoseNetwork& Network();
-
   PoseInitOptions options_;
   std::string weights_path_;
   std::future<std::unique_ptr<PoseNetwork>> loading_;
   std::unique_ptr<PoseNetwork> network_;
-  std::vector<std::vector<uint32_t>> image_tracks_;  // scene-wide, on first use
+  std::vector<std::vector<uint32_t>> image_tracks_;  // scene-wide (Prepare)
 };
 
 }  // namespace deepaat

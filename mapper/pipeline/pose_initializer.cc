@@ -1,11 +1,17 @@
 #include "mapper/pipeline/pose_initializer.h"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <exception>
+#include <mutex>
+#include <thread>
 
 #include "colmap_ext/error.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/network_pose_initializer.h"
+#include "mapper/sfm/parallel.h"
 
 namespace deepaat {
 
@@ -44,26 +50,55 @@ std::unique_ptr<PoseInitializer> CreatePoseInitializer(const PoseInitOptions& op
 }
 
 InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<uint32_t>>& clusters,
-                             PoseInitializer* initializer) {
+                             int num_threads, PoseInitializer* initializer) {
   InitialPoses initial;
   initial.poses.resize(scene.images.size());
   initial.keep.resize(scene.tracks.size());
   for (size_t t = 0; t < scene.tracks.size(); ++t) {
     initial.keep[t].assign(scene.tracks[t].observations.size(), 1);
   }
-  for (size_t c = 0; c < clusters.size(); ++c) {
-    const auto start = std::chrono::steady_clock::now();
-    const size_t outliers_before = initial.num_outliers;
-    initializer->InitializeCluster(scene, clusters[c], &initial);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    size_t initialised = 0;
-    for (uint32_t i : clusters[c]) initialised += initial.poses[i].registered ? 1 : 0;
-    std::printf("  cluster %zu/%zu: %zu images, %zu initialised, %zu outliers, %.2f s\n", c + 1,
-                clusters.size(), clusters[c].size(), initialised,
-                initial.num_outliers - outliers_before, seconds);
-    std::fflush(stdout);
-  }
+  initializer->Prepare(scene);
+  const int threads = ResolveNumThreads(num_threads);
+  const size_t num_workers = std::clamp<size_t>(clusters.size(), 1, threads);
+  const int threads_per_cluster = std::max(1, threads / static_cast<int>(num_workers));
+
+  std::mutex mutex;  // guards `initial`, `failure` and stdout
+  std::exception_ptr failure;
+  std::atomic<size_t> next_cluster{0};
+  auto work = [&] {
+    for (size_t c = next_cluster++; c < clusters.size(); c = next_cluster++) {
+      const auto start = std::chrono::steady_clock::now();
+      ClusterInitialization result;
+      try {
+        result = initializer->InitializeCluster(scene, clusters[c], threads_per_cluster);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+        next_cluster = clusters.size();
+        return;
+      }
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::lock_guard<std::mutex> lock(mutex);
+      for (size_t k = 0; k < result.images.size(); ++k) {
+        initial.poses[result.images[k]] = result.poses[k];
+        initial.poses[result.images[k]].registered = true;
+      }
+      for (const auto& [track, observation] : result.outliers) initial.keep[track][observation] = 0;
+      initial.num_scored_observations += result.num_scored_observations;
+      initial.num_outliers += result.outliers.size();
+      for (const std::string& note : result.notes) std::printf("  %s\n", note.c_str());
+      std::printf("  cluster %zu/%zu: %zu images, %zu initialised, %zu outliers, %.2f s\n", c + 1,
+                  clusters.size(), clusters[c].size(), result.images.size(),
+                  result.outliers.size(), seconds);
+      std::fflush(stdout);
+    }
+  };
+  std::vector<std::thread> workers;
+  for (size_t w = 1; w < num_workers; ++w) workers.emplace_back(work);
+  work();
+  for (std::thread& worker : workers) worker.join();
+  if (failure) std::rethrow_exception(failure);
   return initial;
 }
 

@@ -6,6 +6,7 @@
 // the pipeline without weights.
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mapper/pipeline/rotation_averaging.h"
@@ -38,6 +39,16 @@ struct PoseInitOptions {
   double max_rotation_disagreement_deg = 10.0;
 };
 
+// What one cluster's initialisation produced; InitializePoses merges it.
+struct ClusterInitialization {
+  std::vector<uint32_t> images;  // Scene::images indices given a pose
+  std::vector<ImagePose> poses;  // same order
+  // Predicted outliers: (index into Scene::tracks, index into its observations).
+  std::vector<std::pair<uint32_t, uint32_t>> outliers;
+  size_t num_scored_observations = 0;
+  std::vector<std::string> notes;  // log lines, printed with the cluster's progress line
+};
+
 // The initialisation of the whole scene.
 struct InitialPoses {
   std::vector<ImagePose> poses;  // indexed like Scene::images
@@ -50,17 +61,25 @@ class PoseInitializer {
  public:
   virtual ~PoseInitializer() = default;
   virtual std::string Describe() const = 0;
-  // Sets poses[i] (registered = true) for the cluster's images i and
-  // clears keep entries of the observations it judges outliers.
-  virtual void InitializeCluster(const Scene& scene, const std::vector<uint32_t>& cluster,
-                                 InitialPoses* initial) = 0;
+  // Scene-wide set-up, once before the first cluster (indices; waiting for
+  // the network).
+  virtual void Prepare(const Scene& scene) = 0;
+  // Poses for the cluster's images and the observations it judges
+  // outliers. Called concurrently for different clusters, each call with
+  // its own thread budget.
+  virtual ClusterInitialization InitializeCluster(const Scene& scene,
+                                                  const std::vector<uint32_t>& cluster,
+                                                  int num_threads) const = 0;
 };
 
 // Throws deepaat::Error (e.g. missing weights) before any cluster is run.
 std::unique_ptr<PoseInitializer> CreatePoseInitializer(const PoseInitOptions& options);
 
 // Runs `initializer` on every cluster with a progress line per cluster.
+// With several clusters they run side by side, one thread each: a forward
+// pass scales worse over two threads than two passes over one each
+// (100k observations: 0.40 s on two threads, 0.61 s for two passes at once).
 InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<uint32_t>>& clusters,
-                             PoseInitializer* initializer);
+                             int num_threads, PoseInitializer* initializer);
 
 }  // namespace deepaat

@@ -1,6 +1,6 @@
 #pragma once
-// ParallelFor over [0, n) in contiguous chunks on std::threads (internal to
-// deepaat_sfm: per-point work that needs no shared state).
+// ParallelFor over [0, n) in contiguous chunks on std::threads (per-point
+// work that needs no shared state) and the thread-count convention.
 #include <algorithm>
 #include <cstddef>
 #include <thread>

@@ -76,7 +76,7 @@ void PrintMetrics(const char* what, const Metrics& m) {
               100 * m.InlierFraction(), m.RotationErrorDeg(), m.PositionError(), m.GpsError());
 }
 
-void BenchBlock(const Network& network, const std::string& dir, int num_clusters,
+void BenchBlock(const Network& network, int num_threads, const std::string& dir, int num_clusters,
                 const SampleOptions& sample_options, uint64_t seed) {
   const TrainingBlock block(dir, TrainingBlockOptions());
   std::mt19937_64 rng(seed);
@@ -89,7 +89,7 @@ void BenchBlock(const Network& network, const std::string& dir, int num_clusters
     const double rss_before = PeakRssMb();
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = CpuSeconds();
-    const ClusterPrediction prediction = network.Predict(sample.input);
+    const ClusterPrediction prediction = network.Predict(sample.input, num_threads);
     const double seconds = Seconds(start);
     const double cpu = CpuSeconds() - cpu_start;
     const double rss = PeakRssMb() - rss_before;
@@ -168,9 +168,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (speed_observations > 0) deepaat::BenchSpeed(weights, num_threads, speed_observations);
-    const deepaat::Network network(deepaat::NetworkOptions{num_threads, 0.5f}, weights);
+    const deepaat::Network network(deepaat::NetworkOptions{0.5f}, weights);
     for (const std::string& block : blocks) {
-      deepaat::BenchBlock(network, block, num_clusters, sample_options, seed);
+      deepaat::BenchBlock(network, num_threads, block, num_clusters, sample_options, seed);
     }
   } catch (const deepaat::Error& error) {
     std::fprintf(stderr, "error: %s\n", error.what());

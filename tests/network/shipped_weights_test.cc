@@ -25,8 +25,8 @@ TEST(NetworkShippedWeights, BeatAllInlierBaselineOnHeldOutSurvey) {
   const TrainingBlock block(survey, TrainingBlockOptions());
   std::vector<uint32_t> images = block.candidate_images();
   const TrainingSample sample = MakeSample(block, BuildClusterInput(block.scene(), images));
-  const Network network(NetworkOptions{2, 0.5f}, DefaultWeightsPath());
-  const ClusterPrediction prediction = network.Predict(sample.input);
+  const Network network(NetworkOptions{0.5f}, DefaultWeightsPath());
+  const ClusterPrediction prediction = network.Predict(sample.input, 2);
 
   double tp = 0, fp = 0, fn = 0, tn = 0;
   for (size_t i = 0; i < prediction.inlier_scores.size(); ++i) {

@@ -61,8 +61,8 @@ TEST(NetworkWeights, SaveLoadGivesIdenticalOutputs) {
 
   // The inference API: sigmoid scores, unit quaternions with w >= 0 matching
   // the rotation matrices, centres = GPS + offset in metres.
-  const Network network(NetworkOptions{1, 0.5f}, path);
-  const ClusterPrediction prediction = network.Predict(sample.input);
+  const Network network(NetworkOptions{0.5f}, path);
+  const ClusterPrediction prediction = network.Predict(sample.input, 1);
   ASSERT_EQ(prediction.inlier_scores.size(), sample.input.NumObservations());
   const torch::Tensor scores = torch::sigmoid(a.logits);
   for (size_t i = 0; i < prediction.inlier_scores.size(); ++i) {
