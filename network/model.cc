@@ -64,11 +64,10 @@ PELayerImpl::PELayerImpl(int64_t in, int64_t out) {
 }
 
 torch::Tensor PELayerImpl::forward(const torch::Tensor& x, const SparseStructure& s) {
-  torch::Tensor y = a_(x);
-  y.add_(s.points.Gather(b_(s.points.Mean(x))));    // mean over the cameras seeing n
-  y.add_(s.cameras.Gather(c_(s.cameras.Mean(x))));  // mean over the points m sees
-  y.add_(d_(x.mean(0, /*keepdim=*/true)));
-  return y.div_(4.0);
+  return CombineSegmentTerms(a_(x),
+                             b_(s.points.Mean(x)),   // mean over the cameras seeing n
+                             c_(s.cameras.Mean(x)),  // mean over the points m sees
+                             d_(x.mean(0, /*keepdim=*/true)), 0.25, s);
 }
 
 ResidualBlockImpl::ResidualBlockImpl(int64_t in, int64_t out) {

@@ -64,7 +64,60 @@ struct SegmentGatherFunction : public torch::autograd::Function<SegmentGatherFun
   }
 };
 
+struct CombineSegmentTermsFunction
+    : public torch::autograd::Function<CombineSegmentTermsFunction> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, torch::Tensor rows,
+                               torch::Tensor per_point, torch::Tensor per_camera,
+                               torch::Tensor global, double scale, const SparseStructure& s) {
+    ctx->saved_data["scale"] = scale;
+    ctx->saved_data["point_order"] = s.points.order;
+    ctx->saved_data["point_offsets"] = s.points.offsets;
+    ctx->saved_data["camera_order"] = s.cameras.order;
+    ctx->saved_data["camera_offsets"] = s.cameras.offsets;
+    const torch::Tensor x = rows.contiguous(), p = per_point.contiguous(),
+                        c = per_camera.contiguous(), g = global.contiguous();
+    const int64_t d = x.size(1);
+    torch::Tensor out = torch::empty_like(x);
+    const float* x_data = x.data_ptr<float>();
+    const float* p_data = p.data_ptr<float>();
+    const float* c_data = c.data_ptr<float>();
+    const float* g_data = g.data_ptr<float>();
+    const int64_t* point = s.pt_idx().data_ptr<int64_t>();
+    const int64_t* camera = s.cam_idx().data_ptr<int64_t>();
+    float* out_data = out.data_ptr<float>();
+    const float factor = static_cast<float>(scale);
+    at::parallel_for(0, x.size(0), 1024, [&](int64_t begin, int64_t end) {
+      for (int64_t i = begin; i < end; ++i) {
+        const float* from = x_data + i * d;
+        const float* from_point = p_data + point[i] * d;
+        const float* from_camera = c_data + camera[i] * d;
+        float* to = out_data + i * d;
+        for (int64_t k = 0; k < d; ++k) {
+          to[k] = (from[k] + from_point[k] + from_camera[k] + g_data[k]) * factor;
+        }
+      }
+    });
+    return out;
+  }
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad) {
+    const torch::Tensor g = grad[0] * ctx->saved_data["scale"].toDouble();
+    return {g,
+            SegmentSum(g, Saved(ctx, "point_order"), Saved(ctx, "point_offsets")),
+            SegmentSum(g, Saved(ctx, "camera_order"), Saved(ctx, "camera_offsets")),
+            g.sum(0, /*keepdim=*/true),
+            torch::Tensor(),
+            torch::Tensor()};
+  }
+};
+
 }  // namespace
+
+torch::Tensor CombineSegmentTerms(const torch::Tensor& rows, const torch::Tensor& per_point,
+                                  const torch::Tensor& per_camera, const torch::Tensor& global,
+                                  double scale, const SparseStructure& s) {
+  return CombineSegmentTermsFunction::apply(rows, per_point, per_camera, global, scale, s);
+}
 
 SegmentIndex::SegmentIndex(torch::Tensor segment_index, int64_t segments)
     : index(std::move(segment_index)), num_segments(segments) {

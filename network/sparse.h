@@ -40,4 +40,12 @@ struct SparseStructure {
   const torch::Tensor& pt_idx() const { return points.index; }
 };
 
+// (rows + per_point[point of row] + per_camera[camera of row] + global) *
+// scale: [nnz, d] from [nnz, d], [N, d], [M, d], [1, d]. The combination of
+// a PE layer's four terms in one pass over the rows (the gathers, adds and
+// scale as separate ops made six passes over [nnz, d]). Differentiable.
+torch::Tensor CombineSegmentTerms(const torch::Tensor& rows, const torch::Tensor& per_point,
+                                  const torch::Tensor& per_camera, const torch::Tensor& global,
+                                  double scale, const SparseStructure& s);
+
 }  // namespace deepaat

@@ -48,6 +48,32 @@ TEST(NetworkModel, SegmentMeansMatchDenseMeans) {
   }
 }
 
+TEST(NetworkModel, CombinedSegmentTermsMatchGathersAndTheirGradients) {
+  torch::manual_seed(4);
+  const TrainingSample sample = test::SyntheticSample(6, 30, 3, 2);
+  const SparseStructure s = ToModelInput(sample.input, 1.0 / 128).structure;
+  const int64_t d = 5;
+  auto leaf = [](torch::Tensor t) { return t.requires_grad_(true); };
+  const torch::Tensor rows = leaf(torch::randn({s.num_observations(), d}));
+  const torch::Tensor per_point = leaf(torch::randn({s.num_points(), d}));
+  const torch::Tensor per_camera = leaf(torch::randn({s.num_cameras(), d}));
+  const torch::Tensor global = leaf(torch::randn({1, d}));
+  const torch::Tensor weights = torch::randn({s.num_observations(), d});
+
+  const torch::Tensor fused = CombineSegmentTerms(rows, per_point, per_camera, global, 0.25, s);
+  const torch::Tensor reference = (rows + per_point.index_select(0, s.pt_idx()) +
+                                   per_camera.index_select(0, s.cam_idx()) + global) *
+                                  0.25;
+  EXPECT_TRUE(torch::allclose(fused, reference, 1e-5, 1e-6));
+
+  const std::vector<torch::Tensor> inputs = {rows, per_point, per_camera, global};
+  const auto fused_grads = torch::autograd::grad({(fused * weights).sum()}, inputs);
+  const auto reference_grads = torch::autograd::grad({(reference * weights).sum()}, inputs);
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    EXPECT_TRUE(torch::allclose(fused_grads[k], reference_grads[k], 1e-5, 1e-5)) << "input " << k;
+  }
+}
+
 TEST(NetworkModel, PermutingCamerasAndPointsPermutesEveryOutput) {
   torch::manual_seed(1);
   const TrainingSample sample = test::SyntheticSample(9, 60, 4, 5);
