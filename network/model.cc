@@ -45,17 +45,6 @@ torch::Tensor ChannelNorm(const torch::Tensor& x) {
                            /*eps=*/1e-5, /*cudnn_enabled=*/false);
 }
 
-namespace {
-
-// [x - mean over the point's observations, x - mean over the camera's].
-torch::Tensor ContextNorm(const torch::Tensor& x, const SparseStructure& s) {
-  torch::Tensor by_point = x - s.points.Gather(s.points.Mean(x));
-  torch::Tensor by_camera = x - s.cameras.Gather(s.cameras.Mean(x));
-  return torch::cat({by_point, by_camera}, 1);
-}
-
-}  // namespace
-
 PELayerImpl::PELayerImpl(int64_t in, int64_t out) {
   a_ = register_module("a", torch::nn::Linear(in, out));
   b_ = register_module("b", torch::nn::Linear(in, out));

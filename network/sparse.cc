@@ -2,6 +2,8 @@
 
 #include <ATen/Parallel.h>
 
+#include <string>
+
 namespace deepaat {
 namespace {
 
@@ -28,15 +30,31 @@ torch::Tensor SegmentSum(const torch::Tensor& x, const torch::Tensor& order_tens
   return out;
 }
 
-void Save(torch::autograd::AutogradContext* ctx, const SegmentIndex& segments) {
-  ctx->saved_data["index"] = segments.index;
-  ctx->saved_data["order"] = segments.order;
-  ctx->saved_data["offsets"] = segments.offsets;
-  ctx->saved_data["count"] = segments.count;
+// A SegmentIndex's tensors in an autograd context, under `prefix`.
+void Save(torch::autograd::AutogradContext* ctx, const SegmentIndex& segments,
+          const std::string& prefix = "") {
+  ctx->saved_data[prefix + "index"] = segments.index;
+  ctx->saved_data[prefix + "order"] = segments.order;
+  ctx->saved_data[prefix + "offsets"] = segments.offsets;
+  ctx->saved_data[prefix + "count"] = segments.count;
 }
 
-torch::Tensor Saved(torch::autograd::AutogradContext* ctx, const char* name) {
+torch::Tensor Saved(torch::autograd::AutogradContext* ctx, const std::string& name) {
   return ctx->saved_data[name].toTensor();
+}
+
+// Segment sum of `x` by the segments saved under `prefix`.
+torch::Tensor SavedSegmentSum(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
+                              const std::string& prefix) {
+  return SegmentSum(x, Saved(ctx, prefix + "order"), Saved(ctx, prefix + "offsets"));
+}
+
+// Per-row value of the segment mean of `x` by the segments under `prefix`.
+torch::Tensor SavedGatheredMean(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
+                                const std::string& prefix) {
+  return SavedSegmentSum(ctx, x, prefix)
+      .div_(Saved(ctx, prefix + "count"))
+      .index_select(0, Saved(ctx, prefix + "index"));
 }
 
 struct SegmentMeanFunction : public torch::autograd::Function<SegmentMeanFunction> {
@@ -60,7 +78,7 @@ struct SegmentGatherFunction : public torch::autograd::Function<SegmentGatherFun
   }
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
                                                  torch::autograd::variable_list grad) {
-    return {SegmentSum(grad[0], Saved(ctx, "order"), Saved(ctx, "offsets")), torch::Tensor()};
+    return {SavedSegmentSum(ctx, grad[0], ""), torch::Tensor()};
   }
 };
 
@@ -70,10 +88,8 @@ struct CombineSegmentTermsFunction
                                torch::Tensor per_point, torch::Tensor per_camera,
                                torch::Tensor global, double scale, const SparseStructure& s) {
     ctx->saved_data["scale"] = scale;
-    ctx->saved_data["point_order"] = s.points.order;
-    ctx->saved_data["point_offsets"] = s.points.offsets;
-    ctx->saved_data["camera_order"] = s.cameras.order;
-    ctx->saved_data["camera_offsets"] = s.cameras.offsets;
+    Save(ctx, s.points, "point_");
+    Save(ctx, s.cameras, "camera_");
     const torch::Tensor x = rows.contiguous(), p = per_point.contiguous(),
                         c = per_camera.contiguous(), g = global.contiguous();
     const int64_t d = x.size(1);
@@ -103,15 +119,62 @@ struct CombineSegmentTermsFunction
                                                  torch::autograd::variable_list grad) {
     const torch::Tensor g = grad[0] * ctx->saved_data["scale"].toDouble();
     return {g,
-            SegmentSum(g, Saved(ctx, "point_order"), Saved(ctx, "point_offsets")),
-            SegmentSum(g, Saved(ctx, "camera_order"), Saved(ctx, "camera_offsets")),
+            SavedSegmentSum(ctx, g, "point_"),
+            SavedSegmentSum(ctx, g, "camera_"),
             g.sum(0, /*keepdim=*/true),
             torch::Tensor(),
             torch::Tensor()};
   }
 };
 
+struct ContextNormFunction : public torch::autograd::Function<ContextNormFunction> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, torch::Tensor rows,
+                               const SparseStructure& s) {
+    Save(ctx, s.points, "point_");
+    Save(ctx, s.cameras, "camera_");
+    const torch::Tensor x = rows.contiguous();
+    const torch::Tensor point_mean =
+        SegmentSum(x, s.points.order, s.points.offsets).div_(s.points.count);
+    const torch::Tensor camera_mean =
+        SegmentSum(x, s.cameras.order, s.cameras.offsets).div_(s.cameras.count);
+    const int64_t d = x.size(1);
+    torch::Tensor out = torch::empty({x.size(0), 2 * d}, x.options());
+    const float* x_data = x.data_ptr<float>();
+    const float* p_data = point_mean.data_ptr<float>();
+    const float* c_data = camera_mean.data_ptr<float>();
+    const int64_t* point = s.pt_idx().data_ptr<int64_t>();
+    const int64_t* camera = s.cam_idx().data_ptr<int64_t>();
+    float* out_data = out.data_ptr<float>();
+    at::parallel_for(0, x.size(0), 1024, [&](int64_t begin, int64_t end) {
+      for (int64_t i = begin; i < end; ++i) {
+        const float* from = x_data + i * d;
+        const float* from_point = p_data + point[i] * d;
+        const float* from_camera = c_data + camera[i] * d;
+        float* to = out_data + i * 2 * d;
+        for (int64_t k = 0; k < d; ++k) {
+          to[k] = from[k] - from_point[k];
+          to[d + k] = from[k] - from_camera[k];
+        }
+      }
+    });
+    return out;
+  }
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad) {
+    const int64_t d = grad[0].size(1) / 2;
+    const torch::Tensor by_point = grad[0].narrow(1, 0, d);
+    const torch::Tensor by_camera = grad[0].narrow(1, d, d);
+    return {by_point + by_camera - SavedGatheredMean(ctx, by_point, "point_") -
+                SavedGatheredMean(ctx, by_camera, "camera_"),
+            torch::Tensor()};
+  }
+};
+
 }  // namespace
+
+torch::Tensor ContextNorm(const torch::Tensor& rows, const SparseStructure& s) {
+  return ContextNormFunction::apply(rows, s);
+}
 
 torch::Tensor CombineSegmentTerms(const torch::Tensor& rows, const torch::Tensor& per_point,
                                   const torch::Tensor& per_camera, const torch::Tensor& global,

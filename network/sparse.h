@@ -40,6 +40,12 @@ struct SparseStructure {
   const torch::Tensor& pt_idx() const { return points.index; }
 };
 
+// [rows - mean of the rows of its point, rows - mean of the rows of its
+// camera]: [nnz, 2d] from [nnz, d], the outlier head's context
+// normalisation, in one pass over the rows after the two means.
+// Differentiable.
+torch::Tensor ContextNorm(const torch::Tensor& rows, const SparseStructure& s);
+
 // (rows + per_point[point of row] + per_camera[camera of row] + global) *
 // scale: [nnz, d] from [nnz, d], [N, d], [M, d], [1, d]. The combination of
 // a PE layer's four terms in one pass over the rows (the gathers, adds and

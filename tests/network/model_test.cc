@@ -74,6 +74,24 @@ TEST(NetworkModel, CombinedSegmentTermsMatchGathersAndTheirGradients) {
   }
 }
 
+TEST(NetworkModel, ContextNormMatchesCentringByGathersAndItsGradient) {
+  torch::manual_seed(5);
+  const TrainingSample sample = test::SyntheticSample(6, 30, 3, 8);
+  const SparseStructure s = ToModelInput(sample.input, 1.0 / 128).structure;
+  const torch::Tensor rows = torch::randn({s.num_observations(), 4}).requires_grad_(true);
+  const torch::Tensor weights = torch::randn({s.num_observations(), 8});
+
+  const torch::Tensor fused = ContextNorm(rows, s);
+  const torch::Tensor reference =
+      torch::cat({rows - s.points.Mean(rows).index_select(0, s.pt_idx()),
+                  rows - s.cameras.Mean(rows).index_select(0, s.cam_idx())},
+                 1);
+  EXPECT_TRUE(torch::allclose(fused, reference, 1e-5, 1e-6));
+  const auto fused_grad = torch::autograd::grad({(fused * weights).sum()}, {rows});
+  const auto reference_grad = torch::autograd::grad({(reference * weights).sum()}, {rows});
+  EXPECT_TRUE(torch::allclose(fused_grad[0], reference_grad[0], 1e-5, 1e-5));
+}
+
 TEST(NetworkModel, PermutingCamerasAndPointsPermutesEveryOutput) {
   torch::manual_seed(1);
   const TrainingSample sample = test::SyntheticSample(9, 60, 4, 5);
