@@ -28,8 +28,8 @@ NetworkPoseInitializer::NetworkPoseInitializer(const PoseInitOptions& options)
   // libtorch's start-up (~0.4 s) overlaps the database read and clustering.
   loading_ = std::async(std::launch::async, [network = ToNetworkOptions(options),
                                              path = weights_path_] {
-    return LoadTorchModule().load_network(network, path);
-  });
+               return LoadTorchModule().load_network(network, path);
+             }).share();
 }
 
 std::string NetworkPoseInitializer::Describe() const {
@@ -37,23 +37,31 @@ std::string NetworkPoseInitializer::Describe() const {
 }
 
 void NetworkPoseInitializer::Prepare(const Scene& scene) {
-  network_ = loading_.get();
-  std::printf("  network: %s\n", network_->Describe().c_str());
   if (options_.max_rotation_disagreement_deg > 0) image_tracks_ = BuildImageTrackIndex(scene);
+}
+
+const PoseNetwork& NetworkPoseInitializer::Network() const {
+  const PoseNetwork& network = *loading_.get();
+  std::call_once(described_, [&] { std::printf("  network: %s\n", network.Describe().c_str()); });
+  return network;
 }
 
 ClusterInitialization NetworkPoseInitializer::InitializeCluster(
     const Scene& scene, const std::vector<uint32_t>& cluster, int num_threads) const {
   ClusterInitialization result;
+  // What needs no network comes first: on a small block the module is
+  // still loading.
   const ClusterInput input = BuildClusterInput(scene, cluster);
   if (input.NumObservations() == 0) return result;  // no shared track: images stay uninitialised
-  const ClusterPrediction prediction = network_->Predict(input, num_threads);
+  RotationAveragingOptions averaging = options_.rotation_averaging;
+  averaging.num_threads = num_threads;
+  const bool guard = options_.max_rotation_disagreement_deg > 0;
+  const std::vector<RelativePose> edges =
+      guard ? EstimateClusterRelativePoses(scene, image_tracks_, input.image_indices, averaging)
+            : std::vector<RelativePose>();
+  const ClusterPrediction prediction = Network().Predict(input, num_threads);
   std::vector<Eigen::Matrix3d> rotations = prediction.rotations;
-  if (options_.max_rotation_disagreement_deg > 0) {
-    RotationAveragingOptions averaging = options_.rotation_averaging;
-    averaging.num_threads = num_threads;
-    const std::vector<RelativePose> edges =
-        EstimateClusterRelativePoses(scene, image_tracks_, input.image_indices, averaging);
+  if (guard) {
     const double max_deg = options_.max_rotation_disagreement_deg;
     const std::vector<bool> supported =
         RotationsSupportedByPairs(edges, prediction.rotations, max_deg);

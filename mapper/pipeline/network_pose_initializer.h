@@ -7,6 +7,7 @@
 // (rotation_averaging.h), so that one wrong prediction cannot break the BA.
 #include <future>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "mapper/pipeline/pose_initializer.h"
@@ -18,8 +19,8 @@ class NetworkPoseInitializer : public PoseInitializer {
  public:
   // Checks that the weights file is a torch archive (deepaat::Error naming
   // it if not), then loads the torch module and the weights on a worker
-  // thread; Prepare waits for them (and throws the error of a file that is
-  // not DeepAAT weights of this version).
+  // thread; the clusters wait for them (and throw the error of a file that
+  // is not DeepAAT weights of this version).
   explicit NetworkPoseInitializer(const PoseInitOptions& options);
   std::string Describe() const override;
   void Prepare(const Scene& scene) override;
@@ -28,10 +29,13 @@ class NetworkPoseInitializer : public PoseInitializer {
                                           int num_threads) const override;
 
  private:
+  // Waits for the load (thread-safe); logs the architecture once.
+  const PoseNetwork& Network() const;
+
   PoseInitOptions options_;
   std::string weights_path_;
-  std::future<std::unique_ptr<PoseNetwork>> loading_;
-  std::unique_ptr<PoseNetwork> network_;
+  std::shared_future<std::unique_ptr<PoseNetwork>> loading_;
+  mutable std::once_flag described_;
   std::vector<std::vector<uint32_t>> image_tracks_;  // scene-wide (Prepare)
 };
 

@@ -61,8 +61,7 @@ class PoseInitializer {
  public:
   virtual ~PoseInitializer() = default;
   virtual std::string Describe() const = 0;
-  // Scene-wide set-up, once before the first cluster (indices; waiting for
-  // the network).
+  // Scene-wide set-up (indices), once before the first cluster.
   virtual void Prepare(const Scene& scene) = 0;
   // Poses for the cluster's images and the observations it judges
   // outliers. Called concurrently for different clusters, each call with
