@@ -1,12 +1,15 @@
 // Library-level tests of the mapper stages that need no survey: GPS
-// baseline rotations, image removal, model splitting and atomic output.
+// baseline rotations, pair rotations, pose initialisation over clusters,
+// image removal, model splitting and atomic output.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <filesystem>
 #include <limits>
 #include <numeric>
@@ -14,6 +17,7 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <thread>
 
 #include "colmap_ext/error.h"
 #include "colmap_ext/model_io.h"
@@ -22,6 +26,7 @@
 #include "mapper/pipeline/image_checks.h"
 #include "mapper/pipeline/model_output.h"
 #include "mapper/pipeline/point_colors.h"
+#include "mapper/pipeline/pose_initializer.h"
 #include "mapper/pipeline/rotation_averaging.h"
 #include "tests/sfm/synthetic_scene.h"
 #include "tests/test_util.h"
@@ -133,9 +138,10 @@ void StoreTrueGeometry(const test::SyntheticScene& synthetic, StoredGeometry kin
 // Relative rotations of every pair of `synthetic` against the truth (deg).
 // Pairs alternate their stored order (image_index1 > image_index2 for
 // every other pair), as the scene's pairs follow image ids.
-std::vector<double> PairRotationErrors(const test::SyntheticScene& synthetic,
-                                       const RotationAveragingOptions& options,
-                                       StoredGeometry stored = StoredGeometry::kNone) {
+// The synthetic scene with a verified pair for every two images sharing
+// >= 50 tracks, carrying `stored` geometry.
+Scene SceneWithPairs(const test::SyntheticScene& synthetic,
+                     StoredGeometry stored = StoredGeometry::kNone) {
   Scene scene = synthetic.scene;
   const double ground_z = synthetic.ground_truth.points3D.front().xyz.z();
   const auto image_tracks = BuildImageTrackIndex(scene);
@@ -155,6 +161,14 @@ std::vector<double> PairRotationErrors(const test::SyntheticScene& synthetic,
       scene.image_pairs.push_back(pair);
     }
   }
+  return scene;
+}
+
+std::vector<double> PairRotationErrors(const test::SyntheticScene& synthetic,
+                                       const RotationAveragingOptions& options,
+                                       StoredGeometry stored = StoredGeometry::kNone) {
+  const Scene scene = SceneWithPairs(synthetic, stored);
+  const auto image_tracks = BuildImageTrackIndex(scene);
   std::vector<uint32_t> cluster(scene.images.size());
   std::iota(cluster.begin(), cluster.end(), 0u);
   std::vector<double> errors;
@@ -330,6 +344,120 @@ TEST(RotationGuard, AlignsEachComponentToTheTargetsFrameIgnoringOutliers) {
   }
   EXPECT_NEAR(RotationAngleDeg(aligned[2], target[2]), 0.7 * 180 / M_PI, 1e-4);
   EXPECT_LT(RotationAngleDeg(aligned[8], target[8]), 1e-4);  // unreached: kept
+}
+
+// A stand-in initializer: pose t = (cluster's first image, 0, 0), the first
+// observation of every track of the cluster's first image an outlier; it
+// records how many calls overlap and can fail on one cluster.
+class RecordingInitializer : public PoseInitializer {
+ public:
+  std::string Describe() const override { return "recording"; }
+  void Prepare(const Scene&) override { ++prepared; }
+  ClusterInitialization InitializeCluster(const Scene& scene,
+                                          const std::vector<uint32_t>& cluster,
+                                          int num_threads) const override {
+    const int now = ++active_;
+    int seen = max_active.load();
+    while (now > seen && !max_active.compare_exchange_weak(seen, now)) {
+    }
+    // Give a second worker the chance to start (bounded: never hangs).
+    for (int k = 0; k < 200 && max_active.load() < 2; ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    threads_seen = num_threads;
+    ClusterInitialization result;
+    for (uint32_t i : cluster) {
+      ImagePose pose;
+      pose.t = Eigen::Vector3d(cluster.front(), 0, 0);
+      result.images.push_back(i);
+      result.poses.push_back(pose);
+    }
+    for (uint32_t t = 0; t < scene.tracks.size(); ++t) {
+      if (scene.tracks[t].observations.front().image_index == cluster.front()) {
+        result.outliers.emplace_back(t, 0);
+      }
+    }
+    result.num_scored_observations = 10;
+    --active_;
+    if (cluster.front() == fail_on_image) throw Error("cluster failed");
+    return result;
+  }
+
+  int prepared = 0;
+  uint32_t fail_on_image = std::numeric_limits<uint32_t>::max();
+  mutable std::atomic<int> max_active{0};
+  mutable std::atomic<int> threads_seen{0};
+
+ private:
+  mutable std::atomic<int> active_{0};
+};
+
+std::vector<std::vector<uint32_t>> ClustersOfFive(size_t num_images) {
+  std::vector<std::vector<uint32_t>> clusters;
+  for (uint32_t i = 0; i < num_images; ++i) {
+    if (i % 5 == 0) clusters.emplace_back();
+    clusters.back().push_back(i);
+  }
+  return clusters;
+}
+
+TEST(PoseInitialisation, ClustersRunSideBySideAndTheirResultsAreMerged) {
+  const test::SyntheticScene synthetic = SmallBlock(10.0);
+  const auto clusters = ClustersOfFive(synthetic.scene.images.size());
+  ASSERT_EQ(clusters.size(), 3u);
+  RecordingInitializer initializer;
+  const InitialPoses initial = InitializePoses(synthetic.scene, clusters, 2, &initializer);
+  EXPECT_EQ(initializer.prepared, 1);
+  EXPECT_EQ(initializer.max_active.load(), 2);   // two workers ...
+  EXPECT_EQ(initializer.threads_seen.load(), 1);  // ... of one thread each
+  EXPECT_EQ(initial.num_scored_observations, 30u);
+  size_t outliers = 0;
+  for (const auto& cluster : clusters) {
+    for (uint32_t i : cluster) {
+      ASSERT_TRUE(initial.poses[i].registered) << i;
+      EXPECT_EQ(initial.poses[i].t.x(), cluster.front()) << i;
+    }
+  }
+  for (size_t t = 0; t < synthetic.scene.tracks.size(); ++t) {
+    const uint32_t first = synthetic.scene.tracks[t].observations.front().image_index;
+    const bool expected_outlier = first % 5 == 0;
+    EXPECT_EQ(initial.keep[t][0] == 0, expected_outlier) << t;
+    outliers += expected_outlier;
+    for (size_t k = 1; k < initial.keep[t].size(); ++k) EXPECT_EQ(initial.keep[t][k], 1);
+  }
+  EXPECT_EQ(initial.num_outliers, outliers);
+
+  // One worker for a single cluster, with both threads.
+  RecordingInitializer single;
+  InitializePoses(synthetic.scene, {clusters.front()}, 2, &single);
+  EXPECT_EQ(single.threads_seen.load(), 2);
+}
+
+TEST(PoseInitialisation, AFailingClusterFailsTheRun) {
+  const test::SyntheticScene synthetic = SmallBlock(10.0);
+  RecordingInitializer initializer;
+  initializer.fail_on_image = 5;
+  EXPECT_THROW(
+      InitializePoses(synthetic.scene, ClustersOfFive(synthetic.scene.images.size()), 2,
+                      &initializer),
+      Error);
+}
+
+TEST(PoseInitialisation, GpsRotationAveragingGivesTheSameClustersOnOneOrTwoThreads) {
+  const test::SyntheticScene synthetic = SmallBlock(0.0);
+  const Scene scene = SceneWithPairs(synthetic, StoredGeometry::kHomography);
+  const auto clusters = ClustersOfFive(scene.images.size());
+  PoseInitOptions options;
+  options.type = PoseInitType::kGpsRotationAveraging;
+  const InitialPoses one = InitializePoses(scene, clusters, 1, CreatePoseInitializer(options).get());
+  const InitialPoses two = InitializePoses(scene, clusters, 2, CreatePoseInitializer(options).get());
+  for (size_t i = 0; i < scene.images.size(); ++i) {
+    ASSERT_TRUE(one.poses[i].registered && two.poses[i].registered) << i;
+    EXPECT_EQ(one.poses[i].R, two.poses[i].R) << i;
+    EXPECT_EQ(one.poses[i].t, two.poses[i].t) << i;
+    // And they are the truth's rotations, up to the pairs' accuracy.
+    EXPECT_LT(RotationAngleDeg(one.poses[i].R, synthetic.poses[i].R), 2.0) << i;
+  }
 }
 
 TEST(ImageChecks, RemovingAnImageDropsPointsLeftWithOneView) {
