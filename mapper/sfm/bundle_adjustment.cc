@@ -26,10 +26,6 @@ double Seconds(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// One parameter block per image pose: quaternion (w, x, y, z) then
-// translation. A single block halves the camera blocks of the Schur
-// complement (and its cells) against separate q and t blocks.
-constexpr int kPoseSize = 7;
 using PoseBlock = std::array<double, kPoseSize>;
 
 ceres::CostFunction* MakeReprojectionCost(CameraModelId model, const Eigen::Vector2d& xy) {

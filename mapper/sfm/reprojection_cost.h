@@ -18,8 +18,13 @@
 
 namespace deepaat {
 
+// One parameter block per image pose: quaternion (w, x, y, z) then
+// translation. A single block halves the camera blocks of the Schur
+// complement (and its cells) against separate q and t blocks.
+constexpr int kPoseSize = 7;
+
 template <int kNumParams>
-class ReprojectionCost : public ceres::SizedCostFunction<2, 7, 3, kNumParams> {
+class ReprojectionCost : public ceres::SizedCostFunction<2, kPoseSize, 3, kNumParams> {
  public:
   ReprojectionCost(CameraModelId model, const Eigen::Vector2d& observed)
       : model_(model), observed_(observed) {}
