@@ -82,6 +82,26 @@ struct SegmentGatherFunction : public torch::autograd::Function<SegmentGatherFun
   }
 };
 
+// fn(i, row i of rows, its point's row of per_point, its camera's row of
+// per_camera) for every observation i, in parallel over the rows.
+template <typename Fn>
+void ForEachObservation(const torch::Tensor& rows, const torch::Tensor& per_point,
+                        const torch::Tensor& per_camera, const SparseStructure& s, Fn&& fn) {
+  const torch::Tensor x = rows.contiguous(), p = per_point.contiguous(),
+                      c = per_camera.contiguous();
+  const int64_t d = x.size(1);
+  const float* x_data = x.data_ptr<float>();
+  const float* p_data = p.data_ptr<float>();
+  const float* c_data = c.data_ptr<float>();
+  const int64_t* point = s.pt_idx().data_ptr<int64_t>();
+  const int64_t* camera = s.cam_idx().data_ptr<int64_t>();
+  at::parallel_for(0, x.size(0), 1024, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      fn(i, x_data + i * d, p_data + point[i] * d, c_data + camera[i] * d);
+    }
+  });
+}
+
 struct CombineSegmentTermsFunction
     : public torch::autograd::Function<CombineSegmentTermsFunction> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, torch::Tensor rows,
@@ -90,29 +110,19 @@ struct CombineSegmentTermsFunction
     ctx->saved_data["scale"] = scale;
     Save(ctx, s.points, "point_");
     Save(ctx, s.cameras, "camera_");
-    const torch::Tensor x = rows.contiguous(), p = per_point.contiguous(),
-                        c = per_camera.contiguous(), g = global.contiguous();
-    const int64_t d = x.size(1);
-    torch::Tensor out = torch::empty_like(x);
-    const float* x_data = x.data_ptr<float>();
-    const float* p_data = p.data_ptr<float>();
-    const float* c_data = c.data_ptr<float>();
+    const torch::Tensor g = global.contiguous();
     const float* g_data = g.data_ptr<float>();
-    const int64_t* point = s.pt_idx().data_ptr<int64_t>();
-    const int64_t* camera = s.cam_idx().data_ptr<int64_t>();
+    const int64_t d = rows.size(1);
+    torch::Tensor out = torch::empty_like(rows);
     float* out_data = out.data_ptr<float>();
     const float factor = static_cast<float>(scale);
-    at::parallel_for(0, x.size(0), 1024, [&](int64_t begin, int64_t end) {
-      for (int64_t i = begin; i < end; ++i) {
-        const float* from = x_data + i * d;
-        const float* from_point = p_data + point[i] * d;
-        const float* from_camera = c_data + camera[i] * d;
-        float* to = out_data + i * d;
-        for (int64_t k = 0; k < d; ++k) {
-          to[k] = (from[k] + from_point[k] + from_camera[k] + g_data[k]) * factor;
-        }
-      }
-    });
+    ForEachObservation(rows, per_point, per_camera, s,
+                       [&](int64_t i, const float* row, const float* point, const float* camera) {
+                         float* to = out_data + i * d;
+                         for (int64_t k = 0; k < d; ++k) {
+                           to[k] = (row[k] + point[k] + camera[k] + g_data[k]) * factor;
+                         }
+                       });
     return out;
   }
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
@@ -132,31 +142,21 @@ struct ContextNormFunction : public torch::autograd::Function<ContextNormFunctio
                                const SparseStructure& s) {
     Save(ctx, s.points, "point_");
     Save(ctx, s.cameras, "camera_");
-    const torch::Tensor x = rows.contiguous();
     const torch::Tensor point_mean =
-        SegmentSum(x, s.points.order, s.points.offsets).div_(s.points.count);
+        SegmentSum(rows, s.points.order, s.points.offsets).div_(s.points.count);
     const torch::Tensor camera_mean =
-        SegmentSum(x, s.cameras.order, s.cameras.offsets).div_(s.cameras.count);
-    const int64_t d = x.size(1);
-    torch::Tensor out = torch::empty({x.size(0), 2 * d}, x.options());
-    const float* x_data = x.data_ptr<float>();
-    const float* p_data = point_mean.data_ptr<float>();
-    const float* c_data = camera_mean.data_ptr<float>();
-    const int64_t* point = s.pt_idx().data_ptr<int64_t>();
-    const int64_t* camera = s.cam_idx().data_ptr<int64_t>();
+        SegmentSum(rows, s.cameras.order, s.cameras.offsets).div_(s.cameras.count);
+    const int64_t d = rows.size(1);
+    torch::Tensor out = torch::empty({rows.size(0), 2 * d}, rows.options());
     float* out_data = out.data_ptr<float>();
-    at::parallel_for(0, x.size(0), 1024, [&](int64_t begin, int64_t end) {
-      for (int64_t i = begin; i < end; ++i) {
-        const float* from = x_data + i * d;
-        const float* from_point = p_data + point[i] * d;
-        const float* from_camera = c_data + camera[i] * d;
-        float* to = out_data + i * 2 * d;
-        for (int64_t k = 0; k < d; ++k) {
-          to[k] = from[k] - from_point[k];
-          to[d + k] = from[k] - from_camera[k];
-        }
-      }
-    });
+    ForEachObservation(rows, point_mean, camera_mean, s,
+                       [&](int64_t i, const float* row, const float* point, const float* camera) {
+                         float* to = out_data + i * 2 * d;
+                         for (int64_t k = 0; k < d; ++k) {
+                           to[k] = row[k] - point[k];
+                           to[d + k] = row[k] - camera[k];
+                         }
+                       });
     return out;
   }
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
