@@ -50,19 +50,34 @@ double RhoDerivative(LossFunctionType loss, double c, double s) {
   return 1.0;
 }
 
-// Pixel of X in a view; false if X is not in front of the camera.
-template <typename T>
-bool ProjectToPixel(const TriangulationView& view, const Eigen::Matrix<T, 3, 1>& X,
-                    Eigen::Matrix<T, 2, 1>* pixel) {
-  const Eigen::Matrix<T, 3, 1> local =
-      view.cam_from_world.leftCols<3>().cast<T>() * X + view.cam_from_world.col(3).cast<T>();
-  if (!(local.z() > T(std::numeric_limits<double>::epsilon()))) return false;
-  const T u = local.x() / local.z(), v = local.y() / local.z();
-  T params[kMaxNumCameraParams];
-  for (size_t i = 0; i < view.camera->params.size() && i < kMaxNumCameraParams; ++i) {
-    params[i] = T(view.camera->params[i]);
+// Pixel of X in a view and, with `jacobian`, d pixel / d X: the rigid
+// transform and the perspective division analytically, the camera model by
+// a Jet over (u, v) only (a Jet over X through all of it did three times
+// the work). False if X is not in front of the camera.
+bool ProjectToPixel(const TriangulationView& view, const Eigen::Vector3d& X,
+                    Eigen::Vector2d* pixel, Eigen::Matrix<double, 2, 3>* jacobian = nullptr) {
+  const auto R = view.cam_from_world.leftCols<3>();
+  const Eigen::Vector3d local = R * X + view.cam_from_world.col(3);
+  if (!(local.z() > std::numeric_limits<double>::epsilon())) return false;
+  const double u = local.x() / local.z(), v = local.y() / local.z();
+  if (jacobian == nullptr) {
+    CamToImageT(view.camera->model, view.camera->params.data(), u, v, &pixel->x(), &pixel->y());
+    return true;
   }
-  CamToImageT(view.camera->model, params, u, v, &(*pixel)(0), &(*pixel)(1));
+  using Jet = ceres::Jet<double, 2>;
+  Jet params[kMaxNumCameraParams];
+  for (size_t i = 0; i < view.camera->params.size() && i < kMaxNumCameraParams; ++i) {
+    params[i] = Jet(view.camera->params[i]);
+  }
+  Jet x, y;
+  CamToImageT(view.camera->model, params, Jet(u, 0), Jet(v, 1), &x, &y);
+  *pixel = Eigen::Vector2d(x.a, y.a);
+  const double inv_z = 1.0 / local.z();
+  Eigen::Matrix<double, 2, 3> division;  // d(u, v) / d local
+  division << inv_z, 0.0, -u * inv_z, 0.0, inv_z, -v * inv_z;
+  Eigen::Matrix2d distortion;  // d pixel / d(u, v)
+  distortion << x.v(0), x.v(1), y.v(0), y.v(1);
+  *jacobian = distortion * division * R;
   return true;
 }
 
@@ -271,21 +286,17 @@ double MaxTriangulationAngleDeg(const std::vector<Eigen::Vector3d>& centers,
 
 double RefinePoint(const std::vector<TriangulationView>& views, int num_iterations,
                    LossFunctionType loss, double loss_scale_px, Eigen::Vector3d* xyz) {
-  using Jet = ceres::Jet<double, 3>;
   Eigen::Vector3d X = *xyz;
   double cost = RobustCost(views, loss, loss_scale_px, X);
   double lambda = 1e-4;
   for (int iteration = 0; iteration < num_iterations && std::isfinite(cost); ++iteration) {
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
-    const Eigen::Matrix<Jet, 3, 1> Xj(Jet(X(0), 0), Jet(X(1), 1), Jet(X(2), 2));
     for (const TriangulationView& view : views) {
-      Eigen::Matrix<Jet, 2, 1> pixel;
-      if (!ProjectToPixel(view, Xj, &pixel)) return std::sqrt(cost / views.size());
-      Eigen::Vector2d r(pixel(0).a - view.pixel.x(), pixel(1).a - view.pixel.y());
+      Eigen::Vector2d pixel;
       Eigen::Matrix<double, 2, 3> J;
-      J.row(0) = pixel(0).v.transpose();
-      J.row(1) = pixel(1).v.transpose();
+      if (!ProjectToPixel(view, X, &pixel, &J)) return std::sqrt(cost / views.size());
+      const Eigen::Vector2d r = pixel - view.pixel;
       const double w = RhoDerivative(loss, loss_scale_px, r.squaredNorm());
       H += w * J.transpose() * J;
       g += w * J.transpose() * r;

@@ -3,19 +3,23 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <utility>
+#include <vector>
 
 #include "tests/sfm/synthetic_scene.h"
 
 namespace deepaat {
 namespace {
 
-Camera TestCamera() {
+// A 1000 x 750 camera; by default SIMPLE_RADIAL with mild distortion.
+Camera TestCamera(CameraModelId model = CameraModelId::kSimpleRadial,
+                  std::vector<double> params = {1000.0, 500.0, 375.0, -0.02}) {
   Camera camera;
   camera.camera_id = 1;
-  camera.model = CameraModelId::kSimpleRadial;
+  camera.model = model;
   camera.width = 1000;
   camera.height = 750;
-  camera.params = {1000.0, 500.0, 375.0, -0.02};
+  camera.params = std::move(params);
   return camera;
 }
 
@@ -63,6 +67,30 @@ TEST(TriangulationTest, DltOfNoiseFreeObservationsIsExact) {
   EXPECT_LE((point.xyz - X).norm(), 1e-9 * X.norm());
   EXPECT_EQ(point.inliers.size(), 5u);
   EXPECT_LT(point.mean_reproj_error_px, 1e-6);
+}
+
+TEST(TriangulationTest, RefinementConvergesQuadraticallyThroughStrongDistortion) {
+  // Tilted views of a point far from the image centres, through a strongly
+  // distorting lens: Gauss-Newton with the exact Jacobian lands on the
+  // point in a few steps; an approximate one (e.g. the distortion's
+  // derivative left out) does not within them.
+  const Camera camera =
+      TestCamera(CameraModelId::kOpenCV, {900.0, 950.0, 500.0, 375.0, -0.25, 0.08, 0.001, -0.002});
+  const Eigen::Vector3d X(812.25, -433.5, 17.125);
+  std::vector<TriangulationView> views;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d center(700.0 + 70.0 * i, -520.0 + 40.0 * (i % 2), 110.0);
+    const Eigen::Matrix3d tilt =
+        Eigen::AngleAxisd(0.15 * (i - 1.5), Eigen::Vector3d::UnitX()).toRotationMatrix();
+    Matrix3x4d P = NadirPose(center);
+    P.leftCols<3>() = tilt * P.leftCols<3>();
+    P.col(3) = -P.leftCols<3>() * center;
+    views.push_back(View(camera, P, X));
+  }
+  Eigen::Vector3d estimate = X + Eigen::Vector3d(2.0, -1.5, 3.0);
+  const double error = RefinePoint(views, 4, LossFunctionType::kTrivial, 1.0, &estimate);
+  EXPECT_LT((estimate - X).norm(), 1e-6);
+  EXPECT_LT(error, 1e-6);
 }
 
 TEST(TriangulationTest, TriangulationAngle) {
