@@ -83,7 +83,6 @@ void LogUnreconstructedImages(const Scene& scene,
 }  // namespace
 
 void MapperOptions::Propagate(double gps_prior_sigma_m) {
-  pose_init.num_threads = num_threads;
   initial.triangulation.num_threads = num_threads;
   initial.bundle_adjustment.num_threads = num_threads;
   refinement.triangulation.num_threads = num_threads;

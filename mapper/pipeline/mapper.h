@@ -44,7 +44,8 @@ struct MapperOptions {
   // filter would). false: the decisions hold to the end (the paper).
   bool readmit_outliers = true;
   bool extract_colors = true;
-  // Propagates to the scene loader, network, triangulation and BA.
+  // Propagates to triangulation and BA; pose initialisation takes it per
+  // run (InitializePoses).
   int num_threads = -1;
 
   // Copies num_threads and the GPS sigma into the stage options, and the

@@ -26,10 +26,11 @@ NetworkPoseInitializer::NetworkPoseInitializer(const PoseInitOptions& options)
     : options_(options), weights_path_(WeightsPath(options)) {
   CheckWeightsArchive(weights_path_);  // a missing file fails before any work
   // libtorch's start-up (~0.4 s) overlaps the database read and clustering.
-  loading_ = std::async(std::launch::async, [network = ToNetworkOptions(options),
-                                             path = weights_path_] {
-               return LoadTorchModule().load_network(network, path);
-             }).share();
+  loading_ = std::async(std::launch::async,
+                        [network = ToNetworkOptions(options), path = weights_path_] {
+                          return LoadTorchModule().load_network(network, path);
+                        })
+                 .share();
 }
 
 std::string NetworkPoseInitializer::Describe() const {

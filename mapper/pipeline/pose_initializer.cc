@@ -39,12 +39,9 @@ std::unique_ptr<PoseInitializer> CreatePoseInitializer(const PoseInitOptions& op
     case PoseInitType::kNetwork:
       return std::make_unique<NetworkPoseInitializer>(options);
     case PoseInitType::kGps:
-    case PoseInitType::kGpsRotationAveraging: {
-      RotationAveragingOptions rotation_averaging = options.rotation_averaging;
-      rotation_averaging.num_threads = options.num_threads;
+    case PoseInitType::kGpsRotationAveraging:
       return std::make_unique<GpsPoseInitializer>(
-          options.type == PoseInitType::kGpsRotationAveraging, rotation_averaging);
-    }
+          options.type == PoseInitType::kGpsRotationAveraging, options.rotation_averaging);
   }
   throw Error("unknown pose initialisation");
 }

@@ -27,7 +27,6 @@ struct PoseInitOptions {
   PoseInitType type = PoseInitType::kNetwork;
   std::string weights_path;      // network only; empty = shipped default
   float inlier_threshold = 0.5f;  // network only: inlier iff score > tau
-  int num_threads = -1;          // <= 0: all cores
   RotationAveragingOptions rotation_averaging;  // gps_rotavg, and network checks
   // Network only: each predicted rotation is checked against the relative
   // rotations of its image's pairs (RotationsSupportedByPairs); an image
