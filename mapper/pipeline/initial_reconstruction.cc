@@ -25,6 +25,7 @@ InitialReconstructionOptions::InitialReconstructionOptions() {
   bundle_adjustment.rms_tolerance_px = 0.02;
   // Each round re-triangulates every track after its BA.
   bundle_adjustment.refine_other_points = false;
+  bundle_adjustment.update_point_errors = false;
 }
 
 double MedianPointError(const SparseModel& model) {

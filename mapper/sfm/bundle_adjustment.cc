@@ -478,35 +478,43 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
     RefinePointsWithFixedCameras(options, &refine_alone, model);
     summary.point_refinement_time_s = Seconds(refine_start);
   }
-  model->UpdatePointErrors();
-  summary.final_mean_error_px = model->MeanReprojectionError();
+  if (options.update_point_errors) {
+    model->UpdatePointErrors();
+    summary.final_mean_error_px = model->MeanReprojectionError();
+  }
   summary.time_s = Seconds(start);
   return summary;
 }
 
 size_t FilterObservationsByReprojError(double max_error_px, SparseModel* model) {
   model->RebuildIndex();
+  // Rotation matrices once per image, not once per observation.
+  std::unordered_map<uint32_t, Eigen::Matrix3d> rotations;
+  for (const ModelImage& image : model->images) rotations[image.image_id] = image.Rotation();
   const double max_sq = max_error_px * max_error_px;
   size_t removed = 0;
   for (ModelPoint3D& point : model->points3D) {
     std::vector<TrackElement> kept;
     kept.reserve(point.track.size());
+    double error_sum = 0.0;
     for (const TrackElement& element : point.track) {
       ModelImage* image = model->FindImage(element.image_id);
       const Camera* camera = model->FindCamera(image->camera_id);
       ModelPoint2D& point2D = image->points2D[element.point2D_idx];
-      const Eigen::Vector3d local = image->Rotation() * point.xyz + image->tvec;
-      const bool good =
-          local.z() > std::numeric_limits<double>::epsilon() &&
-          (camera->CamToImage(local.hnormalized()) - point2D.xy).squaredNorm() <= max_sq;
-      if (good) {
+      const Eigen::Vector3d local = rotations.at(element.image_id) * point.xyz + image->tvec;
+      const double sq = local.z() > std::numeric_limits<double>::epsilon()
+                            ? (camera->CamToImage(local.hnormalized()) - point2D.xy).squaredNorm()
+                            : std::numeric_limits<double>::infinity();
+      if (sq <= max_sq) {
         kept.push_back(element);
+        error_sum += std::sqrt(sq);
       } else {
         point2D.point3D_id = kInvalidPoint3DId;
         ++removed;
       }
     }
     point.track = std::move(kept);
+    point.error = point.track.empty() ? -1.0 : error_sum / point.track.size();
   }
   // A point left with one observation goes too; that observation counts.
   for (const ModelPoint3D& point : model->points3D) removed += point.track.size() == 1;
@@ -551,10 +559,13 @@ GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
   };
   // With a scene, a round's re-triangulation replaces every point (and
   // applies the filter's thresholds itself): refining the points outside
-  // the BA's subset or filtering before it would be discarded work
-  // (0.2 s of testerarm's 3 s BA).
+  // the BA's subset, updating their errors or filtering before it would be
+  // discarded work (0.2 s of testerarm's 3 s BA).
   BundleAdjustmentOptions round_adjustment = options.bundle_adjustment;
-  if (scene != nullptr) round_adjustment.refine_other_points = false;
+  if (scene != nullptr) {
+    round_adjustment.refine_other_points = false;
+    round_adjustment.update_point_errors = false;
+  }
   for (int round = 0; round < std::max(1, options.num_rounds); ++round) {
     adjust(round_adjustment);
     if (scene != nullptr) {
@@ -565,8 +576,7 @@ GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
     }
   }
   adjust(options.bundle_adjustment);
-  filter();
-  model->UpdatePointErrors();
+  filter();  // keeps the final BA's point errors current
   summary.time_s = Seconds(start);
   return summary;
 }

@@ -50,6 +50,9 @@ struct BundleAdjustmentOptions {
   int max_observations_per_point = 10;
   // Refine the points outside the subset with the cameras fixed afterwards.
   bool refine_other_points = true;
+  // Recompute every point's error at the end (false when a re-triangulation
+  // replaces the points next: then the errors would be thrown away).
+  bool update_point_errors = true;
   int point_refinement_iterations = 5;
 
   // Ceres.
@@ -101,7 +104,7 @@ struct BundleAdjustmentSummary {
   double final_cost = 0.0;
   double initial_median_error_px = 0.0;  // over the joint problem's observations
   double final_median_error_px = 0.0;
-  double final_mean_error_px = 0.0;  // model-wide mean point error, after
+  double final_mean_error_px = 0.0;  // model-wide mean point error, after (0 if not updated)
   int num_iterations = 0;
   double time_s = 0.0;             // total, including point refinement
   double point_refinement_time_s = 0.0;
@@ -109,7 +112,8 @@ struct BundleAdjustmentSummary {
 };
 
 // Adjusts `model` in place (gps may be nullptr). Points' `error` fields are
-// updated. Fails softly (success = false, model untouched) on an empty model.
+// updated unless options.update_point_errors is false. Fails softly
+// (success = false, model untouched) on an empty model.
 BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
                                      const GpsPriors* gps, SparseModel* model);
 
@@ -121,6 +125,7 @@ void RefinePointsWithFixedCameras(const BundleAdjustmentOptions& options,
 
 // Removes observations reprojecting worse than max_error_px and points left
 // with fewer than 2 observations; returns the number of observations removed.
+// The kept points' `error` fields are their kept observations' mean error.
 size_t FilterObservationsByReprojError(double max_error_px, SparseModel* model);
 // Removes points whose max pairwise triangulation angle is below
 // min_angle_deg; returns the number of points removed.

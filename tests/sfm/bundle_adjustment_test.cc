@@ -171,6 +171,25 @@ TEST_F(BundleAdjustmentTest, FiltersAndRefinesGlobally) {
   EXPECT_GT(model.NumObservations(), start.NumObservations() * 95 / 100);
 }
 
+TEST_F(BundleAdjustmentTest, ReprojectionFilterLeavesTheKeptPointsErrorsCurrent) {
+  SparseModel model = synthetic_.ground_truth;
+  size_t corrupted = 0;
+  for (size_t p = 0; p < model.points3D.size(); p += 20) {
+    if (model.points3D[p].track.size() < 3) continue;
+    const TrackElement& element = model.points3D[p].track[0];
+    model.FindImage(element.image_id)->points2D[element.point2D_idx].xy += Eigen::Vector2d(30, 0);
+    ++corrupted;
+  }
+  ASSERT_GT(corrupted, 10u);
+  for (ModelPoint3D& point : model.points3D) point.error = 0.0;  // stale on purpose
+  EXPECT_EQ(FilterObservationsByReprojError(4.0, &model), corrupted);
+  SparseModel check = model;
+  check.UpdatePointErrors();
+  for (size_t p = 0; p < model.points3D.size(); ++p) {
+    ASSERT_NEAR(model.points3D[p].error, check.points3D[p].error, 1e-9) << p;
+  }
+}
+
 TEST_F(BundleAdjustmentTest, FilterByTriangulationAngle) {
   SparseModel model = synthetic_.ground_truth;
   // Move one point 10 km up: its rays become nearly parallel.
