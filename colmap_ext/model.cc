@@ -1,6 +1,7 @@
 #include "colmap_ext/model.h"
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -88,13 +89,7 @@ double SparseModel::MeanReprojectionError() const {
 
 void SparseModel::UpdatePointErrors() {
   RebuildIndex();
-  // Rotation matrices once per image, not once per observation.
-  std::vector<Eigen::Matrix3d> rotations(images.size());
-  std::vector<const Camera*> cameras(images.size());
-  for (size_t i = 0; i < images.size(); ++i) {
-    rotations[i] = images[i].Rotation();
-    cameras[i] = FindCamera(images[i].camera_id);
-  }
+  const ReprojectionErrors errors(*this);
   for (ModelPoint3D& point : points3D) {
     if (point.track.empty()) {
       point.error = -1.0;
@@ -102,24 +97,41 @@ void SparseModel::UpdatePointErrors() {
     }
     double sum = 0.0;
     for (const TrackElement& element : point.track) {
-      const auto position = image_index_.find(element.image_id);
-      const size_t i = position == image_index_.end() ? images.size() : position->second;
-      if (i == images.size() || cameras[i] == nullptr ||
-          element.point2D_idx >= images[i].points2D.size()) {
-        throw Error("point3D " + std::to_string(point.point3D_id) +
-                    ": track refers to a missing image, camera or 2D point");
-      }
-      const Eigen::Vector3d local = rotations[i] * point.xyz + images[i].tvec;
-      // COLMAP counts a point behind the camera as an infinite error.
-      if (local.z() < std::numeric_limits<double>::epsilon()) {
-        sum += std::numeric_limits<double>::infinity();
-        continue;
-      }
-      const Eigen::Vector2d projected = cameras[i]->CamToImage(local.hnormalized());
-      sum += (projected - images[i].points2D[element.point2D_idx].xy).norm();
+      sum += std::sqrt(errors.Squared(element, point.point3D_id, point.xyz));
     }
     point.error = sum / point.track.size();
   }
+}
+
+ReprojectionErrors::ReprojectionErrors(const SparseModel& model)
+    : model_(model), rotations_(model.images.size()), cameras_(model.images.size()) {
+  for (size_t i = 0; i < model.images.size(); ++i) {
+    rotations_[i] = model.images[i].Rotation();
+    cameras_[i] = model.FindCamera(model.images[i].camera_id);
+  }
+}
+
+double ReprojectionErrors::Squared(size_t image, uint32_t point2D_idx,
+                                   const Eigen::Vector3d& xyz) const {
+  const ModelImage& view = model_.images[image];
+  const Eigen::Vector3d local = rotations_[image] * xyz + view.tvec;
+  if (local.z() < std::numeric_limits<double>::epsilon()) {
+    return std::numeric_limits<double>::infinity();
+  }
+  return (cameras_[image]->CamToImage(local.hnormalized()) - view.points2D[point2D_idx].xy)
+      .squaredNorm();
+}
+
+double ReprojectionErrors::Squared(const TrackElement& element, uint64_t point3D_id,
+                                   const Eigen::Vector3d& xyz) const {
+  const ModelImage* image = model_.FindImage(element.image_id);
+  const size_t i = image == nullptr ? 0 : static_cast<size_t>(image - model_.images.data());
+  if (image == nullptr || cameras_[i] == nullptr ||
+      element.point2D_idx >= image->points2D.size()) {
+    throw Error("point3D " + std::to_string(point3D_id) +
+                ": track refers to a missing image, camera or 2D point");
+  }
+  return Squared(i, element.point2D_idx, xyz);
 }
 
 }  // namespace deepaat

@@ -254,16 +254,12 @@ void ResolveLinearSolver(const BundleAdjustmentOptions& options, size_t num_imag
 double ProblemMedianError(const SparseModel& model,
                           const std::vector<ProblemObservation>& observations) {
   if (observations.empty()) return 0.0;
+  const ReprojectionErrors reprojection(model);
   std::vector<double> errors;
   errors.reserve(observations.size());
   for (const ProblemObservation& obs : observations) {
-    const ModelImage& image = model.images[obs.image];
-    const Camera* camera = model.FindCamera(image.camera_id);
-    const Eigen::Vector3d local = image.Rotation() * model.points3D[obs.point].xyz + image.tvec;
-    errors.push_back(local.z() <= 0 ? std::numeric_limits<double>::infinity()
-                                    : (camera->CamToImage(local.hnormalized()) -
-                                       image.points2D[obs.point2D_idx].xy)
-                                          .norm());
+    errors.push_back(std::sqrt(
+        reprojection.Squared(obs.image, obs.point2D_idx, model.points3D[obs.point].xyz)));
   }
   const auto middle = errors.begin() + errors.size() / 2;
   std::nth_element(errors.begin(), middle, errors.end());
@@ -488,9 +484,7 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
 
 size_t FilterObservationsByReprojError(double max_error_px, SparseModel* model) {
   model->RebuildIndex();
-  // Rotation matrices once per image, not once per observation.
-  std::unordered_map<uint32_t, Eigen::Matrix3d> rotations;
-  for (const ModelImage& image : model->images) rotations[image.image_id] = image.Rotation();
+  const ReprojectionErrors reprojection(*model);
   const double max_sq = max_error_px * max_error_px;
   size_t removed = 0;
   for (ModelPoint3D& point : model->points3D) {
@@ -498,18 +492,13 @@ size_t FilterObservationsByReprojError(double max_error_px, SparseModel* model) 
     kept.reserve(point.track.size());
     double error_sum = 0.0;
     for (const TrackElement& element : point.track) {
-      ModelImage* image = model->FindImage(element.image_id);
-      const Camera* camera = model->FindCamera(image->camera_id);
-      ModelPoint2D& point2D = image->points2D[element.point2D_idx];
-      const Eigen::Vector3d local = rotations.at(element.image_id) * point.xyz + image->tvec;
-      const double sq = local.z() > std::numeric_limits<double>::epsilon()
-                            ? (camera->CamToImage(local.hnormalized()) - point2D.xy).squaredNorm()
-                            : std::numeric_limits<double>::infinity();
+      const double sq = reprojection.Squared(element, point.point3D_id, point.xyz);
       if (sq <= max_sq) {
         kept.push_back(element);
         error_sum += std::sqrt(sq);
       } else {
-        point2D.point3D_id = kInvalidPoint3DId;
+        model->FindImage(element.image_id)->points2D[element.point2D_idx].point3D_id =
+            kInvalidPoint3DId;
         ++removed;
       }
     }
