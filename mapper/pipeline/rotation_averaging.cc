@@ -11,6 +11,8 @@
 #include <thread>
 #include <unordered_map>
 
+#include "mapper/sfm/parallel.h"
+
 namespace deepaat {
 namespace {
 
@@ -374,9 +376,7 @@ std::vector<RelativePose> EstimateClusterRelativePoses(
   std::vector<RelativePose> estimated(pairs.size());
   std::vector<char> ok(pairs.size(), 0);
   std::atomic<size_t> next(0);
-  const int num_threads = options.num_threads > 0
-                              ? options.num_threads
-                              : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int num_threads = ResolveNumThreads(options.num_threads);
   std::vector<std::thread> workers;
   for (int w = 0; w < num_threads; ++w) {
     workers.emplace_back([&] {
