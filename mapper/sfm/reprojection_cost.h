@@ -43,6 +43,16 @@ class ReprojectionCost : public ceres::SizedCostFunction<2, kPoseSize, 3, kNumPa
                                   Eigen::Vector3d(pose[4], pose[5], pose[6]);
     const double inv_z = 1.0 / local.z();
     const double u = local.x() * inv_z, vv = local.y() * inv_z;
+    // Residual-only evaluations (half of Ceres' calls) need no Jet: without
+    // it they took 0.055-0.058 s instead of 0.107 s in testerarm's first
+    // global BA (Ceres' summary).
+    if (jacobians == nullptr) {
+      double x, y;
+      CamToImageT(model_, params, u, vv, &x, &y);
+      residuals[0] = x - observed_.x();
+      residuals[1] = y - observed_.y();
+      return true;
+    }
 
     using Jet = ceres::Jet<double, 2 + kNumParams>;
     Jet params_jet[kNumParams];
@@ -51,7 +61,6 @@ class ReprojectionCost : public ceres::SizedCostFunction<2, kPoseSize, 3, kNumPa
     CamToImageT(model_, params_jet, Jet(u, 0), Jet(vv, 1), &x, &y);
     residuals[0] = x.a - observed_.x();
     residuals[1] = y.a - observed_.y();
-    if (jacobians == nullptr) return true;
 
     // d residual / d local = d(x, y)/d(u, v) * d(u, v)/d local.
     Eigen::Matrix<double, 2, 2> d_uv;

@@ -1,5 +1,6 @@
 // The analytic reprojection Jacobians against automatic differentiation of
-// the same residual, for every supported camera model.
+// the same residual, for every supported camera model; the residual-only
+// path against the residual with Jacobians.
 #include "mapper/sfm/reprojection_cost.h"
 
 #include <gtest/gtest.h>
@@ -56,6 +57,11 @@ void ExpectSameJacobians(CameraModelId model, const std::vector<double>& params)
     ASSERT_TRUE(automatic.Evaluate(parameters, r2, jacobians2));
     EXPECT_NEAR(r1[0], r2[0], 1e-9);
     EXPECT_NEAR(r1[1], r2[1], 1e-9);
+    // Ceres' residual-only evaluations take a path without derivatives.
+    double r0[2];
+    ASSERT_TRUE(analytic.Evaluate(parameters, r0, nullptr));
+    EXPECT_EQ(r0[0], r1[0]);
+    EXPECT_EQ(r0[1], r1[1]);
     const int sizes[3] = {7, 3, kNumParams};
     for (int block = 0; block < 3; ++block) {
       for (int k = 0; k < 2 * sizes[block]; ++k) {
