@@ -18,18 +18,6 @@ using test::ReadFileBytes;
 using test::RunCommand;
 using test::TempDir;
 
-// Opens and reads everything, as the mapper will.
-void ReadEverything(const std::string& path) {
-  const Database database(path);
-  database.ReadAllCameras();
-  for (const DatabaseImage& image : database.ReadAllImages()) {
-    database.ReadKeypoints(image.image_id);
-    database.ReadDescriptors(image.image_id);
-  }
-  database.ReadAllMatches();
-  database.ReadTwoViewGeometries();
-}
-
 // The library error names the file and contains `expected`; the CLI prints
 // exactly one line "error: ..." with the same message and exits 1; the file
 // is not modified by either.
@@ -37,7 +25,7 @@ void ExpectBadDatabase(const std::string& path, const std::string& expected) {
   const std::string before = std::filesystem::exists(path) ? ReadFileBytes(path) : "";
   std::string message;
   try {
-    ReadEverything(path);
+    test::ReadWholeDatabase(path);
   } catch (const Error& error) {
     message = error.what();
   }

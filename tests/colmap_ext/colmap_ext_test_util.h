@@ -26,6 +26,18 @@ inline void ExecSql(const std::string& path, const std::string& sql) {
   ASSERT_EQ(rc, SQLITE_OK) << sql << ": " << text;
 }
 
+// Opens a database and reads everything in it, as the mapper does.
+inline void ReadWholeDatabase(const std::string& path) {
+  const Database database(path);
+  database.ReadAllCameras();
+  for (const DatabaseImage& image : database.ReadAllImages()) {
+    database.ReadKeypoints(image.image_id);
+    database.ReadDescriptors(image.image_id);
+  }
+  database.ReadAllMatches();
+  database.ReadTwoViewGeometries();
+}
+
 // Output of the sqlite3 CLI: an independent reader to check ours against.
 // Opened as immutable so that it leaves no -wal/-shm files behind.
 inline std::string SqliteQuery(const std::string& path, const std::string& sql) {

@@ -438,16 +438,7 @@ TEST(Database, ReadingLeavesTheFileAndItsFolderUntouched) {
   const std::string path = dir / "db.db";
   test::WriteSyntheticDatabase(path);
   const std::string before = ReadFileBytes(path);
-  {
-    const Database database(path);
-    database.ReadAllCameras();
-    for (const DatabaseImage& image : database.ReadAllImages()) {
-      database.ReadKeypoints(image.image_id);
-      database.ReadDescriptors(image.image_id);
-    }
-    database.ReadAllMatches();
-    database.ReadTwoViewGeometries();
-  }
+  test::ReadWholeDatabase(path);
   const test::CommandResult info =
       RunCommand(test::DeepaatBinary() + " database_info --database_path " + path);
   EXPECT_EQ(info.exit_code, 0) << info.output;
