@@ -39,7 +39,8 @@ void WriteIntoExistingFolder(const SparseModel& model, const std::string& output
 int RunBundleAdjuster(int argc, char** argv) {
   CLI::App app("Bundle-adjusts a COLMAP sparse model (poses, points, intrinsics)",
                "bundle_adjuster");
-  std::string input_path, output_path, output_type = "BIN", loss = "cauchy";
+  std::string input_path, output_path, output_type = "BIN", loss = "cauchy",
+              trust_region = "dogleg";
   BundleAdjustmentOptions ba;
   ba.max_num_iterations = 100;
   bool refine_extrinsics = true;
@@ -58,6 +59,8 @@ int RunBundleAdjuster(int argc, char** argv) {
   app.add_option("--BundleAdjustment.refine_extrinsics", refine_extrinsics);
   app.add_option("--BundleAdjustment.loss_function", loss, "trivial, huber, cauchy, soft_l1");
   app.add_option("--BundleAdjustment.loss_scale", ba.loss_scale_px, "Loss scale in pixels");
+  app.add_option("--BundleAdjustment.trust_region", trust_region,
+                 "dogleg or levenberg_marquardt (COLMAP's)");
   app.add_option("--BundleAdjustment.max_points_per_image", ba.max_points_per_image,
                  "Points per image in the joint problem (<= 0: all); the rest are refined "
                  "alone with the cameras fixed");
@@ -81,6 +84,7 @@ int RunBundleAdjuster(int argc, char** argv) {
     return app.exit(error);
   }
   ba.loss_function = LossFunctionTypeFromName(loss);
+  ba.trust_region = TrustRegionStrategyFromName(trust_region);
   ba.refine_poses = refine_extrinsics;
   const ModelFormat format = ParseModelFormat(output_type);
   if (!std::filesystem::is_directory(output_path)) {

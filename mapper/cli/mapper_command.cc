@@ -44,7 +44,7 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
   if (predict) options.pose_init.max_rotation_disagreement_deg = 0.0;
   MapperPaths paths;
   std::string image_list_path, output_type = "BIN", output_frame = "ENU", pose_init = "network",
-              loss_function = "cauchy";
+              loss_function = "cauchy", trust_region = "dogleg";
   double gps_prior_sigma = options.refinement.bundle_adjustment.gps_sigma_m;
   int refine_focal = 1, refine_principal = 0, refine_extra = 1, use_gps_prior = 1,
       readmit_outliers = 1;
@@ -91,6 +91,9 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
       ->capture_default_str();
   app.add_option("--DeepAAT.ba_loss_function", loss_function, "trivial, huber, cauchy, soft_l1")
       ->capture_default_str();
+  app.add_option("--DeepAAT.ba_trust_region", trust_region,
+                 "dogleg or levenberg_marquardt (COLMAP's; iterative solves always use it)")
+      ->capture_default_str();
   app.add_option("--DeepAAT.ba_loss_scale", ba.loss_scale_px, "Robust loss scale (px)")
       ->capture_default_str();
   app.add_option("--DeepAAT.ba_max_points_per_image", ba.max_points_per_image,
@@ -123,6 +126,7 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
                 pose_init.c_str());
   }
   ba.loss_function = LossFunctionTypeFromName(loss_function);
+  ba.trust_region = TrustRegionStrategyFromName(trust_region);
   ba.refine_focal_length = refine_focal != 0;
   ba.refine_principal_point = refine_principal != 0;
   ba.refine_extra_params = refine_extra != 0;

@@ -92,6 +92,7 @@ void MapperOptions::Propagate(double gps_prior_sigma_m) {
   const BundleAdjustmentOptions& global = refinement.bundle_adjustment;
   BundleAdjustmentOptions& coarse = initial.bundle_adjustment;
   coarse.loss_function = global.loss_function;
+  coarse.trust_region = global.trust_region;
   coarse.refine_focal_length = global.refine_focal_length;
   coarse.refine_principal_point = global.refine_principal_point;
   coarse.refine_extra_params = global.refine_extra_params;

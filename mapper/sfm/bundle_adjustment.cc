@@ -290,14 +290,23 @@ size_t RemovePoints(SparseModel* model, Predicate drop) {
 
 }  // namespace
 
+TrustRegionStrategy TrustRegionStrategyFromName(const std::string& name) {
+  if (name == "dogleg") return TrustRegionStrategy::kDogleg;
+  if (name == "levenberg_marquardt" || name == "lm") {
+    return TrustRegionStrategy::kLevenbergMarquardt;
+  }
+  throw Error("unknown trust region strategy '" + name + "' (dogleg or levenberg_marquardt)");
+}
+
 std::string BundleAdjustmentSummary::ToString() const {
   std::ostringstream out;
   out.precision(4);
   out << "BA: " << num_images << " images, " << num_points << " points (" << num_residuals
       << " observations";
   if (num_other_points > 0) out << "; +" << num_other_points << " points refined alone";
-  out << "), " << linear_solver << ", " << num_iterations << " iterations, median error "
-      << initial_median_error_px << " -> " << final_median_error_px << " px, " << time_s << " s";
+  out << "), " << linear_solver << " + " << trust_region << ", " << num_iterations
+      << " iterations, median error " << initial_median_error_px << " -> "
+      << final_median_error_px << " px, " << time_s << " s";
   if (point_refinement_time_s > 0) out << " (" << point_refinement_time_s << " s points alone)";
   if (!success) out << " (FAILED: " << message << ")";
   return out.str();
@@ -441,6 +450,11 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
   solver_options.num_threads = solver_options.linear_solver_type == ceres::DENSE_SCHUR
                                    ? std::max(1, options.dense_solver_threads)
                                    : ResolveNumThreads(options.num_threads);
+  const bool dogleg = options.trust_region == TrustRegionStrategy::kDogleg &&
+                      solver_options.linear_solver_type != ceres::ITERATIVE_SCHUR;
+  solver_options.trust_region_strategy_type =
+      dogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
+  summary.trust_region = dogleg ? "dogleg" : "LM";
   solver_options.max_num_iterations = options.max_num_iterations;
   solver_options.function_tolerance = options.function_tolerance;
   solver_options.gradient_tolerance = options.gradient_tolerance;

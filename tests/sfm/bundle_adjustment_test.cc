@@ -6,6 +6,7 @@
 #include <cmath>
 #include <regex>
 
+#include "colmap_ext/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/sfm/evaluation.h"
 #include "mapper/sfm/similarity_alignment.h"
@@ -221,6 +222,42 @@ TEST_F(BundleAdjustmentTest, ReportsProgressOnlyAfterTheInterval) {
   testing::internal::CaptureStdout();
   BundleAdjust(options, nullptr, &model);
   EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+}
+
+TEST_F(BundleAdjustmentTest, DoglegWhereTheSolverIsExactLevenbergMarquardtOtherwise) {
+  const SparseModel start = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 13);
+  struct Case {
+    int dense_max_images, sparse_max_images;
+    TrustRegionStrategy requested;
+    const char* solver;
+    const char* used;
+  };
+  const Case cases[] = {
+      {300, 10000, TrustRegionStrategy::kDogleg, "DENSE_SCHUR", "dogleg"},
+      {0, 10000, TrustRegionStrategy::kDogleg, "SPARSE_SCHUR", "dogleg"},
+      // Ceres' dogleg needs an exact factorisation.
+      {0, 0, TrustRegionStrategy::kDogleg, "ITERATIVE_SCHUR+SCHUR_JACOBI", "LM"},
+      {300, 10000, TrustRegionStrategy::kLevenbergMarquardt, "DENSE_SCHUR", "LM"},
+  };
+  for (const Case& c : cases) {
+    BundleAdjustmentOptions options;
+    options.dense_max_images = c.dense_max_images;
+    options.sparse_max_images = c.sparse_max_images;
+    options.trust_region = c.requested;
+    SparseModel model = start;
+    const BundleAdjustmentSummary summary = BundleAdjust(options, nullptr, &model);
+    ASSERT_TRUE(summary.success) << summary.ToString();
+    EXPECT_EQ(summary.linear_solver, c.solver);
+    EXPECT_EQ(summary.trust_region, c.used) << summary.ToString();
+    EXPECT_NE(summary.ToString().find(std::string(c.solver) + " + " + c.used), std::string::npos);
+    EXPECT_LE(model.MeanReprojectionError(), 0.5) << summary.ToString();
+    EXPECT_LT(CompareToTruth(model, synthetic_.ground_truth, true).max_position_m, 0.5);
+  }
+  EXPECT_EQ(TrustRegionStrategyFromName("dogleg"), TrustRegionStrategy::kDogleg);
+  EXPECT_EQ(TrustRegionStrategyFromName("lm"), TrustRegionStrategy::kLevenbergMarquardt);
+  EXPECT_EQ(TrustRegionStrategyFromName("levenberg_marquardt"),
+            TrustRegionStrategy::kLevenbergMarquardt);
+  EXPECT_THROW(TrustRegionStrategyFromName("gauss_newton"), Error);
 }
 
 TEST_F(BundleAdjustmentTest, EmptyModelFailsSoftly) {
