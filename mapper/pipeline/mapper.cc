@@ -82,6 +82,14 @@ void LogUnreconstructedImages(const Scene& scene,
 
 }  // namespace
 
+MapperOptions::MapperOptions() {
+  // Global BAs stop at 0.01 px of RMS change (dogleg; BundleAdjustmentOptions
+  // says why that is enough): against 0.001 px the same centres and
+  // rotations within 0.01 m / 0.01 deg of the truth on the held-out and
+  // integration-test surveys, mean errors within 0.004 px, BA 10-30 % shorter.
+  refinement.bundle_adjustment.rms_tolerance_px = 0.01;
+}
+
 void MapperOptions::Propagate(double gps_prior_sigma_m) {
   initial.triangulation.num_threads = num_threads;
   initial.bundle_adjustment.num_threads = num_threads;

@@ -29,6 +29,7 @@ enum class MapperMode {
 };
 
 struct MapperOptions {
+  MapperOptions();
   MapperMode mode = MapperMode::kMapper;
   SceneLoaderOptions scene;
   ClusteringOptions clustering;

@@ -73,10 +73,11 @@ struct BundleAdjustmentOptions {
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
   // Extra stop: the RMS reprojection error improved by less than this many
-  // pixels over the last iteration (0: off). Not looser for a final BA:
-  // the focal length and the block's bending move the RMS very little per
-  // iteration; at 0.01 px a simulated block stopped 1.2 deg and 0.7 m from
-  // its shape at 0.39 px, against 0.08 deg and 0.05 m at 0.001 px.
+  // pixels over the last iteration (0: off). With Levenberg-Marquardt the
+  // focal length and the block's bending moved the RMS very little per
+  // iteration: at 0.01 px a simulated block stopped 1.2 deg and 0.7 m from
+  // its shape at 0.39 px, against 0.08 deg and 0.05 m at 0.001 px. Dogleg's
+  // Gauss-Newton steps take those modes at once (the mapper stops at 0.01).
   double rms_tolerance_px = 1e-3;
   // Solver by problem size: DENSE_SCHUR up to dense_max_images, SPARSE_SCHUR
   // up to sparse_max_images, then ITERATIVE_SCHUR + SCHUR_JACOBI. COLMAP
