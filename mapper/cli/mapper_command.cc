@@ -92,7 +92,7 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
   app.add_option("--DeepAAT.ba_loss_function", loss_function, "trivial, huber, cauchy, soft_l1")
       ->capture_default_str();
   app.add_option("--DeepAAT.ba_trust_region", trust_region,
-                 "dogleg or levenberg_marquardt (COLMAP's; iterative solves always use it)")
+                 "dogleg, or levenberg_marquardt (COLMAP's; iterative solves always use it)")
       ->capture_default_str();
   app.add_option("--DeepAAT.ba_rms_tolerance", ba.rms_tolerance_px,
                  "px; a global BA stops when its RMS improves by less (0: Ceres' own stops)")

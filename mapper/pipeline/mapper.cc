@@ -86,7 +86,8 @@ MapperOptions::MapperOptions() {
   // Global BAs stop at 0.01 px of RMS change (dogleg; BundleAdjustmentOptions
   // says why that is enough): against 0.001 px the same centres and
   // rotations within 0.01 m / 0.01 deg of the truth on the held-out and
-  // integration-test surveys, mean errors within 0.004 px, BA 10-30 % shorter.
+  // integration-test surveys, mean errors within 0.004 px; BA 18-25 % shorter
+  // on odm_test_data and testerarm.
   refinement.bundle_adjustment.rms_tolerance_px = 0.01;
 }
 

@@ -119,6 +119,8 @@ TEST_F(MapperBadInput, BadOptionValues) {
               "UTM");
   ExpectError(survey_ + "/database.db", "--DeepAAT.pose_init gps --DeepAAT.max_cluster_size 1",
               "max_cluster_size");
+  ExpectError(survey_ + "/database.db",
+              "--DeepAAT.pose_init gps --DeepAAT.ba_trust_region gauss_newton", "gauss_newton");
 }
 
 TEST_F(MapperBadInput, OneOrTwoImagesNeverCrash) {
