@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <exception>
 #include <mutex>
-#include <thread>
 
 #include "colmap_ext/error.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
@@ -61,40 +60,35 @@ InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<u
 
   std::mutex mutex;  // guards `initial`, `failure` and stdout
   std::exception_ptr failure;
-  std::atomic<size_t> next_cluster{0};
-  auto work = [&] {
-    for (size_t c = next_cluster++; c < clusters.size(); c = next_cluster++) {
-      const auto start = std::chrono::steady_clock::now();
-      ClusterInitialization result;
-      try {
-        result = initializer->InitializeCluster(scene, clusters[c], threads_per_cluster);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
-        next_cluster = clusters.size();
-        return;
-      }
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::atomic<bool> failed{false};  // the clusters not yet started are skipped
+  ParallelForEach(clusters.size(), static_cast<int>(num_workers), [&](size_t c) {
+    if (failed) return;
+    const auto start = std::chrono::steady_clock::now();
+    ClusterInitialization result;
+    try {
+      result = initializer->InitializeCluster(scene, clusters[c], threads_per_cluster);
+    } catch (...) {
       std::lock_guard<std::mutex> lock(mutex);
-      for (size_t k = 0; k < result.images.size(); ++k) {
-        initial.poses[result.images[k]] = result.poses[k];
-        initial.poses[result.images[k]].registered = true;
-      }
-      for (const auto& [track, observation] : result.outliers) initial.keep[track][observation] = 0;
-      initial.num_scored_observations += result.num_scored_observations;
-      initial.num_outliers += result.outliers.size();
-      for (const std::string& note : result.notes) std::printf("  %s\n", note.c_str());
-      std::printf("  cluster %zu/%zu: %zu images, %zu initialised, %zu outliers, %.2f s\n", c + 1,
-                  clusters.size(), clusters[c].size(), result.images.size(),
-                  result.outliers.size(), seconds);
-      std::fflush(stdout);
+      if (!failure) failure = std::current_exception();
+      failed = true;
+      return;
     }
-  };
-  std::vector<std::thread> workers;
-  for (size_t w = 1; w < num_workers; ++w) workers.emplace_back(work);
-  work();
-  for (std::thread& worker : workers) worker.join();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::lock_guard<std::mutex> lock(mutex);
+    for (size_t k = 0; k < result.images.size(); ++k) {
+      initial.poses[result.images[k]] = result.poses[k];
+      initial.poses[result.images[k]].registered = true;
+    }
+    for (const auto& [track, observation] : result.outliers) initial.keep[track][observation] = 0;
+    initial.num_scored_observations += result.num_scored_observations;
+    initial.num_outliers += result.outliers.size();
+    for (const std::string& note : result.notes) std::printf("  %s\n", note.c_str());
+    std::printf("  cluster %zu/%zu: %zu images, %zu initialised, %zu outliers, %.2f s\n", c + 1,
+                clusters.size(), clusters[c].size(), result.images.size(), result.outliers.size(),
+                seconds);
+    std::fflush(stdout);
+  });
   if (failure) std::rethrow_exception(failure);
   return initial;
 }

@@ -3,12 +3,10 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <numeric>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
-#include <thread>
 #include <unordered_map>
 
 #include "mapper/sfm/parallel.h"
@@ -375,20 +373,12 @@ std::vector<RelativePose> EstimateClusterRelativePoses(
   const auto pairs = SelectPairs(scene, cluster, options.max_pairs_per_image);
   std::vector<RelativePose> estimated(pairs.size());
   std::vector<char> ok(pairs.size(), 0);
-  std::atomic<size_t> next(0);
-  const int num_threads = ResolveNumThreads(options.num_threads);
-  std::vector<std::thread> workers;
-  for (int w = 0; w < num_threads; ++w) {
-    workers.emplace_back([&] {
-      for (size_t p = next++; p < pairs.size(); p = next++) {
-        estimated[p].i = pairs[p].i;
-        estimated[p].j = pairs[p].j;
-        ok[p] = EstimateRelativePose(scene, image_tracks, cluster[pairs[p].i],
-                                     cluster[pairs[p].j], *pairs[p].pair, options, &estimated[p]);
-      }
-    });
-  }
-  for (std::thread& worker : workers) worker.join();
+  ParallelForEach(pairs.size(), options.num_threads, [&](size_t p) {
+    estimated[p].i = pairs[p].i;
+    estimated[p].j = pairs[p].j;
+    ok[p] = EstimateRelativePose(scene, image_tracks, cluster[pairs[p].i], cluster[pairs[p].j],
+                                 *pairs[p].pair, options, &estimated[p]);
+  });
   std::vector<RelativePose> edges;
   for (size_t p = 0; p < pairs.size(); ++p) {
     if (ok[p]) edges.push_back(estimated[p]);

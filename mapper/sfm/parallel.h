@@ -1,7 +1,9 @@
 #pragma once
 // ParallelFor over [0, n) in contiguous chunks on std::threads (per-point
-// work that needs no shared state) and the thread-count convention.
+// work that needs no shared state), ParallelForEach for items of uneven
+// cost, and the thread-count convention.
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <thread>
 #include <vector>
@@ -27,6 +29,22 @@ void ParallelFor(size_t n, int num_threads, Fn&& fn) {
   for (size_t begin = 0; begin < n; begin += chunk) {
     workers.emplace_back([&fn, begin, end = std::min(n, begin + chunk)] { fn(begin, end); });
   }
+  for (std::thread& worker : workers) worker.join();
+}
+
+// fn(i) for every i in [0, n), handed out one at a time to num_threads
+// workers, the calling thread among them: for items of uneven cost (image
+// pairs, clusters). fn must not throw.
+template <typename Fn>
+void ParallelForEach(size_t n, int num_threads, Fn&& fn) {
+  const size_t threads = std::min<size_t>(static_cast<size_t>(ResolveNumThreads(num_threads)), n);
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i = next++; i < n; i = next++) fn(i);
+  };
+  std::vector<std::thread> workers;
+  for (size_t w = 1; w < threads; ++w) workers.emplace_back(work);
+  work();
   for (std::thread& worker : workers) worker.join();
 }
 
