@@ -560,15 +560,16 @@ GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
     summary.num_filtered_points +=
         FilterPointsByTriangulationAngle(options.min_tri_angle_deg, model);
   };
+  // Every BA here is followed by a re-triangulation or the filter, and
+  // both set the points' errors: the BA's own update would be discarded.
+  BundleAdjustmentOptions final_adjustment = options.bundle_adjustment;
+  final_adjustment.update_point_errors = false;
   // With a scene, a round's re-triangulation replaces every point (and
   // applies the filter's thresholds itself): refining the points outside
-  // the BA's subset, updating their errors or filtering before it would be
-  // discarded work (0.2 s of testerarm's 3 s BA).
-  BundleAdjustmentOptions round_adjustment = options.bundle_adjustment;
-  if (scene != nullptr) {
-    round_adjustment.refine_other_points = false;
-    round_adjustment.update_point_errors = false;
-  }
+  // the BA's subset or filtering before it would be discarded work (0.2 s
+  // of testerarm's 3 s BA).
+  BundleAdjustmentOptions round_adjustment = final_adjustment;
+  if (scene != nullptr) round_adjustment.refine_other_points = false;
   for (int round = 0; round < std::max(1, options.num_rounds); ++round) {
     adjust(round_adjustment);
     if (scene != nullptr) {
@@ -578,8 +579,8 @@ GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
       filter();
     }
   }
-  adjust(options.bundle_adjustment);
-  filter();  // keeps the final BA's point errors current
+  adjust(final_adjustment);
+  filter();
   summary.time_s = Seconds(start);
   return summary;
 }

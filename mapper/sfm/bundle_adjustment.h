@@ -55,7 +55,7 @@ struct BundleAdjustmentOptions {
   // Refine the points outside the subset with the cameras fixed afterwards.
   bool refine_other_points = true;
   // Recompute every point's error at the end (false when a re-triangulation
-  // replaces the points next: then the errors would be thrown away).
+  // or the reprojection filter sets them next, as in RefineGlobally).
   bool update_point_errors = true;
   int point_refinement_iterations = 5;
 
