@@ -4,5 +4,7 @@ add_library(colmap_ext
   database_writer.cc
   model.cc
   model_io.cc
+  model_io_binary.cc
+  model_io_text.cc
 )
 target_link_libraries(colmap_ext PUBLIC Eigen3::Eigen SQLite::SQLite3)

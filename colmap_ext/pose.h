@@ -2,6 +2,10 @@
 // Pose helpers with COLMAP's names (src/colmap/geometry/pose.h,
 // essential_matrix.h), header-only.
 #include <Eigen/Core>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
 
 namespace deepaat {
 
@@ -15,6 +19,21 @@ inline Eigen::Matrix3d CrossProductMatrix(const Eigen::Vector3d& v) {
 // E = [t]x R for x2 = R x1 + t (t normalised, as COLMAP's matcher stores E).
 inline Eigen::Matrix3d EssentialMatrixFromPose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   return CrossProductMatrix(t.normalized()) * R;
+}
+
+// The rotation nearest to M in the Frobenius norm (SVD, det +1): the
+// chordal mean of a weighted sum of rotations.
+inline Eigen::Matrix3d ProjectToRotation(const Eigen::Matrix3d& M) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() > 0 ? 1.0 : -1.0;
+  return svd.matrixU() * D * svd.matrixV().transpose();
+}
+
+// Angle of A B^T, degrees.
+inline double RotationAngleDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  const double c = std::clamp(((A * B.transpose()).trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(c) * 180.0 / M_PI;
 }
 
 }  // namespace deepaat

@@ -11,7 +11,7 @@
 #include "colmap_ext/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/cli/commands.h"
-#include "mapper/sfm/bundle_adjustment.h"
+#include "mapper/sfm/global_refinement.h"
 
 namespace deepaat {
 namespace {

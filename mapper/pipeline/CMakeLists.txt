@@ -3,7 +3,9 @@ add_library(deepaat_pipeline
   clustering.cc
   pose_initializer.cc
   gps_pose_initializer.cc
+  relative_pose.cc
   rotation_averaging.cc
+  rotation_guard.cc
   network_pose_initializer.cc
   initial_reconstruction.cc
   image_checks.cc

@@ -85,11 +85,12 @@ ClusterInitialization GpsPoseInitializer::InitializeCluster(const Scene& scene,
   for (uint32_t i : cluster) rotations.push_back(NadirRotation(directions_[i]));
   if (average_rotations_) {
     RotationAveragingOptions averaging = options_;
-    averaging.num_threads = num_threads;
+    averaging.relative_pose.num_threads = num_threads;
     const std::vector<Eigen::Matrix3d> nadir = rotations;
     std::vector<int> component;
     AverageClusterRotations(scene, cluster,
-                            EstimateClusterRelativePoses(scene, image_tracks_, cluster, averaging),
+                            EstimateClusterRelativePoses(scene, image_tracks_, cluster,
+                                                         averaging.relative_pose),
                             averaging, nadir, &rotations, &component);
   }
   ClusterInitialization result;

@@ -5,7 +5,7 @@
 //   -> pose initialisation per cluster     pose_initializer.h (network | GPS)
 //   -> drop predicted outliers, triangulate every track, coarse BA rounds
 //                                          initial_reconstruction.h
-//   -> one global BA (+ filter, re-triangulate, adjust)  mapper/sfm/bundle_adjustment.h
+//   -> one global BA (+ filter, re-triangulate, adjust)  mapper/sfm/global_refinement.h
 //   -> per-image checks                    image_checks.h
 //   -> colours, one model per component    point_colors.h, model_output.h
 // `deepaat predict` runs the same chain up to the initial triangulation
@@ -19,7 +19,7 @@
 #include "mapper/pipeline/model_output.h"
 #include "mapper/pipeline/pose_initializer.h"
 #include "mapper/scene/scene_loader.h"
-#include "mapper/sfm/bundle_adjustment.h"
+#include "mapper/sfm/global_refinement.h"
 
 namespace deepaat {
 

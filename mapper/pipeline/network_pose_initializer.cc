@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "mapper/pipeline/rotation_guard.h"
 #include "network/torch_module.h"
 
 namespace deepaat {
@@ -55,34 +56,19 @@ ClusterInitialization NetworkPoseInitializer::InitializeCluster(
   const ClusterInput input = BuildClusterInput(scene, cluster);
   if (input.NumObservations() == 0) return result;  // no shared track: images stay uninitialised
   RotationAveragingOptions averaging = options_.rotation_averaging;
-  averaging.num_threads = num_threads;
+  averaging.relative_pose.num_threads = num_threads;
   const bool guard = options_.max_rotation_disagreement_deg > 0;
   const std::vector<RelativePose> edges =
-      guard ? EstimateClusterRelativePoses(scene, image_tracks_, input.image_indices, averaging)
+      guard ? EstimateClusterRelativePoses(scene, image_tracks_, input.image_indices,
+                                           averaging.relative_pose)
             : std::vector<RelativePose>();
   const ClusterPrediction prediction = Network().Predict(input, num_threads);
   std::vector<Eigen::Matrix3d> rotations = prediction.rotations;
   if (guard) {
-    const double max_deg = options_.max_rotation_disagreement_deg;
-    const std::vector<bool> supported =
-        RotationsSupportedByPairs(edges, prediction.rotations, max_deg);
-    size_t replaced = 0;
-    if (std::find(supported.begin(), supported.end(), false) != supported.end()) {
-      std::vector<Eigen::Matrix3d> averaged;
-      std::vector<int> component;
-      AverageClusterRotations(scene, input.image_indices, edges, averaging, prediction.rotations,
-                              &averaged, &component);
-      // The pairs fix the relative rotations; the common frame stays the
-      // network's (the two may differ by a few degrees of tilt or heading).
-      const std::vector<Eigen::Matrix3d> expected =
-          AlignToFrameOf(averaged, component, prediction.rotations, max_deg);
-      for (size_t m = 0; m < rotations.size(); ++m) {
-        if (!supported[m] && component[m] >= 0) {
-          rotations[m] = expected[m];
-          ++replaced;
-        }
-      }
-    }
+    const size_t replaced =
+        ReplaceUnsupportedRotations(scene, input.image_indices, edges, averaging,
+                                    options_.max_rotation_disagreement_deg, &rotations)
+            .size();
     if (replaced > 0) {
       char note[160];
       std::snprintf(note, sizeof(note),

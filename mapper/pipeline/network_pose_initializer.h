@@ -4,7 +4,7 @@
 // pose per image. Observations of tracks with a single view in the cluster
 // are not scored and stay kept. A predicted rotation that most of its
 // image's pairs contradict is replaced by the averaged pair rotation
-// (rotation_averaging.h), so that one wrong prediction cannot break the BA.
+// (rotation_guard.h), so that one wrong prediction cannot break the BA.
 #include <future>
 #include <memory>
 #include <mutex>

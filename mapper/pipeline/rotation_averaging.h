@@ -1,62 +1,26 @@
 #pragma once
-// Rotations of a cluster's images from its verified pairs, for
-// initialisations that have GPS centres but no reliable rotations:
-// relative rotations and translation directions per pair (the matcher's
-// essential matrix from the database, or one by RANSAC on the pair's track
-// correspondences; cheirality as recoverPose; the homography's decomposition
-// for planar pairs), propagated along a maximum spanning tree, refined by
+// Rotations of a cluster's images from its pairs' relative poses
+// (relative_pose.h), for initialisations that have GPS centres but no
+// reliable rotations: propagated along a maximum spanning tree, refined by
 // robust chordal averaging, and finally rotated into ENU by aligning the
 // pairs' translation directions with their GPS baselines (plus a weak
 // "views look down" prior for single-strip blocks).
 #include <Eigen/Core>
 #include <vector>
 
+#include "colmap_ext/pose.h"
+#include "mapper/pipeline/relative_pose.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {
 
 struct RotationAveragingOptions {
-  int max_pairs_per_image = 5;        // strongest pairs per image used
-  int min_pair_inliers = 30;          // essential-matrix inliers
-  double ransac_threshold_px = 2.0;
-  // A pair whose homography explains at least this fraction of the
-  // essential matrix's inliers is planar (flat ground seen from above): its
-  // essential matrix is ambiguous there, so the pose comes from the
-  // homography's decomposition, picking the plane facing the camera.
-  double min_planar_inlier_ratio = 0.8;
-  // RANSAC iterations of that homography. A planar pair's matches are
-  // mostly homography inliers, found in a few dozen samples; a pair with
-  // relief would otherwise run RANSAC's full default budget for nothing
-  // (2,000 iterations doubled the pose initialisation of a 250-image block).
-  int homography_ransac_iterations = 200;
-  // Take the matcher's essential matrix and planar verdict from the
-  // database (two_view_geometries) instead of re-estimating them by RANSAC
-  // where it stored a calibrated or planar geometry.
-  bool use_stored_geometry = true;
+  RelativePoseOptions relative_pose;  // the pairs' poses it averages
   int num_refinement_iterations = 10;
   double max_residual_deg = 10.0;     // edges disagreeing more are ignored
   double min_gps_baseline_m = 1.0;    // pairs shorter than this do not align
   double down_prior_weight = 0.05;    // relative to the baseline directions
-  int num_threads = -1;
 };
-
-// Per-image index of the tracks an image sees (track index, sorted), built
-// once per scene and shared by all clusters.
-std::vector<std::vector<uint32_t>> BuildImageTrackIndex(const Scene& scene);
-
-// Relative pose of two images of a cluster from their common tracks.
-struct RelativePose {
-  uint32_t i = 0, j = 0;  // cluster-local image indices
-  Eigen::Matrix3d R_ij = Eigen::Matrix3d::Identity();  // R_j = R_ij R_i
-  Eigen::Vector3d t_ij = Eigen::Vector3d::Zero();  // unit; c_i in camera j coordinates
-  int num_inliers = 0;
-};
-
-// The cluster's strongest pairs (max_pairs_per_image per image) whose
-// essential matrix has enough inliers, estimated in parallel.
-std::vector<RelativePose> EstimateClusterRelativePoses(
-    const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
-    const std::vector<uint32_t>& cluster, const RotationAveragingOptions& options);
 
 // World(ENU)->camera rotations for `cluster` (scene image indices) from its
 // relative poses, and per image the connected set of pairs it was averaged
@@ -67,41 +31,5 @@ void AverageClusterRotations(const Scene& scene, const std::vector<uint32_t>& cl
                              const RotationAveragingOptions& options,
                              const std::vector<Eigen::Matrix3d>& fallback,
                              std::vector<Eigen::Matrix3d>* rotations, std::vector<int>* component);
-
-// Per image: true unless most of its pairs, and at least two, disagree (by
-// more than max_deg) with the relative rotations `rotations` imply. Local
-// evidence: one weak pair does not overrule a rotation, as it can bend an
-// averaged solution.
-std::vector<bool> RotationsSupportedByPairs(const std::vector<RelativePose>& edges,
-                                            const std::vector<Eigen::Matrix3d>& rotations,
-                                            double max_deg);
-
-// `averaged` carried into the world frame of `target`: per component c,
-// averaged_k Q_c with the rotation Q_c that best maps the component onto its
-// targets (chordal), refitted without the targets further than
-// `max_outlier_deg` from the fit. Images of component -1 keep `target`.
-// Comparing `target` with the result checks the targets' relative
-// rotations, not a common frame offset the two sets may disagree on.
-std::vector<Eigen::Matrix3d> AlignToFrameOf(const std::vector<Eigen::Matrix3d>& averaged,
-                                            const std::vector<int>& component,
-                                            const std::vector<Eigen::Matrix3d>& target,
-                                            double max_outlier_deg);
-
-// Relative pose (x2 ~ R x1 + t, |t| = 1, normalised image points) from an
-// essential matrix, as COLMAP's PoseFromEssentialMatrix and OpenCV's
-// recoverPose: of E's four decompositions, the one that puts most of the
-// correspondences flagged in `mask` in front of both cameras, nearer than
-// max_depth baselines (recoverPose's distance threshold). Returns that
-// count; 0 leaves R and t unset. Closed-form depths instead of
-// recoverPose's SVD triangulation: odm_test_data's pair poses (stored
-// essential matrices) took 0.27 s with it, 0.02-0.03 s with these, with
-// the same mapper result.
-int PoseFromEssentialMatrix(const Eigen::Matrix3d& E, const std::vector<Eigen::Vector2d>& points1,
-                            const std::vector<Eigen::Vector2d>& points2,
-                            const std::vector<char>& mask, Eigen::Matrix3d* R,
-                            Eigen::Vector3d* t, double max_depth = 50.0);
-
-// Angle of A B^T, degrees.
-double RotationAngleDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B);
 
 }  // namespace deepaat

@@ -1,8 +1,9 @@
 #pragma once
 // Global bundle adjustment (Ceres) on a SparseModel: poses (quaternion +
 // translation per image), points, per-camera intrinsics shared by the
-// images of that camera, optional GPS prior on the camera centres; and the
-// post-BA refinement loop (filter -> re-triangulate -> adjust).
+// images of that camera, optional GPS prior on the camera centres. The
+// controller that runs it with the filters and re-triangulation is
+// global_refinement.h; the filters are observation_filters.h.
 //
 // Speed strategy: the cameras are adjusted on a well-spread subset of the
 // tracks (per image at most `max_points_per_image` long tracks picked over a
@@ -135,42 +136,5 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
 // nonzero entry in `which` (indexed like model->points3D).
 void RefinePointsWithFixedCameras(const BundleAdjustmentOptions& options,
                                   const std::vector<uint8_t>* which, SparseModel* model);
-
-// Removes observations reprojecting worse than max_error_px and points left
-// with fewer than 2 observations; returns the number of observations removed.
-// The kept points' `error` fields are their kept observations' mean error.
-size_t FilterObservationsByReprojError(double max_error_px, SparseModel* model);
-// Removes points whose max pairwise triangulation angle is below
-// min_angle_deg; returns the number of points removed.
-size_t FilterPointsByTriangulationAngle(double min_angle_deg, SparseModel* model);
-
-struct GlobalRefinementOptions {
-  BundleAdjustmentOptions bundle_adjustment;
-  TriangulationOptions triangulation;
-  double max_reproj_error_px = 4.0;  // COLMAP's filter_max_reproj_error
-  double min_tri_angle_deg = 1.5;    // COLMAP's filter_min_tri_angle
-  // Rounds of (BA, re-triangulate or filter); a final BA + filter follows.
-  int num_rounds = 1;
-  // Print each BA's summary line (indented) as it completes, not only in
-  // the returned summary: on large blocks a solve takes minutes.
-  bool log_adjustments = false;
-};
-
-struct GlobalRefinementSummary {
-  std::vector<BundleAdjustmentSummary> adjustments;
-  size_t num_filtered_observations = 0;
-  size_t num_filtered_points = 0;
-  size_t num_retriangulated_points = 0;
-  double time_s = 0.0;
-};
-
-// BA -> re-triangulate (from the scene's tracks, masked by `keep`, with
-// the filter's thresholds; points need ids = track index + 1, as
-// TriangulateScene makes) -> BA -> filter. scene may be nullptr (a COLMAP
-// model): then the model is filtered instead of re-triangulated and
-// adjusted again. num_filtered_* count the filters run.
-GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
-                                       const Scene* scene, const ObservationMask* keep,
-                                       const GpsPriors* gps, SparseModel* model);
 
 }  // namespace deepaat

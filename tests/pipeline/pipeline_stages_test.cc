@@ -27,7 +27,8 @@
 #include "mapper/pipeline/model_output.h"
 #include "mapper/pipeline/point_colors.h"
 #include "mapper/pipeline/pose_initializer.h"
-#include "mapper/pipeline/rotation_averaging.h"
+#include "mapper/pipeline/relative_pose.h"
+#include "mapper/pipeline/rotation_guard.h"
 #include "tests/sfm/synthetic_scene.h"
 #include "tests/test_util.h"
 
@@ -165,7 +166,7 @@ Scene SceneWithPairs(const test::SyntheticScene& synthetic,
 }
 
 std::vector<double> PairRotationErrors(const test::SyntheticScene& synthetic,
-                                       const RotationAveragingOptions& options,
+                                       const RelativePoseOptions& options,
                                        StoredGeometry stored = StoredGeometry::kNone) {
   const Scene scene = SceneWithPairs(synthetic, stored);
   const auto image_tracks = BuildImageTrackIndex(scene);
@@ -198,12 +199,12 @@ TEST(PairRotations, FlatGroundSeenFromAboveGivesTheTrueRelativeRotations) {
   // A planar scene: the essential matrix has a second, wrong decomposition
   // there; the homography path must pick the ground plane.
   const test::SyntheticScene flat_scene = SmallBlock(0.0);
-  const std::vector<double> errors = PairRotationErrors(flat_scene, RotationAveragingOptions());
+  const std::vector<double> errors = PairRotationErrors(flat_scene, RelativePoseOptions());
   ASSERT_GE(errors.size(), 40u);
   EXPECT_LT(Median(errors), 0.5);
   EXPECT_LT(*std::max_element(errors.begin(), errors.end()), 2.0);
   // Measured without it: a third of the pairs 17-37 degrees off.
-  RotationAveragingOptions essential_only;
+  RelativePoseOptions essential_only;
   essential_only.min_planar_inlier_ratio = 2.0;  // never planar
   const std::vector<double> essential = PairRotationErrors(flat_scene, essential_only);
   EXPECT_GT(std::count_if(essential.begin(), essential.end(), [](double e) { return e > 10; }), 5);
@@ -211,7 +212,7 @@ TEST(PairRotations, FlatGroundSeenFromAboveGivesTheTrueRelativeRotations) {
   // With relief the homography explains too few matches: the essential
   // matrix serves, as accurate as these short baselines allow.
   const std::vector<double> hilly_errors =
-      PairRotationErrors(SmallBlock(15.0), RotationAveragingOptions());
+      PairRotationErrors(SmallBlock(15.0), RelativePoseOptions());
   ASSERT_GE(hilly_errors.size(), 40u);
   EXPECT_LT(Median(hilly_errors), 1.5);
   EXPECT_LT(*std::max_element(hilly_errors.begin(), hilly_errors.end()), 6.0);
@@ -224,23 +225,23 @@ TEST(PairRotations, TheMatchersStoredGeometryIsUsedInEitherPairOrder) {
   // rotation, degrees off.
   const test::SyntheticScene hilly_scene = SmallBlock(15.0);
   const std::vector<double> essential =
-      PairRotationErrors(hilly_scene, RotationAveragingOptions(), StoredGeometry::kEssential);
+      PairRotationErrors(hilly_scene, RelativePoseOptions(), StoredGeometry::kEssential);
   ASSERT_GE(essential.size(), 40u);
   EXPECT_LT(*std::max_element(essential.begin(), essential.end()), 0.01);
 
   const std::vector<double> planar =
-      PairRotationErrors(SmallBlock(0.0), RotationAveragingOptions(), StoredGeometry::kHomography);
+      PairRotationErrors(SmallBlock(0.0), RelativePoseOptions(), StoredGeometry::kHomography);
   ASSERT_GE(planar.size(), 40u);
   EXPECT_LT(*std::max_element(planar.begin(), planar.end()), 0.01);
 
   // Damaged rows are estimated afresh (as RANSAC: within the noise).
   const std::vector<double> damaged =
-      PairRotationErrors(hilly_scene, RotationAveragingOptions(), StoredGeometry::kDamaged);
+      PairRotationErrors(hilly_scene, RelativePoseOptions(), StoredGeometry::kDamaged);
   ASSERT_GE(damaged.size(), 40u);
   EXPECT_LT(Median(damaged), 1.5);
 
   // Off, the same pairs go through RANSAC (noisy keypoints: not exact).
-  RotationAveragingOptions ransac;
+  RelativePoseOptions ransac;
   ransac.use_stored_geometry = false;
   const std::vector<double> estimated =
       PairRotationErrors(hilly_scene, ransac, StoredGeometry::kEssential);

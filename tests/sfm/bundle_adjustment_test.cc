@@ -1,4 +1,6 @@
 #include "mapper/sfm/bundle_adjustment.h"
+#include "mapper/sfm/global_refinement.h"
+#include "mapper/sfm/observation_filters.h"
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,68 @@
+#pragma once
+// Two-view pose estimators: the relative rotation and translation
+// direction of a cluster's verified pairs, from the matcher's essential
+// matrix in the database, or one by RANSAC on the pair's track
+// correspondences (cheirality as recoverPose), or the homography's
+// decomposition for planar pairs.
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "mapper/scene/scene.h"
+
+namespace deepaat {
+
+struct RelativePoseOptions {
+  int max_pairs_per_image = 5;        // strongest pairs per image used
+  int min_pair_inliers = 30;          // essential-matrix inliers
+  double ransac_threshold_px = 2.0;
+  // A pair whose homography explains at least this fraction of the
+  // essential matrix's inliers is planar (flat ground seen from above): its
+  // essential matrix is ambiguous there, so the pose comes from the
+  // homography's decomposition, picking the plane facing the camera.
+  double min_planar_inlier_ratio = 0.8;
+  // RANSAC iterations of that homography. A planar pair's matches are
+  // mostly homography inliers, found in a few dozen samples; a pair with
+  // relief would otherwise run RANSAC's full default budget for nothing
+  // (2,000 iterations doubled the pose initialisation of a 250-image block).
+  int homography_ransac_iterations = 200;
+  // Take the matcher's essential matrix and planar verdict from the
+  // database (two_view_geometries) instead of re-estimating them by RANSAC
+  // where it stored a calibrated or planar geometry.
+  bool use_stored_geometry = true;
+  int num_threads = -1;  // pairs estimated in parallel
+};
+
+// Per-image index of the tracks an image sees (track index, sorted), built
+// once per scene and shared by all clusters.
+std::vector<std::vector<uint32_t>> BuildImageTrackIndex(const Scene& scene);
+
+// Relative pose of two images of a cluster from their common tracks.
+struct RelativePose {
+  uint32_t i = 0, j = 0;  // cluster-local image indices
+  Eigen::Matrix3d R_ij = Eigen::Matrix3d::Identity();  // R_j = R_ij R_i
+  Eigen::Vector3d t_ij = Eigen::Vector3d::Zero();  // unit; c_i in camera j coordinates
+  int num_inliers = 0;
+};
+
+// The cluster's strongest pairs (max_pairs_per_image per image) whose
+// essential matrix has enough inliers, estimated in parallel.
+std::vector<RelativePose> EstimateClusterRelativePoses(
+    const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+    const std::vector<uint32_t>& cluster, const RelativePoseOptions& options);
+
+// Relative pose (x2 ~ R x1 + t, |t| = 1, normalised image points) from an
+// essential matrix, as COLMAP's PoseFromEssentialMatrix and OpenCV's
+// recoverPose: of E's four decompositions, the one that puts most of the
+// correspondences flagged in `mask` in front of both cameras, nearer than
+// max_depth baselines (recoverPose's distance threshold). Returns that
+// count; 0 leaves R and t unset. Closed-form depths instead of
+// recoverPose's SVD triangulation: odm_test_data's pair poses (stored
+// essential matrices) took 0.27 s with it, 0.02-0.03 s with these, with
+// the same mapper result.
+int PoseFromEssentialMatrix(const Eigen::Matrix3d& E, const std::vector<Eigen::Vector2d>& points1,
+                            const std::vector<Eigen::Vector2d>& points2,
+                            const std::vector<char>& mask, Eigen::Matrix3d* R,
+                            Eigen::Vector3d* t, double max_depth = 50.0);
+
+}  // namespace deepaat

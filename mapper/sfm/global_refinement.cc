@@ -1,0 +1,58 @@
+#include "mapper/sfm/global_refinement.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+#include "mapper/sfm/observation_filters.h"
+
+namespace deepaat {
+
+GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
+                                       const Scene* scene, const ObservationMask* keep,
+                                       const GpsPriors* gps, SparseModel* model) {
+  const auto start = std::chrono::steady_clock::now();
+  GlobalRefinementSummary summary;
+  TriangulationOptions triangulation = options.triangulation;
+  triangulation.max_reproj_error_px = options.max_reproj_error_px;
+  triangulation.min_tri_angle_deg = options.min_tri_angle_deg;
+  auto adjust = [&](const BundleAdjustmentOptions& bundle_adjustment) {
+    summary.adjustments.push_back(BundleAdjust(bundle_adjustment, gps, model));
+    if (options.log_adjustments) {
+      std::printf("  %s\n", summary.adjustments.back().ToString().c_str());
+      std::fflush(stdout);
+    }
+  };
+  auto filter = [&] {
+    summary.num_filtered_observations +=
+        FilterObservationsByReprojError(options.max_reproj_error_px, model);
+    summary.num_filtered_points +=
+        FilterPointsByTriangulationAngle(options.min_tri_angle_deg, model);
+  };
+  // Every BA here is followed by a re-triangulation or the filter, and
+  // both set the points' errors: the BA's own update would be discarded.
+  BundleAdjustmentOptions final_adjustment = options.bundle_adjustment;
+  final_adjustment.update_point_errors = false;
+  // With a scene, a round's re-triangulation replaces every point (and
+  // applies the filter's thresholds itself): refining the points outside
+  // the BA's subset or filtering before it would be discarded work (0.2 s
+  // of testerarm's 3 s BA).
+  BundleAdjustmentOptions round_adjustment = final_adjustment;
+  if (scene != nullptr) round_adjustment.refine_other_points = false;
+  for (int round = 0; round < std::max(1, options.num_rounds); ++round) {
+    adjust(round_adjustment);
+    if (scene != nullptr) {
+      summary.num_retriangulated_points =
+          RetriangulateScene(*scene, keep, triangulation, model).num_points;
+    } else {
+      filter();
+    }
+  }
+  adjust(final_adjustment);
+  filter();
+  summary.time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace deepaat
