@@ -2,6 +2,7 @@ add_executable(deepaat
   main.cc
   database_info_command.cc
   mapper_command.cc
+  mapper_run.cc
   predict_command.cc
   simulate_command.cc
   evaluate_command.cc

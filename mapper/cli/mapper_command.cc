@@ -55,6 +55,9 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
   app.add_option("--output_path", paths.output_path, "Existing folder; models go to OUT/0, OUT/1...")
       ->required();
   app.add_option("--image_list_path", image_list_path, "Only reconstruct the images named here");
+  app.add_option("--report_path", paths.report_path,
+                 "Write the run report (JSON: timings, per-image outcome and reason, per-cluster "
+                 "guard and network figures; docs/formats.md) to this file");
   app.add_option("--output_type", output_type, "BIN or TXT")->capture_default_str();
   app.add_option("--Mapper.min_num_matches", options.scene.min_num_matches,
                  "Minimum inlier matches of a verified pair")->capture_default_str();

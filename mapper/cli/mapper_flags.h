@@ -1,7 +1,7 @@
 #pragma once
 // Flags shared by `deepaat mapper` and `deepaat predict` (same flags, as
 // the network issue asks), parsed with CLI11 in COLMAP style.
-#include "mapper/pipeline/mapper.h"
+#include "mapper/cli/mapper_run.h"
 
 namespace deepaat {
 

@@ -12,6 +12,8 @@ add_library(deepaat_pipeline
   point_colors.cc
   model_output.cc
   mapper.cc
+  mapper_report.cc
 )
 target_link_libraries(deepaat_pipeline PUBLIC
-  deepaat_scene deepaat_sfm deepaat_network_api Eigen3::Eigen opencv_core opencv_imgcodecs opencv_calib3d)
+  deepaat_scene deepaat_sfm deepaat_network_api Eigen3::Eigen opencv_core opencv_imgcodecs opencv_calib3d
+  PRIVATE nlohmann_json::nlohmann_json)

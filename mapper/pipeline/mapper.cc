@@ -1,20 +1,18 @@
 #include "mapper/pipeline/mapper.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
-#include <sstream>
+#include <unordered_map>
 #include <unordered_set>
 
-#include "colmap_ext/database.h"
 #include "colmap_ext/error.h"
 #include "mapper/pipeline/image_graph.h"
-#include "mapper/pipeline/point_colors.h"
-#include "network/blas_threads.h"
 
 namespace deepaat {
 namespace {
 
+// Adds the scope's wall time to a stage's total.
 class StageTimer {
  public:
   explicit StageTimer(double* total) : total_(total), start_(std::chrono::steady_clock::now()) {}
@@ -50,32 +48,120 @@ std::vector<std::vector<uint32_t>> ToImageIds(const Scene& scene,
   return ids;
 }
 
-std::string ModelFigures(const SparseModel& model) {
-  std::ostringstream out;
-  out << model.images.size() << " images, " << model.points3D.size() << " points, "
-      << model.NumObservations() << " observations, mean track length "
-      << model.MeanTrackLength() << ", mean reprojection error " << model.MeanReprojectionError()
-      << " px";
-  return out.str();
+void CheckReconstructable(const Scene& scene, const std::string& source, int min_num_matches) {
+  if (scene.images.size() < 2) {
+    throw Error(source + " has " + std::to_string(scene.images.size()) +
+                " usable image(s); at least 2 are needed");
+  }
+  if (scene.image_pairs.empty() || scene.tracks.empty()) {
+    throw Error(source + " has no verified image pairs with >= " +
+                std::to_string(min_num_matches) +
+                " inlier matches (run a matcher first, or lower --Mapper.min_num_matches)");
+  }
 }
 
-// Images of reconstructable components that are in no written model and
-// were not rejected by the checks (e.g. no pose, or no point survived).
-void LogUnreconstructedImages(const Scene& scene,
-                              const std::vector<std::vector<uint32_t>>& components,
-                              const MapperReport& report, size_t min_component_size) {
-  std::unordered_set<std::string> accounted;
-  for (const SparseModel& model : report.models) {
-    for (const ModelImage& image : model.images) accounted.insert(image.name);
-  }
-  for (const ImageCheckResult& failed : report.failed_images) accounted.insert(failed.name);
-  for (const auto& component : components) {
-    if (component.size() < min_component_size) continue;  // reported with the clustering
+// The match graph's connected components (one model each) and the
+// network's clusters within them.
+struct ImageGroups {
+  std::vector<std::vector<uint32_t>> components, clusters;
+};
+
+// Components too small to be written leave their images unregistered with
+// the reason logged here.
+ImageGroups GroupImages(const Scene& scene, const MapperOptions& options, MapperReport* report) {
+  StageTimer timer(&report->timings.clustering_s);
+  ImageGroups groups;
+  const ImageGraph graph = BuildImageGraph(scene);
+  groups.components = ConnectedComponents(graph);
+  ClusteringStats stats;
+  groups.clusters = ClusterImageGraph(graph, options.clustering, &stats);
+  report->num_components = groups.components.size();
+  report->num_clusters = groups.clusters.size();
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "Clustering: %zu components, %zu clusters (max %d images, %zu bisections), "
+                "cut weight %.0f (%.3f s)",
+                groups.components.size(), groups.clusters.size(),
+                options.clustering.max_cluster_size, stats.num_bisections, stats.cut_weight,
+                timer.Seconds());
+  Log(line);
+  return groups;
+}
+
+void ReportIsolatedImages(const ImageGroups& groups, size_t min_num_images,
+                          std::vector<ImageOutcome>* images) {
+  for (const auto& component : groups.components) {
+    if (component.size() >= min_num_images) continue;
     for (uint32_t i : component) {
-      if (!accounted.count(scene.images[i].name)) {
-        Log("  image " + scene.images[i].name +
-            " left unregistered: no pose or no triangulated point survived");
-      }
+      (*images)[i].reason = "it shares no verified matches with other images";
+      Log("  image " + (*images)[i].name + " left unregistered: " + (*images)[i].reason);
+    }
+  }
+}
+
+// Every scene image, unregistered until the models say otherwise.
+std::vector<ImageOutcome> UnsettledImageOutcomes(const Scene& scene) {
+  std::vector<ImageOutcome> images(scene.images.size());
+  for (size_t i = 0; i < scene.images.size(); ++i) {
+    images[i].name = scene.images[i].name;
+    images[i].image_id = scene.images[i].image_id;
+  }
+  return images;
+}
+
+// Per image, the observations the pose initialisation judged outliers.
+void AddRejectedObservations(const Scene& scene, const ObservationMask& keep,
+                             std::vector<ImageOutcome>* images) {
+  for (size_t t = 0; t < scene.tracks.size(); ++t) {
+    const std::vector<TrackObservation>& observations = scene.tracks[t].observations;
+    for (size_t k = 0; k < observations.size(); ++k) {
+      if (keep[t][k]) continue;
+      (*images)[observations[k].image_index].rejected_point2D_idxs.push_back(
+          observations[k].point2D_idx);
+    }
+  }
+  for (ImageOutcome& image : *images) {
+    std::sort(image.rejected_point2D_idxs.begin(), image.rejected_point2D_idxs.end());
+  }
+}
+
+std::vector<ClusterOutcome> ClusterOutcomes(const Scene& scene,
+                                            const std::vector<std::vector<uint32_t>>& clusters,
+                                            const InitialPoses& initial) {
+  std::vector<ClusterOutcome> outcomes(clusters.size());
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    ClusterOutcome& outcome = outcomes[c];
+    const ClusterInitSummary& summary = initial.clusters[c];
+    for (uint32_t i : clusters[c]) outcome.images.push_back(scene.images[i].name);
+    for (uint32_t i : summary.replaced_rotations) {
+      outcome.replaced_rotations.push_back(scene.images[i].name);
+    }
+    outcome.num_initialised = summary.num_initialised;
+    outcome.num_scored_observations = summary.num_scored_observations;
+    outcome.num_rejected_observations = summary.num_outliers;
+    outcome.time_s = summary.time_s;
+  }
+  return outcomes;
+}
+
+// Marks the images the models hold; the others keep the reason already
+// given (no matches, a failed check) or get the last one: in no model.
+// Logs each image newly found unregistered.
+void SettleImageOutcomes(const std::vector<SparseModel>& models,
+                         std::vector<ImageOutcome>* images) {
+  std::unordered_map<uint32_t, int> model_of;
+  for (size_t m = 0; m < models.size(); ++m) {
+    for (const ModelImage& image : models[m].images) model_of[image.image_id] = int(m);
+  }
+  for (ImageOutcome& image : *images) {
+    const auto it = model_of.find(image.image_id);
+    if (it != model_of.end()) {
+      image.registered = true;
+      image.model = it->second;
+      image.reason.clear();
+    } else if (image.reason.empty()) {
+      image.reason = "no pose or no triangulated point survived";
+      Log("  image " + image.name + " left unregistered: " + image.reason);
     }
   }
 }
@@ -109,181 +195,110 @@ void MapperOptions::Propagate(double gps_prior_sigma_m) {
   coarse.sparse_max_images = global.sparse_max_images;
 }
 
-MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& paths) {
-  const auto start = std::chrono::steady_clock::now();
-  MapperReport report;
-  MapperTimings& time = report.timings;
-  CheckOutputPath(paths.output_path);
-  UseSingleThreadedBlas();  // whichever pose initialisation runs (network/blas_threads.h)
+Mapper::Mapper(const MapperOptions& options)
+    : options_(options), initializer_(CreatePoseInitializer(options.pose_init)) {}
 
-  // Everything that can reject the input happens before the long work.
-  std::unique_ptr<PoseInitializer> initializer = CreatePoseInitializer(options.pose_init);
-  Log("Pose initialisation: " + initializer->Describe());
+Mapper::~Mapper() = default;
 
-  Scene scene;
-  {
-    StageTimer timer(&time.read_s);
-    Log("Reading database " + paths.database_path);
-    const Database database(paths.database_path);
-    SceneLoaderOptions scene_options = options.scene;
-    scene_options.load_descriptors = options.pose_init.type == PoseInitType::kNetwork;
-    scene = LoadScene(database, scene_options);
-  }
+std::string Mapper::DescribePoseInitialization() const { return initializer_->Describe(); }
+
+SceneLoaderOptions Mapper::SceneOptions() const {
+  SceneLoaderOptions scene = options_.scene;
+  scene.load_descriptors = options_.pose_init.type == PoseInitType::kNetwork;
+  return scene;
+}
+
+MapperResult Mapper::Solve(const Scene& scene, const std::string& source) {
+  CheckReconstructable(scene, source, options_.scene.min_num_matches);
+  MapperResult result;
+  MapperReport& report = result.report;
   report.num_images = scene.images.size();
   report.num_tracks = scene.tracks.size();
-  const Eigen::Vector3d origin = scene.enu_frame.origin_wgs84();
-  char line[256];
-  std::snprintf(line, sizeof(line),
-                "  %zu images, %zu cameras, %zu verified pairs, %zu tracks, %zu observations "
-                "(%.2f s)\n  ENU origin: latitude %.8f, longitude %.8f, altitude %.3f m",
-                scene.images.size(), scene.cameras.size(), scene.image_pairs.size(),
-                scene.tracks.size(), scene.NumObservations(), time.read_s, origin[0], origin[1],
-                origin[2]);
+  const ImageGroups groups = GroupImages(scene, options_, &report);
+  report.images = UnsettledImageOutcomes(scene);
+  ReportIsolatedImages(groups, options_.output.min_num_images, &report.images);
+
+  const InitialPoses initial = InitializeClusters(scene, groups.clusters, &report);
+  AddRejectedObservations(scene, initial.keep, &report.images);
+  report.clusters = ClusterOutcomes(scene, groups.clusters, initial);
+
+  SparseModel model = Reconstruct(scene, initial, groups.clusters, &report);
+  result.models =
+      SplitModel(model, ToImageIds(scene, groups.components), options_.output.min_num_images);
+  SettleImageOutcomes(result.models, &report.images);
+  if (result.models.empty()) {
+    throw Error("no model could be reconstructed from " + source +
+                " (every image failed; see the log)");
+  }
+  for (const SparseModel& part : result.models) report.models.push_back(FiguresOf(part));
+  return result;
+}
+
+InitialPoses Mapper::InitializeClusters(const Scene& scene,
+                                        const std::vector<std::vector<uint32_t>>& clusters,
+                                        MapperReport* report) {
+  StageTimer timer(&report->timings.network_s);
+  Log("Pose initialisation of " + std::to_string(clusters.size()) + " clusters");
+  InitialPoses initial = InitializePoses(scene, clusters, options_.num_threads, initializer_.get());
+  char line[160];
+  std::snprintf(line, sizeof(line), "  %zu of %zu scored observations predicted outliers (%.2f s)",
+                initial.num_outliers, initial.num_scored_observations, timer.Seconds());
   Log(line);
-  if (scene.images.size() < 2) {
-    throw Error("database " + paths.database_path + " has " + std::to_string(scene.images.size()) +
-                " usable image(s); at least 2 are needed");
-  }
-  if (scene.image_pairs.empty() || scene.tracks.empty()) {
-    throw Error("database " + paths.database_path + " has no verified image pairs with >= " +
-                std::to_string(options.scene.min_num_matches) +
-                " inlier matches (run a matcher first, or lower --Mapper.min_num_matches)");
-  }
-  std::unique_ptr<PointColorReader> colors;
-  if (options.extract_colors) {
-    if (paths.image_path.empty() || !std::filesystem::is_directory(paths.image_path)) {
-      Log("  warning: image path '" + paths.image_path + "' is not a folder; point colours skipped");
-    } else {
-      colors = std::make_unique<PointColorReader>(paths.image_path, scene);
-    }
-  }
+  return initial;
+}
 
-  std::vector<std::vector<uint32_t>> components, clusters;
-  {
-    StageTimer timer(&time.clustering_s);
-    const ImageGraph graph = BuildImageGraph(scene);
-    components = ConnectedComponents(graph);
-    ClusteringStats stats;
-    clusters = ClusterImageGraph(graph, options.clustering, &stats);
-    report.num_components = components.size();
-    report.num_clusters = clusters.size();
-    std::snprintf(line, sizeof(line),
-                  "Clustering: %zu components, %zu clusters (max %d images, %zu bisections), "
-                  "cut weight %.0f (%.3f s)",
-                  components.size(), clusters.size(), options.clustering.max_cluster_size,
-                  stats.num_bisections, stats.cut_weight, timer.Seconds());
-    Log(line);
-    for (const auto& component : components) {
-      if (component.size() < options.output.min_num_images) {
-        Log("  image " + scene.images[component.front()].name +
-            " left unregistered: it shares no verified matches with other images");
-      }
-    }
-  }
-
-  InitialPoses initial;
-  {
-    StageTimer timer(&time.network_s);
-    Log("Pose initialisation of " + std::to_string(clusters.size()) + " clusters");
-    initial = InitializePoses(scene, clusters, options.num_threads, initializer.get());
-    std::snprintf(line, sizeof(line), "  %zu of %zu scored observations predicted outliers (%.2f s)",
-                  initial.num_outliers, initial.num_scored_observations, timer.Seconds());
-    Log(line);
-  }
-
+SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
+                                const std::vector<std::vector<uint32_t>>& clusters,
+                                MapperReport* report) const {
+  MapperTimings& time = report->timings;
   const GpsPriors gps = CollectGpsPriors(scene);
-  const GpsPriors* gps_prior = options.use_gps_prior ? &gps : nullptr;
-  const bool adjust = options.mode == MapperMode::kMapper;
+  const GpsPriors* gps_prior = options_.use_gps_prior ? &gps : nullptr;
+  const bool adjust = options_.mode == MapperMode::kMapper;
   Log(adjust ? "Triangulation and coarse bundle adjustment" : "Triangulation (no BA)");
   InitialReconstructionSummary initial_summary;
-  SparseModel model = BuildInitialReconstruction(scene, initial, options.initial, gps_prior,
+  SparseModel model = BuildInitialReconstruction(scene, initial, options_.initial, gps_prior,
                                                  adjust, &initial_summary);
   time.triangulation_s += initial_summary.triangulation_time_s;
   time.ba_s += initial_summary.adjustment_time_s;
-  report.adjustments = initial_summary.coarse_adjustments;
-
-  if (adjust) {
-    Log("Global bundle adjustment over all " + std::to_string(model.images.size()) + " images");
-    const auto ba_start = std::chrono::steady_clock::now();
-    GlobalRefinementOptions refinement = options.refinement;
-    refinement.log_adjustments = true;
-    const GlobalRefinementSummary refined =
-        RefineGlobally(refinement, &scene, options.readmit_outliers ? nullptr : &initial.keep,
-                       gps_prior, &model);
-    report.adjustments.insert(report.adjustments.end(), refined.adjustments.begin(),
-                              refined.adjustments.end());
-    std::snprintf(line, sizeof(line),
-                  "  filtered %zu observations, %zu points; re-triangulated %zu points",
-                  refined.num_filtered_observations, refined.num_filtered_points,
-                  refined.num_retriangulated_points);
-    Log(line);
-    time.ba_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - ba_start).count();
-
-    StageTimer timer(&time.checks_s);
-    Log("Checking images");
-    report.failed_images =
-        CheckImages(options.checks, gps_prior, ToImageIds(scene, clusters), &model);
-    Log("  " + std::to_string(report.failed_images.size()) + " images failed the checks");
-  } else {
+  report->adjustments = initial_summary.coarse_adjustments;
+  if (!adjust) {
     model.UpdatePointErrors();
+    return model;
   }
+  RefineModel(scene, initial, gps_prior, report, &model);
 
-  report.models = SplitModel(model, ToImageIds(scene, components), options.output.min_num_images);
-  LogUnreconstructedImages(scene, components, report, options.output.min_num_images);
-  if (report.models.empty()) {
-    throw Error("no model could be reconstructed from " + paths.database_path +
-                " (every image failed; see the log)");
+  StageTimer timer(&time.checks_s);
+  Log("Checking images");
+  const std::vector<ImageCheckResult> failed =
+      CheckImages(options_.checks, gps_prior, ToImageIds(scene, clusters), &model);
+  Log("  " + std::to_string(failed.size()) + " images failed the checks");
+  std::unordered_map<std::string, std::string> reason_of;
+  for (const ImageCheckResult& image : failed) reason_of[image.name] = image.reason;
+  for (ImageOutcome& image : report->images) {
+    const auto it = reason_of.find(image.name);
+    if (it != reason_of.end()) image.reason = it->second;
   }
-  if (colors != nullptr) {
-    StageTimer timer(&time.colors_s);  // what is left of the background reading
-    for (SparseModel& part : report.models) colors->Apply(&part);
-  }
-  {
-    StageTimer timer(&time.write_s);
-    report.model_paths =
-        WriteModels(report.models, scene.enu_frame, paths.output_path, options.output);
-    for (size_t k = 0; k < report.model_paths.size(); ++k) {
-      Log("Wrote " + report.model_paths[k] + ": " + ModelFigures(report.models[k]));
-    }
-  }
-  time.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return report;
+  return model;
 }
 
-std::string FormatMapperReport(const MapperReport& report) {
-  const MapperTimings& t = report.timings;
-  std::ostringstream out;
+void Mapper::RefineModel(const Scene& scene, const InitialPoses& initial, const GpsPriors* gps,
+                         MapperReport* report, SparseModel* model) const {
+  Log("Global bundle adjustment over all " + std::to_string(model->images.size()) + " images");
+  StageTimer timer(&report->timings.ba_s);
+  GlobalRefinementOptions refinement = options_.refinement;
+  refinement.log_adjustments = true;
+  // With readmit_outliers the re-triangulation sees every observation and
+  // its checks decide; otherwise the network's decisions stay.
+  const GlobalRefinementSummary refined = RefineGlobally(
+      refinement, &scene, options_.readmit_outliers ? nullptr : &initial.keep, gps, model);
+  report->adjustments.insert(report->adjustments.end(), refined.adjustments.begin(),
+                             refined.adjustments.end());
   char line[160];
-  out << "Timing:\n";
-  const std::pair<const char*, double> rows[] = {
-      {"read + tracks", t.read_s},   {"clustering", t.clustering_s},
-      {"network / pose init", t.network_s}, {"triangulation", t.triangulation_s},
-      {"bundle adjustment", t.ba_s}, {"image checks", t.checks_s},
-      {"point colours", t.colors_s}, {"write", t.write_s},
-      {"total", t.total_s}};
-  for (const auto& [name, seconds] : rows) {
-    std::snprintf(line, sizeof(line), "  %-20s %9.3f s\n", name, seconds);
-    out << line;
-  }
-  size_t images = 0, points = 0, observations = 0;
-  double error_sum = 0.0;
-  for (const SparseModel& model : report.models) {
-    images += model.images.size();
-    points += model.points3D.size();
-    observations += model.NumObservations();
-    error_sum += model.MeanReprojectionError() * model.points3D.size();
-  }
-  out << "Summary:\n";
-  std::snprintf(line, sizeof(line), "  Models: %zu\n  Registered images: %zu / %zu\n",
-                report.models.size(), images, report.num_images);
-  out << line;
   std::snprintf(line, sizeof(line),
-                "  Points: %zu\n  Observations: %zu\n  Mean track length: %.6f\n"
-                "  Mean reprojection error: %.6f px\n",
-                points, observations, points ? double(observations) / points : 0.0,
-                points ? error_sum / points : 0.0);
-  out << line;
-  return out.str();
+                "  filtered %zu observations, %zu points; re-triangulated %zu points",
+                refined.num_filtered_observations, refined.num_filtered_points,
+                refined.num_retriangulated_points);
+  Log(line);
 }
 
 }  // namespace deepaat

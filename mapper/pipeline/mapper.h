@@ -1,21 +1,25 @@
 #pragma once
-// The DeepAAT mapper, stage by stage (each stage has its own options):
-//   database -> Scene (tracks)            mapper/scene/scene_loader.h
+// The DeepAAT mapper on in-memory data, stage by stage (each stage has its
+// own options; docs/architecture.md):
+//   Scene (tracks; read by the caller)   mapper/scene/scene_loader.h
 //   -> image graph -> components, clusters  image_graph.h, clustering.h
 //   -> pose initialisation per cluster     pose_initializer.h (network | GPS)
 //   -> drop predicted outliers, triangulate every track, coarse BA rounds
 //                                          initial_reconstruction.h
 //   -> one global BA (+ filter, re-triangulate, adjust)  mapper/sfm/global_refinement.h
 //   -> per-image checks                    image_checks.h
-//   -> colours, one model per component    point_colors.h, model_output.h
-// `deepaat predict` runs the same chain up to the initial triangulation
-// (the network's raw result, no BA).
+//   -> one model per component             model_output.h
+// The caller reads the database, colours the points and writes the models
+// (mapper/cli/mapper_run.h). `deepaat predict` runs the same chain up to the
+// initial triangulation (the network's raw result, no BA).
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "mapper/pipeline/clustering.h"
 #include "mapper/pipeline/image_checks.h"
 #include "mapper/pipeline/initial_reconstruction.h"
+#include "mapper/pipeline/mapper_report.h"
 #include "mapper/pipeline/model_output.h"
 #include "mapper/pipeline/pose_initializer.h"
 #include "mapper/scene/scene_loader.h"
@@ -55,34 +59,46 @@ struct MapperOptions {
   void Propagate(double gps_prior_sigma_m);
 };
 
-struct MapperPaths {
-  std::string database_path;
-  std::string image_path;   // for point colours; may be empty
-  std::string output_path;  // must exist
+struct MapperResult {
+  // One model per connected component with at least
+  // output.min_num_images registered images, largest first, in the
+  // scene's ENU frame, points uncoloured.
+  std::vector<SparseModel> models;
+  MapperReport report;  // models' paths and I/O timings left to the caller
 };
 
-struct MapperTimings {
-  double read_s = 0, clustering_s = 0, network_s = 0, triangulation_s = 0, ba_s = 0,
-         checks_s = 0, colors_s = 0, write_s = 0, total_s = 0;
+class Mapper {
+ public:
+  // Sets up the pose initialisation (the network's weights start loading on
+  // a worker thread, overlapping the caller's database read); throws
+  // deepaat::Error on bad options or weights before any work.
+  explicit Mapper(const MapperOptions& options);
+  ~Mapper();
+
+  std::string DescribePoseInitialization() const;
+  // The scene loader's options this mapper needs (descriptors for the
+  // network only).
+  SceneLoaderOptions SceneOptions() const;
+
+  // Reconstructs `scene`, progress on stdout. Throws deepaat::Error if the
+  // scene cannot be reconstructed (fewer than 2 images, no verified pair) or
+  // no model survives; `source` names the scene in those messages.
+  MapperResult Solve(const Scene& scene, const std::string& source = "the scene");
+
+ private:
+  InitialPoses InitializeClusters(const Scene& scene,
+                                  const std::vector<std::vector<uint32_t>>& clusters,
+                                  MapperReport* report);
+  // Triangulation, coarse rounds and (mode kMapper) global refinement and
+  // image checks: the one model before it is split by component.
+  SparseModel Reconstruct(const Scene& scene, const InitialPoses& initial,
+                          const std::vector<std::vector<uint32_t>>& clusters,
+                          MapperReport* report) const;
+  void RefineModel(const Scene& scene, const InitialPoses& initial, const GpsPriors* gps,
+                   MapperReport* report, SparseModel* model) const;
+
+  MapperOptions options_;
+  std::unique_ptr<PoseInitializer> initializer_;
 };
-
-struct MapperReport {
-  size_t num_images = 0;        // in the scene
-  size_t num_tracks = 0;
-  size_t num_components = 0;
-  size_t num_clusters = 0;
-  std::vector<ImageCheckResult> failed_images;
-  std::vector<SparseModel> models;  // as written: OUT/0, OUT/1, ...
-  std::vector<std::string> model_paths;
-  MapperTimings timings;
-  std::vector<BundleAdjustmentSummary> adjustments;  // coarse + global, in order
-};
-
-// Runs everything and writes the models; progress goes to stdout.
-// Throws deepaat::Error on bad input before anything is written.
-MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& paths);
-
-// The final timing breakdown and summary (model_analyzer figures).
-std::string FormatMapperReport(const MapperReport& report);
 
 }  // namespace deepaat

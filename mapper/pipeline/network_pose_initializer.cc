@@ -65,16 +65,16 @@ ClusterInitialization NetworkPoseInitializer::InitializeCluster(
   const ClusterPrediction prediction = Network().Predict(input, num_threads);
   std::vector<Eigen::Matrix3d> rotations = prediction.rotations;
   if (guard) {
-    const size_t replaced =
+    const std::vector<uint32_t> replaced =
         ReplaceUnsupportedRotations(scene, input.image_indices, edges, averaging,
-                                    options_.max_rotation_disagreement_deg, &rotations)
-            .size();
-    if (replaced > 0) {
+                                    options_.max_rotation_disagreement_deg, &rotations);
+    for (uint32_t m : replaced) result.replaced_rotations.push_back(input.image_indices[m]);
+    if (!replaced.empty()) {
       char note[160];
       std::snprintf(note, sizeof(note),
                     "%zu of %zu predicted rotations disagree with most of their pairs by "
                     "> %.1f deg: replaced by averaged pair rotations",
-                    replaced, rotations.size(), options_.max_rotation_disagreement_deg);
+                    replaced.size(), rotations.size(), options_.max_rotation_disagreement_deg);
       result.notes.push_back(note);
     }
   }

@@ -53,6 +53,7 @@ InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<u
   for (size_t t = 0; t < scene.tracks.size(); ++t) {
     initial.keep[t].assign(scene.tracks[t].observations.size(), 1);
   }
+  initial.clusters.resize(clusters.size());
   initializer->Prepare(scene);
   const int threads = ResolveNumThreads(num_threads);
   const size_t num_workers = std::clamp<size_t>(clusters.size(), 1, threads);
@@ -83,6 +84,12 @@ InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<u
     for (const auto& [track, observation] : result.outliers) initial.keep[track][observation] = 0;
     initial.num_scored_observations += result.num_scored_observations;
     initial.num_outliers += result.outliers.size();
+    ClusterInitSummary& summary = initial.clusters[c];
+    summary.num_initialised = result.images.size();
+    summary.num_scored_observations = result.num_scored_observations;
+    summary.num_outliers = result.outliers.size();
+    summary.replaced_rotations = std::move(result.replaced_rotations);
+    summary.time_s = seconds;
     for (const std::string& note : result.notes) std::printf("  %s\n", note.c_str());
     std::printf("  cluster %zu/%zu: %zu images, %zu initialised, %zu outliers, %.2f s\n", c + 1,
                 clusters.size(), clusters[c].size(), result.images.size(), result.outliers.size(),

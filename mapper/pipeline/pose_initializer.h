@@ -45,7 +45,19 @@ struct ClusterInitialization {
   // Predicted outliers: (index into Scene::tracks, index into its observations).
   std::vector<std::pair<uint32_t, uint32_t>> outliers;
   size_t num_scored_observations = 0;
+  // Scene::images indices whose initial rotation was replaced (the network
+  // initialiser's rotation guard).
+  std::vector<uint32_t> replaced_rotations;
   std::vector<std::string> notes;  // log lines, printed with the cluster's progress line
+};
+
+// What InitializePoses tells about one cluster.
+struct ClusterInitSummary {
+  size_t num_initialised = 0;
+  size_t num_scored_observations = 0;
+  size_t num_outliers = 0;
+  std::vector<uint32_t> replaced_rotations;  // Scene::images indices
+  double time_s = 0.0;
 };
 
 // The initialisation of the whole scene.
@@ -54,6 +66,7 @@ struct InitialPoses {
   ObservationMask keep;          // layout of Scene::tracks; 0 = predicted outlier
   size_t num_scored_observations = 0;
   size_t num_outliers = 0;
+  std::vector<ClusterInitSummary> clusters;  // in the order given
 };
 
 class PoseInitializer {

@@ -4,5 +4,5 @@ deepaat_add_test(pipeline_unit_test
 # End-to-end tests run the `deepaat` binary (and the real `colmap`).
 deepaat_add_test(pipeline_mapper_test
   SOURCES mapper_integration_test.cc mapper_bad_input_test.cc real_data_test.cc
-  LIBS deepaat_pipeline deepaat_sfm colmap_ext)
+  LIBS deepaat_pipeline deepaat_sfm deepaat_sim colmap_ext nlohmann_json::nlohmann_json)
 add_dependencies(pipeline_mapper_test deepaat)

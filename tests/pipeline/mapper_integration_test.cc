@@ -1,12 +1,23 @@
-// `deepaat mapper` end to end on a simulated 160-image survey (several
-// clusters): registration, accuracy against the ground truth, COLMAP
-// interop, input database untouched.
+// The mapper end to end on a simulated 160-image survey (several
+// clusters): registration, accuracy against the ground truth, the run
+// report, COLMAP interop, input database untouched. Mapper::Solve runs
+// in-process; two runs of the `deepaat` binary cover the command itself
+// (flags, the written models and --report_path) and a killed run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
 
+#include "colmap_ext/database.h"
 #include "colmap_ext/model_io.h"
+#include "mapper/pipeline/mapper.h"
 #include "mapper/sfm/evaluation.h"
+#include "mapper/sim/survey.h"
+#include "mapper/sim/survey_writer.h"
 #include "network/pose_network.h"
 #include "tests/pipeline/pipeline_test_util.h"
 
@@ -24,18 +35,41 @@ class MapperIntegration : public ::testing::Test {
   static void SetUpTestSuite() {
     temp_ = new test::TempDir();
     survey_ = *temp_ / "survey";
-    const test::CommandResult sim = test::RunCommand(
-        test::DeepaatBinary() + " simulate --output_path " + survey_ +
-        " --num_images 160 --seed 5 --write_plot 0 --Features.num_keypoints 500"
-        " --Features.keypoint_noise_px 0.3");
-    ASSERT_EQ(sim.exit_code, 0) << sim.output;
+    SimulationOptions options;
+    options.num_images = 160;
+    options.seed = 5;
+    options.features.num_keypoints = 500;
+    options.features.keypoint_noise_px = 0.3;
+    sim::WriteSurveyOptions write;
+    write.write_plot = false;
+    sim::WriteSurvey(sim::SimulateSurvey(options), survey_, write);
   }
   static void TearDownTestSuite() {
     delete temp_;
     temp_ = nullptr;
   }
 
-  // Runs the mapper into a fresh OUT; returns the result.
+  // The options `deepaat mapper --DeepAAT.max_cluster_size 60` runs with.
+  static MapperOptions Options(PoseInitType type, bool refine_principal_point) {
+    MapperOptions options;
+    options.pose_init.type = type;
+    options.clustering.max_cluster_size = 60;
+    options.refinement.bundle_adjustment.refine_principal_point = refine_principal_point;
+    options.Propagate(options.refinement.bundle_adjustment.gps_sigma_m);
+    return options;
+  }
+
+  // Reads the survey's database and solves it in-process.
+  static MapperResult Solve(const MapperOptions& options, Scene* scene = nullptr) {
+    Mapper mapper(options);
+    const Database database(survey_ + "/database.db");
+    Scene loaded = LoadScene(database, mapper.SceneOptions());
+    MapperResult result = mapper.Solve(loaded);
+    if (scene != nullptr) *scene = std::move(loaded);
+    return result;
+  }
+
+  // Runs the binary into a fresh OUT; returns the result.
   test::CommandResult Map(const std::string& out, const std::string& extra) {
     fs::create_directories(out);
     return test::RunCommand(test::DeepaatBinary() + " mapper --database_path " + survey_ +
@@ -50,8 +84,7 @@ class MapperIntegration : public ::testing::Test {
     double max_mean_rotation_deg;
   };
 
-  void ExpectAccurate(const std::string& model_dir, const Bounds& bounds) {
-    const SparseModel model = test::ReadModelInFrameOf(model_dir, survey_ + "/reference");
+  void ExpectAccurate(const SparseModel& model, const Bounds& bounds) {
     const SparseModel truth = ReadModel(survey_ + "/reference");
     EXPECT_EQ(model.images.size(), 160u);
     EXPECT_GT(model.points3D.size(), 3000u);
@@ -71,6 +104,14 @@ class MapperIntegration : public ::testing::Test {
     EXPECT_LT(shape.position_error_m.mean, bounds.max_mean_centre_m);
     EXPECT_LT(shape.rotation_error_deg.mean, bounds.max_mean_rotation_deg);
     EXPECT_LT(shape.rotation_error_deg.max, 5 * bounds.max_mean_rotation_deg);
+  }
+
+  // A model of Solve (the scene's ENU frame) in the reference's frame.
+  SparseModel InReferenceFrame(SparseModel model, const Scene& scene) {
+    TransformModel(test::EnuToEnu(scene.enu_frame, EnuFrame::Read(survey_ + "/reference/origin.txt")),
+                   &model);
+    model.RebuildIndex();
+    return model;
   }
 
   // COLMAP reads the model, and its bundle adjuster does not improve it
@@ -104,50 +145,37 @@ class MapperIntegration : public ::testing::Test {
 test::TempDir* MapperIntegration::temp_ = nullptr;
 std::string MapperIntegration::survey_;
 
+// "image NAME left unregistered: REASON" lines of a log, by name.
+std::map<std::string, std::string> UnregisteredInLog(const std::string& log) {
+  std::map<std::string, std::string> reasons;
+  const std::regex line("  image (\\S+) left unregistered: ([^\\n]*)");
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), line); it != std::sregex_iterator();
+       ++it) {
+    reasons[(*it)[1]] = (*it)[2];
+  }
+  return reasons;
+}
+
 TEST_F(MapperIntegration, GpsRotationAveragingRegistersEveryImageAccurately) {
-  const std::string db_before = test::ReadFileBytes(survey_ + "/database.db");
-  const std::string out = *temp_ / "out_rotavg";
   // The simulated cameras' principal points are off the image centre by
   // ~10 px: with it fixed (COLMAP's default) strips flown in opposite
   // directions end up ~1 m apart; refined, the block is exact.
-  const test::CommandResult run =
-      Map(out, "--DeepAAT.pose_init gps_rotavg --Mapper.ba_refine_principal_point 1");
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  // Several clusters (160 images, at most 60 per cluster).
-  EXPECT_NE(run.output.find("Clustering: 1 components"), std::string::npos) << run.output;
-  EXPECT_NE(run.output.find("cluster 3/"), std::string::npos) << run.output;
-  EXPECT_NE(run.output.find("Registered images: 160 / 160"), std::string::npos);
-  EXPECT_NE(run.output.find("bundle adjustment"), std::string::npos);
-  EXPECT_TRUE(fs::exists(out + "/0/cameras.bin"));
-  EXPECT_TRUE(fs::exists(out + "/0/origin.txt"));
-  EXPECT_FALSE(fs::exists(out + "/1"));
-  // No staging folder left behind.
-  for (const auto& entry : fs::directory_iterator(out)) {
-    EXPECT_EQ(entry.path().filename(), "0");
+  Scene scene;
+  const MapperResult result = Solve(Options(PoseInitType::kGpsRotationAveraging, true), &scene);
+  const MapperReport& report = result.report;
+  EXPECT_EQ(report.num_components, 1u);
+  EXPECT_GE(report.num_clusters, 3u);  // 160 images, at most 60 per cluster
+  ASSERT_EQ(result.models.size(), 1u);
+  EXPECT_EQ(report.NumRegisteredImages(), 160u);
+  for (const ImageOutcome& image : report.images) {
+    EXPECT_TRUE(image.registered) << image.name << ": " << image.reason;
+    EXPECT_EQ(image.model, 0);
+    // GPS initialisation judges no observation.
+    EXPECT_TRUE(image.rejected_point2D_idxs.empty()) << image.name;
   }
-  ExpectAccurate(out + "/0", {0.45, 0.1, 0.1});
-  EXPECT_EQ(test::ReadFileBytes(survey_ + "/database.db"), db_before)
-      << "the input database changed";
-
-  ExpectColmapReadsAndKeeps(out + "/0");
-}
-
-TEST_F(MapperIntegration, NetworkInitialisationWithShippedWeights) {
-  if (!fs::exists(DefaultWeightsPath())) {
-    GTEST_SKIP() << "no shipped weights at " << DefaultWeightsPath();
-  }
-  // The default pipeline (network + rotation guard), principal point
-  // refined as above.
-  const std::string db_before = test::ReadFileBytes(survey_ + "/database.db");
-  const std::string out = *temp_ / "out_network";
-  const test::CommandResult run = Map(out, "--Mapper.ba_refine_principal_point 1");
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_NE(run.output.find("DeepAAT network"), std::string::npos) << run.output;
-  EXPECT_NE(run.output.find("Registered images: 160 / 160"), std::string::npos);
-  ExpectAccurate(out + "/0", {0.45, 0.1, 0.1});
-  ExpectColmapReadsAndKeeps(out + "/0");
-  EXPECT_EQ(test::ReadFileBytes(survey_ + "/database.db"), db_before)
-      << "the input database changed";
+  EXPECT_GT(report.timings.ba_s, 0.0);
+  EXPECT_GE(report.adjustments.size(), 2u);  // a coarse round and the global BA at least
+  ExpectAccurate(InReferenceFrame(result.models.front(), scene), {0.45, 0.1, 0.1});
 }
 
 TEST_F(MapperIntegration, NetworkWithColmapDefaultsStaysBelowGpsNoise) {
@@ -156,26 +184,128 @@ TEST_F(MapperIntegration, NetworkWithColmapDefaultsStaysBelowGpsNoise) {
   }
   // COLMAP's defaults (principal point fixed): limited by the simulated
   // principal-point offset, still far below the GPS noise.
-  const std::string out = *temp_ / "out_network_pp_fixed";
-  const test::CommandResult run = Map(out, "");
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  ExpectAccurate(out + "/0", {0.6, 1.0, 0.2});
+  Scene scene;
+  const MapperResult result = Solve(Options(PoseInitType::kNetwork, false), &scene);
+  ASSERT_EQ(result.models.size(), 1u);
+  ExpectAccurate(InReferenceFrame(result.models.front(), scene), {0.6, 1.0, 0.2});
+  // The network judged the observations, cluster by cluster; the report
+  // holds its rejections per image and per cluster alike.
+  size_t per_image = 0, per_cluster = 0, scored = 0;
+  for (const ImageOutcome& image : result.report.images) {
+    per_image += image.rejected_point2D_idxs.size();
+  }
+  for (const ClusterOutcome& cluster : result.report.clusters) {
+    per_cluster += cluster.num_rejected_observations;
+    scored += cluster.num_scored_observations;
+  }
+  EXPECT_GT(per_image, 0u);
+  EXPECT_EQ(per_image, per_cluster);
+  EXPECT_LT(per_cluster, scored);
 }
 
-TEST_F(MapperIntegration, PredictWritesUnadjustedModel) {
+TEST_F(MapperIntegration, ImagesFailingTheChecksAreReportedWithTheLoggedReason) {
+  // A strict observation count leaves the weakest images out: each is
+  // named in the log, and the report gives the same reason.
+  MapperOptions options = Options(PoseInitType::kGpsRotationAveraging, false);
+  options.checks.min_num_observations = 250;
+  testing::internal::CaptureStdout();
+  Scene scene;
+  MapperResult result;
+  try {
+    result = Solve(options, &scene);
+  } catch (...) {
+    testing::internal::GetCapturedStdout();
+    throw;
+  }
+  const std::string log = testing::internal::GetCapturedStdout();
+  const std::map<std::string, std::string> logged = UnregisteredInLog(log);
+  std::map<std::string, std::string> reported;
+  for (const ImageOutcome& image : result.report.images) {
+    if (!image.registered) reported[image.name] = image.reason;
+    EXPECT_EQ(image.registered, image.reason.empty()) << image.name;
+  }
+  EXPECT_GT(reported.size(), 0u) << "no image failed: the test checks nothing";
+  EXPECT_LT(reported.size(), 80u);
+  EXPECT_EQ(reported, logged);
+  for (const auto& [name, reason] : reported) {
+    EXPECT_NE(reason.find("observations < 250"), std::string::npos) << name << ": " << reason;
+  }
+}
+
+TEST_F(MapperIntegration, PredictGivesUnadjustedModel) {
   if (!fs::exists(DefaultWeightsPath())) {
     GTEST_SKIP() << "no shipped weights at " << DefaultWeightsPath();
   }
-  const std::string out = *temp_ / "out_predict";
-  fs::create_directories(out);
+  MapperOptions options = Options(PoseInitType::kNetwork, false);
+  options.mode = MapperMode::kPredict;
+  options.pose_init.max_rotation_disagreement_deg = 0.0;  // as `deepaat predict`
+  const MapperResult result = Solve(options);
+  EXPECT_TRUE(result.report.adjustments.empty());
+  EXPECT_EQ(result.report.timings.ba_s, 0.0);
+  ASSERT_FALSE(result.models.empty());
+  EXPECT_GT(result.models.front().images.size(), 100u);
+  EXPECT_GT(result.models.front().points3D.size(), 1000u);
+}
+
+TEST_F(MapperIntegration, CommandWritesModelsAndReport) {
+  if (!fs::exists(DefaultWeightsPath())) {
+    GTEST_SKIP() << "no shipped weights at " << DefaultWeightsPath();
+  }
+  // The default pipeline (network + rotation guard), principal point
+  // refined as above, as users run it.
+  const std::string db_before = test::ReadFileBytes(survey_ + "/database.db");
+  const std::string out = *temp_ / "out_network";
+  const std::string report_path = *temp_ / "report.json";
   const test::CommandResult run =
-      test::RunCommand(test::DeepaatBinary() + " predict --database_path " + survey_ +
-                       "/database.db --output_path " + out);
+      Map(out, "--Mapper.ba_refine_principal_point 1 --report_path " + report_path);
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_EQ(run.output.find("Global bundle adjustment"), std::string::npos);
-  const SparseModel model = ReadModel(out + "/0");
-  EXPECT_GT(model.images.size(), 100u);
-  EXPECT_GT(model.points3D.size(), 1000u);
+  EXPECT_NE(run.output.find("DeepAAT network"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("cluster 3/"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("Registered images: 160 / 160"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out + "/0/cameras.bin"));
+  EXPECT_TRUE(fs::exists(out + "/0/origin.txt"));
+  EXPECT_FALSE(fs::exists(out + "/1"));
+  for (const auto& entry : fs::directory_iterator(out)) {  // no staging folder left
+    EXPECT_EQ(entry.path().filename(), "0");
+  }
+  ExpectAccurate(test::ReadModelInFrameOf(out + "/0", survey_ + "/reference"), {0.45, 0.1, 0.1});
+  ExpectColmapReadsAndKeeps(out + "/0");
+  EXPECT_EQ(test::ReadFileBytes(survey_ + "/database.db"), db_before)
+      << "the input database changed";
+
+  // The report: every documented key (docs/formats.md), figures as logged.
+  const nlohmann::json report = nlohmann::json::parse(test::ReadFileBytes(report_path));
+  for (const char* key : {"format", "version", "summary", "timings", "models", "images",
+                          "clusters", "gps_outliers", "bundle_adjustments"}) {
+    EXPECT_TRUE(report.contains(key)) << key;
+  }
+  EXPECT_EQ(report["format"], "deepaat_mapper_report");
+  EXPECT_EQ(report["summary"]["num_registered_images"], 160);
+  EXPECT_EQ(report["summary"]["num_images"], 160);
+  for (const char* key : {"read_s", "clustering_s", "pose_init_s", "triangulation_s",
+                          "bundle_adjustment_s", "image_checks_s", "point_colors_s", "write_s",
+                          "total_s"}) {
+    EXPECT_TRUE(report["timings"].contains(key)) << key;
+  }
+  ASSERT_EQ(report["models"].size(), 1u);
+  EXPECT_EQ(report["models"][0]["path"], out + "/0");
+  const std::string points_line =
+      "Points: " + std::to_string(report["summary"]["num_points"].get<size_t>()) + "\n";
+  EXPECT_NE(run.output.find(points_line), std::string::npos) << points_line;
+  ASSERT_EQ(report["images"].size(), 160u);
+  for (const auto& image : report["images"]) {
+    for (const char* key :
+         {"name", "image_id", "registered", "model", "reason", "rejected_point2D_idxs"}) {
+      EXPECT_TRUE(image.contains(key)) << key;
+    }
+  }
+  EXPECT_EQ(UnregisteredInLog(run.output).size(), 0u);
+  EXPECT_GE(report["clusters"].size(), 3u);
+  for (const auto& cluster : report["clusters"]) {
+    EXPECT_TRUE(cluster.contains("replaced_rotations"));
+    EXPECT_GT(cluster["num_scored_observations"].get<size_t>(), 0u);
+  }
+  EXPECT_TRUE(report["gps_outliers"].is_array());
 }
 
 TEST_F(MapperIntegration, KilledRunLeavesNoModel) {

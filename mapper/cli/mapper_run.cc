@@ -1,0 +1,105 @@
+#include "mapper/cli/mapper_run.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "colmap_ext/database.h"
+#include "colmap_ext/error.h"
+#include "mapper/pipeline/point_colors.h"
+#include "network/blas_threads.h"
+
+namespace deepaat {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+void Log(const std::string& line) {
+  std::printf("%s\n", line.c_str());
+  std::fflush(stdout);
+}
+
+// The report's folder must exist: found out before the work, not after.
+void CheckReportPath(const std::string& path) {
+  if (path.empty()) return;
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
+    throw Error("report path " + path + ": folder " + parent.string() + " does not exist");
+  }
+}
+
+Scene ReadScene(const std::string& database_path, const SceneLoaderOptions& options,
+                double* seconds) {
+  const auto start = Clock::now();
+  Log("Reading database " + database_path);
+  const Database database(database_path);
+  Scene scene = LoadScene(database, options);
+  *seconds = SecondsSince(start);
+  const Eigen::Vector3d origin = scene.enu_frame.origin_wgs84();
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "  %zu images, %zu cameras, %zu verified pairs, %zu tracks, %zu observations "
+                "(%.2f s)\n  ENU origin: latitude %.8f, longitude %.8f, altitude %.3f m",
+                scene.images.size(), scene.cameras.size(), scene.image_pairs.size(),
+                scene.tracks.size(), scene.NumObservations(), *seconds, origin[0], origin[1],
+                origin[2]);
+  Log(line);
+  return scene;
+}
+
+// Starts decoding the images in the background (they are needed only at
+// the end); nullptr without an image folder.
+std::unique_ptr<PointColorReader> StartColorReader(const MapperOptions& options,
+                                                   const std::string& image_path,
+                                                   const Scene& scene) {
+  if (!options.extract_colors) return nullptr;
+  if (image_path.empty() || !std::filesystem::is_directory(image_path)) {
+    Log("  warning: image path '" + image_path + "' is not a folder; point colours skipped");
+    return nullptr;
+  }
+  return std::make_unique<PointColorReader>(image_path, scene);
+}
+
+}  // namespace
+
+MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& paths) {
+  const auto start = Clock::now();
+  CheckOutputPath(paths.output_path);
+  CheckReportPath(paths.report_path);
+  UseSingleThreadedBlas();  // whichever pose initialisation runs (network/blas_threads.h)
+
+  // Everything that can reject the input happens before the long work.
+  Mapper mapper(options);
+  Log("Pose initialisation: " + mapper.DescribePoseInitialization());
+  double read_s = 0.0;
+  const Scene scene = ReadScene(paths.database_path, mapper.SceneOptions(), &read_s);
+  const std::unique_ptr<PointColorReader> colors =
+      StartColorReader(options, paths.image_path, scene);
+
+  MapperResult result = mapper.Solve(scene, "database " + paths.database_path);
+  MapperReport& report = result.report;
+  report.timings.read_s = read_s;
+  if (colors != nullptr) {
+    const auto colors_start = Clock::now();  // what is left of the background reading
+    for (SparseModel& model : result.models) colors->Apply(&model);
+    report.timings.colors_s = SecondsSince(colors_start);
+  }
+  const auto write_start = Clock::now();
+  const std::vector<std::string> written =
+      WriteModels(result.models, scene.enu_frame, paths.output_path, options.output);
+  for (size_t k = 0; k < written.size(); ++k) {
+    report.models[k].path = written[k];
+    Log("Wrote " + written[k] + ": " + FormatModelFigures(report.models[k]));
+  }
+  report.timings.write_s = SecondsSince(write_start);
+  report.timings.total_s = SecondsSince(start);
+  if (!paths.report_path.empty()) WriteMapperReport(report, paths.report_path);
+  return report;
+}
+
+}  // namespace deepaat

@@ -1,0 +1,21 @@
+#pragma once
+// `deepaat mapper` / `predict` around Mapper::Solve: reads the database,
+// colours the points from the images, writes the models and the report.
+#include <string>
+
+#include "mapper/pipeline/mapper.h"
+
+namespace deepaat {
+
+struct MapperPaths {
+  std::string database_path;
+  std::string image_path;   // for point colours; may be empty
+  std::string output_path;  // must exist
+  std::string report_path;  // JSON run report (docs/formats.md); empty: none
+};
+
+// Runs everything and writes the models; progress goes to stdout.
+// Throws deepaat::Error on bad input before anything is written.
+MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& paths);
+
+}  // namespace deepaat
