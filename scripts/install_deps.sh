@@ -18,6 +18,7 @@ PACKAGES=(
   libopenblas0-pthread libopenblas-pthread-dev
   xvfb
   time jq bc
+  imagemagick libimage-exiftool-perl
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
