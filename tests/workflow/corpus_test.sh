@@ -71,8 +71,12 @@ for file in cameras.bin images.bin points3D.bin; do
 done
 check "no partial block left for the sample" test ! -e "$corpus/sample.partial"
 check "the sample images are unchanged" test "$(cd "$CORPUS_SAMPLE_IMAGES" && sha256sum -- *)" = "$images_before"
-read -r width height < <(identify -format '%w %h\n' "$block/images/$(ls "$block/images" | head -n 1)")
-check "images downscaled to 400 px (got ${width}x${height})" test "$(( width > height ? width : height ))" -eq 400
+first=$(ls "$block/images" | head -n 1)
+read -r width height < <(identify -format '%w %h\n' "$block/images/$first")
+read -r source_width source_height < <(identify -format '%w %h\n' "$CORPUS_SAMPLE_IMAGES/$first")
+source_side=$(( source_width > source_height ? source_width : source_height ))
+check "images downscaled to 400 px (${source_width}x${source_height} -> ${width}x${height})" \
+  test "$(( width > height ? width : height ))" -eq "$(( source_side < 400 ? source_side : 400 ))"
 check "downscaled images keep the EXIF GPS" \
   test "$(exiftool -q -q -T -GPSLatitude "$block/images" | grep -c -v '^-$')" -eq "$num_sample"
 check "progress per block and stage" contains "$log" "\[block 2/2\] sample"
@@ -87,7 +91,7 @@ echo "manifest: role $role, licence $licence, $registered/$images registered, $p
 check "manifest role and licence" test "$role $licence" = "train BSD-2-Clause"
 check "manifest images = database images" test "$images" = "$(database_num_images "$block/database.db")"
 check "manifest figures = model_analyzer's" test "$registered $points $error" = "$model_registered $model_points $model_error"
-check "at least 16 of $num_sample images registered" test "${registered:-0}" -ge 16
+check "at least 90 % of the $num_sample images registered" test "$(( 10 * ${registered:-0} ))" -ge "$(( 9 * num_sample ))"
 check "at least 300 points" test "${points:-0}" -ge 300
 check "status ok" test "$status" = ok
 check "the noise block is named as left out" contains "$log" "block noise left out"
