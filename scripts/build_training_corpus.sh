@@ -230,8 +230,35 @@ build_block() {
   mv "$work" "$corpus/$name"
 }
 
-# --- Build, smallest block first.
-order=$(for i in "${!names[@]}"; do echo "${num_images[$i]} $i"; done | sort -n -k1,1 | cut -d' ' -f2)
+# The manifest over all blocks of SOURCES, rewritten (whole, then moved in)
+# after every block, so an interrupted run leaves one for what it finished.
+manifest=$corpus/manifest.tsv
+write_manifest() {
+  local i name block registered points error images status
+  {
+    printf 'block\trole\tlicence\timages\tregistered\tpoints\tmean_error_px\tstatus\n'
+    for i in "${!names[@]}"; do
+      name=${names[$i]} block=$corpus/${names[$i]}
+      if is_block "$block"; then
+        read -r registered points _ _ error < <(model_stats "$block/reference") ||
+          die "colmap model_analyzer cannot read $block/reference"
+        images=$(database_num_images "$block/database.db")
+        status=ok
+      else
+        images=${num_images[$i]} registered=- points=- error=-
+        status=$(cat "$block.partial/excluded.txt" 2> /dev/null || echo "not built")
+      fi
+      printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "${roles[$i]}" "${licences[$i]}" \
+        "$images" "$registered" "$points" "$error" "$status"
+    done
+  } > "$manifest.tmp"
+  mv "$manifest.tmp" "$manifest"
+}
+
+# --- Build: blocks to link first (no work), then the smallest first.
+order=$(for i in "${!names[@]}"; do
+  if is_block "${paths[$i]}"; then echo "0 $i"; else echo "${num_images[$i]} $i"; fi
+done | sort -n -k1,1 -k2,2 | cut -d' ' -f2)
 start_all=$(now_s)
 k=0
 for i in $order; do
@@ -256,28 +283,9 @@ for i in $order; do
     [ $rc -eq 0 ] || [ $rc -eq 3 ] || exit $rc
     [ $rc -eq 0 ] || echo "  block $name left out: $(cut -d' ' -f2- "$block.partial/excluded.txt")"
   fi
+  write_manifest
 done
 
-# --- Manifest over all blocks of SOURCES (written whole, then moved in).
-manifest=$corpus/manifest.tsv
-{
-  printf 'block\trole\tlicence\timages\tregistered\tpoints\tmean_error_px\tstatus\n'
-  for i in "${!names[@]}"; do
-    name=${names[$i]} block=$corpus/${names[$i]}
-    if is_block "$block"; then
-      read -r registered points _ _ error < <(model_stats "$block/reference") ||
-        die "colmap model_analyzer cannot read $block/reference"
-      images=$(database_num_images "$block/database.db")
-      status=ok
-    else
-      images=${num_images[$i]} registered=- points=- error=-
-      status=$(cat "$block.partial/excluded.txt" 2> /dev/null || echo "not built")
-    fi
-    printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "${roles[$i]}" "${licences[$i]}" \
-      "$images" "$registered" "$points" "$error" "$status"
-  done
-} > "$manifest.tmp"
-mv "$manifest.tmp" "$manifest"
 echo "manifest: $manifest"
 cat "$manifest"
 echo "build_training_corpus: done in $(elapsed_s "$start_all") s"
