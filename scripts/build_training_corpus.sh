@@ -149,10 +149,10 @@ stage_done() { [ -e "$1/logs/$2.done" ]; }
 mark_done() { touch "$1/logs/$2.done"; }
 
 downscale_images() {  # SRC_DIR DST_DIR: longest side <= max_size, EXIF and the file name kept
-  local src=$1 dst=$2 file
+  local src=$1 dst=$2 file out
   mkdir -p "$dst"
   while IFS= read -r file; do
-    local out=$dst/$(basename "$file")
+    out=$dst/$(basename "$file")
     [ -s "$out" ] && continue
     # -resize keeps EXIF (GPS, focal length); '>' never enlarges a smaller image.
     nice -n "$niceness" convert "$file" -resize "${max_size}x${max_size}>" -quality 95 "$out.tmp.${file##*.}" ||
