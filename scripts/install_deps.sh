@@ -12,6 +12,7 @@ PACKAGES=(
   libgeographiclib-dev
   libflann-dev
   libsqlite3-dev sqlite3
+  libexiv2-dev
   libgtest-dev
   libcli11-dev nlohmann-json3-dev
   libtcmalloc-minimal4 libgoogle-perftools-dev

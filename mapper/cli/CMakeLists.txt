@@ -4,6 +4,7 @@ add_executable(deepaat
   mapper_command.cc
   predict_command.cc
   simulate_command.cc
+  label_command.cc
   evaluate_command.cc
   bundle_adjuster_command.cc
   train_command.cc

@@ -7,6 +7,7 @@ int RunDatabaseInfo(int argc, char** argv);
 int RunMapper(int argc, char** argv);
 int RunPredict(int argc, char** argv);
 int RunSimulate(int argc, char** argv);
+int RunLabel(int argc, char** argv);
 int RunEvaluate(int argc, char** argv);
 int RunBundleAdjuster(int argc, char** argv);
 int RunTrain(int argc, char** argv);

@@ -26,6 +26,8 @@ const std::vector<Command>& Commands() {
        "The network's raw poses + triangulated inliers as a model (no BA)"},
       {"simulate", deepaat::RunSimulate,
        "Synthetic UAV survey: COLMAP database + ground truth (docs/simulator.md)"},
+      {"label", deepaat::RunLabel,
+       "Inlier labels for a COLMAP database of rendered survey photos"},
       {"evaluate", deepaat::RunEvaluate,
        "Compare a model with a reference (errors, points, inlier Acc/Pre/Rec/F1)"},
       {"bundle_adjuster", deepaat::RunBundleAdjuster,

@@ -114,6 +114,29 @@ int RunSimulate(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--Matching.min_num_inliers", matching.min_num_inliers)->capture_default_str();
 
+  RenderOptions& render = options.render;
+  app.add_option("--Render.images", render.images,
+                 "1: render DIR/images/*.JPG (EXIF GPS, focal) and the truth instead of "
+                 "database.db; COLMAP extracts and matches them, `deepaat label` labels them")
+      ->capture_default_str();
+  app.add_option("--Render.jpeg_quality", render.jpeg_quality)->capture_default_str();
+  app.add_option("--Render.blur_px", render.blur_px, "Gaussian blur sigma (x U(0.8, 1.2) per image)")
+      ->capture_default_str();
+  app.add_option("--Render.exposure_std", render.exposure_std, "log-gain std per image")
+      ->capture_default_str();
+  app.add_option("--Render.noise_std", render.noise_std, "sensor noise std (8-bit units)")
+      ->capture_default_str();
+  app.add_option("--Render.sun_elevation_deg", render.sun_elevation_deg)->capture_default_str();
+  app.add_option("--Render.sun_azimuth_deg", render.sun_azimuth_deg)->capture_default_str();
+  app.add_option("--Render.write_depth", render.write_depth,
+                 "1: DIR/depth/NAME.tiff, float32 camera depth (metres, 0 = sky)")
+      ->capture_default_str();
+  app.add_option("--Render.make", render.make, "EXIF Make")->capture_default_str();
+  app.add_option("--Render.model", render.model, "EXIF Model")->capture_default_str();
+  app.add_option("--Render.sensor_width_mm", render.sensor_width_mm,
+                 "sensor width behind EXIF FocalLength (mm)")
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   const sim::SimulatedSurvey survey = sim::SimulateSurvey(options);
   sim::WriteSurvey(survey, output_path, write_options);

@@ -78,6 +78,15 @@ void SimulationOptions::Validate() const {
   Check(matching.max_epipolar_error_px > 0, "--Matching.max_epipolar_error_px", "> 0");
   Check(matching.min_outlier_error_px >= 0, "--Matching.min_outlier_error_px", ">= 0");
   Check(matching.min_num_inliers >= 1, "--Matching.min_num_inliers", ">= 1");
+  Check(render.jpeg_quality >= 1 && render.jpeg_quality <= 100, "--Render.jpeg_quality",
+        "in [1, 100]");
+  Check(render.blur_px >= 0 && render.exposure_std >= 0 && render.noise_std >= 0,
+        "--Render.blur_px/exposure_std/noise_std", ">= 0");
+  Check(render.sun_elevation_deg > 0 && render.sun_elevation_deg <= 90, "--Render.sun_elevation_deg",
+        "in (0, 90]");
+  Check(render.sensor_width_mm > 0, "--Render.sensor_width_mm", "> 0");
+  Check(!render.images || static_cast<double>(camera.width) * camera.height <= 25e6,
+        "--Camera.width x height", "at most 25 megapixels with --Render.images 1");
 }
 
 }  // namespace deepaat

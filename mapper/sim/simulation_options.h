@@ -4,6 +4,7 @@
 // `colmap feature_extractor` + `colmap spatial_matcher`.
 // docs/simulator.md describes the model behind each field.
 #include <cstdint>
+#include <string>
 
 namespace deepaat {
 
@@ -132,6 +133,26 @@ struct MatchingOptions {
   int min_num_inliers = 15;
 };
 
+// `deepaat simulate --Render.images 1`: photos of the survey instead of a
+// simulated database (mapper/sim/renderer.h, docs/simulator.md).
+struct RenderOptions {
+  bool images = false;
+  int jpeg_quality = 90;
+  // Per image: Gaussian blur of blur_px * U(0.8, 1.2) pixels (optics, motion),
+  // gain exp(N(0, exposure_std)), sensor noise N(0, noise_std) in 8-bit units.
+  double blur_px = 0.7;
+  double exposure_std = 0.05;
+  double noise_std = 2.0;
+  double sun_elevation_deg = 50.0;
+  double sun_azimuth_deg = 135.0;  // clockwise from north
+  // DIR/depth/NAME.tiff: float32 camera depth per pixel (metres, 0 = sky).
+  bool write_depth = false;
+  // EXIF camera: make, model and the sensor width behind FocalLength (mm).
+  std::string make = "DeepAAT";
+  std::string model = "SimCam";
+  double sensor_width_mm = 13.2;
+};
+
 struct SimulationOptions {
   int num_images = 60;
   uint64_t seed = 1;
@@ -143,6 +164,7 @@ struct SimulationOptions {
   GpsOptions gps;
   FeatureOptions features;
   MatchingOptions matching;
+  RenderOptions render;
 
   // Throws deepaat::Error naming the first option out of range.
   void Validate() const;

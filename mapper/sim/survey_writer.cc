@@ -12,6 +12,7 @@
 #include "mapper/sim/descriptors.h"
 #include "mapper/sim/flight_plan_plot.h"
 #include "mapper/sim/ground_truth.h"
+#include "mapper/sim/rendered_survey_writer.h"
 
 namespace deepaat::sim {
 namespace fs = std::filesystem;
@@ -176,8 +177,11 @@ void WriteSurvey(const SimulatedSurvey& survey, const std::string& dir,
   fs::create_directories(temp / "reference");
   const bool verbose = survey.options.verbose;
   try {
-    WriteDatabase(survey, (temp / "database.db").string(), verbose);
-    {
+    if (survey.options.render.images) {
+      // Photos instead of a database: COLMAP makes the database, `deepaat label` the labels.
+      WriteRenderedSurvey(survey, temp.string());
+    } else {
+      WriteDatabase(survey, (temp / "database.db").string(), verbose);
       const SparseModel reference = BuildReferenceModel(survey);
       WriteModel(reference, (temp / "reference").string(), ModelFormat::kBinary);
       survey.enu_frame.Write((temp / "reference" / "origin.txt").string());
@@ -186,8 +190,8 @@ void WriteSurvey(const SimulatedSurvey& survey, const std::string& dir,
                   << reference.NumObservations() << " observations, mean track length "
                   << reference.MeanTrackLength() << std::endl;
       }
+      WriteLabels(survey, (temp / "labels.txt").string());
     }
-    WriteLabels(survey, (temp / "labels.txt").string());
     WriteGps(survey, (temp / "gps.txt").string());
     if (options.write_plot) WriteFlightPlanImage(survey, (temp / "flight_plan.png").string());
     if (fs::exists(target)) fs::remove(target);  // the empty folder

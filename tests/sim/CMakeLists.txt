@@ -1,6 +1,10 @@
+find_package(OpenCV REQUIRED COMPONENTS core)
 deepaat_add_test(sim_test
   SOURCES survey_statistics_test.cc survey_writer_test.cc
   LIBS deepaat_sim colmap_ext deepaat_scene)
 deepaat_add_test(sim_colmap_mapper_test
   SOURCES colmap_mapper_test.cc
   LIBS deepaat_sim deepaat_sfm colmap_ext)
+deepaat_add_test(sim_render_test
+  SOURCES render_test.cc
+  LIBS deepaat_sim colmap_ext deepaat_scene opencv_core)
