@@ -1,7 +1,7 @@
 #pragma once
 // Helpers for the colmap_ext tests: raw SQL on test databases, a small
 // synthetic database written with DatabaseWriter, and a database made by the
-// real `colmap` from bundled images.
+// real `colmap` from the bundled rendered photos.
 #include <sqlite3.h>
 
 #include <filesystem>
@@ -138,7 +138,8 @@ inline SyntheticDatabase WriteSyntheticDatabase(const std::string& path) {
 }
 
 // A database made by the real `colmap feature_extractor` + `exhaustive_matcher`
-// from four of the bundled brighton_beach images; built once per process.
+// from four photos (one strip) of the bundled rendered sample
+// (tests/data/rendered_sample, scripts/make_sample.sh); built once per process.
 struct ColmapSample {
   TempDir dir;
   std::string image_path;
@@ -155,9 +156,9 @@ inline const ColmapSample& GetColmapSample() {
     s->image_path = s->dir / "images";
     s->database_path = s->dir / "database.db";
     std::filesystem::create_directories(s->image_path);
-    s->image_names = {"DJI_0018.JPG", "DJI_0019.JPG", "DJI_0020.JPG", "DJI_0021.JPG"};
+    s->image_names = {"IMG_00001.JPG", "IMG_00002.JPG", "IMG_00003.JPG", "IMG_00004.JPG"};
     for (const std::string& name : s->image_names) {
-      std::filesystem::copy_file(TestDataDir() + "/brighton_beach/images/" + name,
+      std::filesystem::copy_file(TestDataDir() + "/rendered_sample/images/" + name,
                                  s->image_path + "/" + name);
     }
     const CommandResult extract = RunCommand(

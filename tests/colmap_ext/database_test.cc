@@ -66,17 +66,17 @@ TEST(ColmapDatabase, ReadsWhatColmapFeatureExtractorAndMatcherWrote) {
   for (const Camera& camera : cameras) {
     camera_by_id[camera.camera_id] = &camera;
     EXPECT_EQ(camera.model, CameraModelId::kSimpleRadial);  // colmap's default
-    EXPECT_EQ(camera.width, 800u);
-    EXPECT_EQ(camera.height, 450u);
+    EXPECT_EQ(camera.width, 1000u);
+    EXPECT_EQ(camera.height, 750u);
     EXPECT_TRUE(camera.has_prior_focal_length);  // from the EXIF focal length
-    EXPECT_DOUBLE_EQ(camera.params[1], 400.0);  // principal point at the centre
-    EXPECT_DOUBLE_EQ(camera.params[2], 225.0);
+    EXPECT_DOUBLE_EQ(camera.params[1], 500.0);  // principal point at the centre
+    EXPECT_DOUBLE_EQ(camera.params[2], 375.0);
     EXPECT_GT(camera.params[0], 300.0);
   }
 
   // GPS priors: images.prior_tx/ty/tz = EXIF latitude, longitude, altitude.
   const std::map<std::string, Eigen::Vector3d> gps =
-      ReadGpsList(test::TestDataDir() + "/brighton_beach/gps_list.txt");
+      ReadGpsList(test::TestDataDir() + "/rendered_sample/exif_gps.txt");
   const std::vector<DatabaseImage> images = database.ReadAllImages();
   ASSERT_EQ(images.size(), sample.image_names.size());
   ASSERT_EQ(database.NumImages(), images.size());
@@ -91,8 +91,9 @@ TEST(ColmapDatabase, ReadsWhatColmapFeatureExtractorAndMatcherWrote) {
     ASSERT_TRUE(image.position_prior.has_value()) << image.name;
     EXPECT_EQ(image.position_prior->coordinate_system, PriorCoordinateSystem::kWGS84);
     ASSERT_TRUE(gps.count(image.name));
-    EXPECT_NEAR(image.position_prior->position.x(), gps.at(image.name).x(), 1e-5) << image.name;
-    EXPECT_NEAR(image.position_prior->position.y(), gps.at(image.name).y(), 1e-5) << image.name;
+    // colmap 3.8 rounds the EXIF seconds to 0.01" (2.8e-6 degrees).
+    EXPECT_NEAR(image.position_prior->position.x(), gps.at(image.name).x(), 2e-6) << image.name;
+    EXPECT_NEAR(image.position_prior->position.y(), gps.at(image.name).y(), 2e-6) << image.name;
     EXPECT_NEAR(image.position_prior->position.z(), gps.at(image.name).z(), 0.01) << image.name;
   }
   EXPECT_EQ(names, std::set<std::string>(sample.image_names.begin(), sample.image_names.end()));
@@ -109,9 +110,9 @@ TEST(ColmapDatabase, ReadsWhatColmapFeatureExtractorAndMatcherWrote) {
     EXPECT_GT(keypoints.rows(), 100);
     EXPECT_EQ(descriptors.rows(), keypoints.rows());
     EXPECT_GE(keypoints.col(0).minCoeff(), 0.0f);
-    EXPECT_LE(keypoints.col(0).maxCoeff(), 800.0f);
+    EXPECT_LE(keypoints.col(0).maxCoeff(), 1000.0f);
     EXPECT_GE(keypoints.col(1).minCoeff(), 0.0f);
-    EXPECT_LE(keypoints.col(1).maxCoeff(), 450.0f);
+    EXPECT_LE(keypoints.col(1).maxCoeff(), 750.0f);
     // SIFT descriptors are L2-normalised before quantisation: never all zero.
     EXPECT_GT(descriptors.row(0).cast<int>().sum(), 0);
     num_keypoints[image.image_id] = static_cast<int>(keypoints.rows());

@@ -35,7 +35,7 @@ read -r registered points _ _ reprojection < <(model_stats "$out/survey_a/sparse
   fail "no model for survey_a"
 # (The error compared as a number: jq drops trailing zeros, 0.393180 -> 0.39318.)
 check "survey_a figures are model_analyzer's" json_true "$json" \
-  ".[] | select(.name == \"survey_a\") | .images == 18 and .registered == $registered and
+  ".[] | select(.name == \"survey_a\") | .images == 12 and .registered == $registered and
    .points == $points and ((.mean_reprojection_px - $reprojection) | fabs) < 1e-6"
 check "survey_b read its images for colours" not_contains "$out/survey_b/log.txt" "colours skipped"
 check "survey_a had no images to read" contains "$out/survey_a/log.txt" "colours skipped"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# scripts/reconstruct.sh end to end on the bundled 18-image sample (small
+# scripts/reconstruct.sh end to end on the bundled 12-image rendered sample (small
 # SIFT settings to stay fast), checked with colmap model_analyzer. Leaves the
 # workspace for the batch and benchmark tests (fixture sample_workspace).
 source "$(dirname "$0")/test_lib.sh"
@@ -22,19 +22,26 @@ check "the images are unchanged" test "$(cd "$SAMPLE_IMAGES" && sha256sum -- *)"
 # model_analyzer's figures: (nearly) all images, a real point cloud, sane errors.
 read -r registered points observations track_length reprojection < <(model_stats "$model") ||
   fail "colmap model_analyzer cannot read $model"
-echo "model: registered $registered/18, points $points, observations $observations," \
+echo "model: registered $registered/12, points $points, observations $observations," \
      "track length $track_length, reprojection $reprojection px"
-check "at least 16 of 18 images registered" test "${registered:-0}" -ge 16
+check "all 12 images registered" test "${registered:-0}" -eq 12
 check "at least 300 points" test "${points:-0}" -ge 300
 check "mean track length > 2" less_equal 2.0001 "${track_length:-0}"
 check "mean reprojection error < 1 px" less_equal "${reprojection:-99}" 1.0
 check "the summary reports the same figures" contains "$WORK_DIR/reconstruct.log" \
-  "$registered/18 images registered, $points points"
+  "$registered/12 images registered, $points points"
 
 # The georeferencing side file: the ENU origin lies inside the survey.
 read -r lat lon _ < "$model/origin.txt"
-check "origin latitude near the sample's GPS" less_equal "$(awk -v a="$lat" 'BEGIN { print (a - 46.843) ^ 2 }')" 0.0001
-check "origin longitude near the sample's GPS" less_equal "$(awk -v a="$lon" 'BEGIN { print (a + 91.994) ^ 2 }')" 0.0001
+check "origin latitude near the sample's GPS" less_equal "$(awk -v a="$lat" 'BEGIN { print (a - 47.3769) ^ 2 }')" 0.0001
+check "origin longitude near the sample's GPS" less_equal "$(awk -v a="$lon" 'BEGIN { print (a - 8.5417) ^ 2 }')" 0.0001
+
+# Against the exact truth of the rendered sample: centres within a metre.
+"$DEEPAAT_BIN" evaluate --model_path "$model" --reference_path "$SAMPLE_DIR/reference" --align 1 --json \
+  > "$WORK_DIR/evaluate.json" || fail "deepaat evaluate against the sample's truth"
+position_max=$(jq '.position_error_m.max' "$WORK_DIR/evaluate.json")
+echo "against the truth: centre error max $position_max m"
+check "centres within 1 m of the truth after a similarity" less_equal "${position_max:-99}" 1.0
 
 # An existing model is never overwritten.
 expect_exit 1 "$WORK_DIR/rerun.log" "$reconstruct" "${small[@]}" "$SAMPLE_IMAGES" "$SAMPLE_WORKSPACE"

@@ -5,7 +5,8 @@ set -euo pipefail
 export DEEPAAT_BIN=$1
 WORK_DIR=$2
 SOURCE_DIR=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-SAMPLE_IMAGES=$SOURCE_DIR/tests/data/brighton_beach/images
+SAMPLE_DIR=$SOURCE_DIR/tests/data/rendered_sample
+SAMPLE_IMAGES=$SAMPLE_DIR/images
 # The shared sample workspace: made by workflow_reconstruct_sample (a CTest
 # fixture), read by the batch and benchmark tests.
 SAMPLE_WORKSPACE=$WORK_DIR/sample_workspace
