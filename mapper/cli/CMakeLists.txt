@@ -5,6 +5,7 @@ add_executable(deepaat
   mapper_run.cc
   predict_command.cc
   simulate_command.cc
+  label_command.cc
   evaluate_command.cc
   bundle_adjuster_command.cc
   train_command.cc

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# scripts/reconstruct.sh end to end on the bundled 18-image sample (small
+# scripts/reconstruct.sh end to end on the bundled 12-image rendered sample (small
 # SIFT settings to stay fast), checked with colmap model_analyzer. Leaves the
 # workspace for the batch and benchmark tests (fixture sample_workspace).
 source "$(dirname "$0")/test_lib.sh"
@@ -22,19 +22,31 @@ check "the images are unchanged" test "$(cd "$SAMPLE_IMAGES" && sha256sum -- *)"
 # model_analyzer's figures: (nearly) all images, a real point cloud, sane errors.
 read -r registered points observations track_length reprojection < <(model_stats "$model") ||
   fail "colmap model_analyzer cannot read $model"
-echo "model: registered $registered/18, points $points, observations $observations," \
+echo "model: registered $registered/12, points $points, observations $observations," \
      "track length $track_length, reprojection $reprojection px"
-check "at least 16 of 18 images registered" test "${registered:-0}" -ge 16
+check "all 12 images registered" test "${registered:-0}" -eq 12
 check "at least 300 points" test "${points:-0}" -ge 300
 check "mean track length > 2" less_equal 2.0001 "${track_length:-0}"
 check "mean reprojection error < 1 px" less_equal "${reprojection:-99}" 1.0
 check "the summary reports the same figures" contains "$WORK_DIR/reconstruct.log" \
-  "$registered/18 images registered, $points points"
+  "$registered/12 images registered, $points points"
 
 # The georeferencing side file: the ENU origin lies inside the survey.
 read -r lat lon _ < "$model/origin.txt"
-check "origin latitude near the sample's GPS" less_equal "$(awk -v a="$lat" 'BEGIN { print (a - 46.843) ^ 2 }')" 0.0001
-check "origin longitude near the sample's GPS" less_equal "$(awk -v a="$lon" 'BEGIN { print (a + 91.994) ^ 2 }')" 0.0001
+check "origin latitude near the sample's GPS" less_equal "$(awk -v a="$lat" 'BEGIN { print (a - 47.3769) ^ 2 }')" 0.0001
+check "origin longitude near the sample's GPS" less_equal "$(awk -v a="$lon" 'BEGIN { print (a - 8.5417) ^ 2 }')" 0.0001
+
+# Against the exact truth of the rendered sample: a gross-error check. With SIFT on 400 px
+# images (GSD ~0.3 m), 12 nadir photos and a focal prior 2.5 % short, three runs measured
+# centre errors of 0.32-0.72 m mean and rotations of 0.38-1.24 deg max (the runs differ:
+# colmap's threads order the features); precision is benchmarked (scripts/bench_render.sh).
+"$DEEPAAT_BIN" evaluate --model_path "$model" --reference_path "$SAMPLE_DIR/reference" --align 1 --json \
+  > "$WORK_DIR/evaluate.json" || fail "deepaat evaluate against the sample's truth"
+position_mean=$(jq '.position_error_m.mean' "$WORK_DIR/evaluate.json")
+rotation_max=$(jq '.rotation_error_deg.max' "$WORK_DIR/evaluate.json")
+echo "against the truth: centre error mean $position_mean m, rotation error max $rotation_max deg"
+check "centres within 1.5 m of the truth on average after a similarity" less_equal "${position_mean:-99}" 1.5
+check "rotations within 2.5 deg of the truth" less_equal "${rotation_max:-99}" 2.5
 
 # An existing model is never overwritten.
 expect_exit 1 "$WORK_DIR/rerun.log" "$reconstruct" "${small[@]}" "$SAMPLE_IMAGES" "$SAMPLE_WORKSPACE"
