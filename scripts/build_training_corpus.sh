@@ -149,9 +149,15 @@ stage_done() { [ -e "$1/logs/$2.done" ]; }
 mark_done() { touch "$1/logs/$2.done"; }
 
 downscale_images() {  # SRC_DIR DST_DIR: longest side <= max_size, EXIF and the file name kept
-  local src=$1 dst=$2 file out
+  local src=$1 dst=$2 file out num_done=0 total last_report=$SECONDS
+  total=$(list_images "$src" | wc -l)
   mkdir -p "$dst"
   while IFS= read -r file; do
+    num_done=$((num_done + 1))
+    if [ $((SECONDS - last_report)) -ge "$progress_every" ]; then
+      echo "    ... $num_done/$total images"
+      last_report=$SECONDS
+    fi
     out=$dst/$(basename "$file")
     [ -s "$out" ] && continue
     # -resize keeps EXIF (GPS, focal length); '>' never enlarges a smaller image.
