@@ -109,11 +109,23 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
                  "Coarse BA rounds from the initial poses")->capture_default_str();
   app.add_option("--DeepAAT.max_image_reproj_error", options.checks.max_mean_reproj_error_px,
                  "Image check: mean reprojection error (px)")->capture_default_str();
-  app.add_option("--DeepAAT.max_gps_distance", options.checks.max_gps_distance_m,
-                 "Image check: distance of the centre from its GPS (m; <= 0 off)")
-      ->capture_default_str();
   app.add_option("--DeepAAT.min_image_observations", options.checks.min_num_observations,
                  "Image check: observations with a 3D point")->capture_default_str();
+  app.add_option("--DeepAAT.min_image_observation_spread", options.checks.min_observation_spread,
+                 "Image check: std of the observations' pixels along their weaker axis, as a "
+                 "fraction of the image's larger side")->capture_default_str();
+  app.add_option("--DeepAAT.max_pair_rotation_disagreement",
+                 options.checks.max_pair_rotation_disagreement_deg,
+                 "Image check: deg; fails when most of its verified pairs (and >= 2) disagree by "
+                 "more (<= 0: off)")->capture_default_str();
+  app.add_option("--DeepAAT.skip_gps_outliers", options.gps_outliers.skip,
+                 "1: keep every GPS prior (no outlier search after the first global BA)")
+      ->capture_default_str();
+  app.add_option("--DeepAAT.gps_outlier_mad_factor", options.gps_outliers.mad_factor,
+                 "GPS outlier: residual > median + this x 1.4826 x MAD of the block's residuals")
+      ->capture_default_str();
+  app.add_option("--DeepAAT.gps_outlier_min_threshold", options.gps_outliers.min_threshold_m,
+                 "GPS outlier: m; the threshold's floor")->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

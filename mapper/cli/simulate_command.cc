@@ -14,7 +14,7 @@ namespace deepaat {
 
 int RunSimulate(int argc, char** argv) {
   CLI::App app("Simulate a UAV survey: DIR/database.db (COLMAP 3.8), DIR/reference/ (truth, "
-               "ENU), DIR/labels.txt, DIR/gps.txt, DIR/flight_plan.png",
+               "ENU), DIR/labels.txt, DIR/gps.txt, DIR/gps_outliers.txt, DIR/flight_plan.png",
                "deepaat simulate");
   SimulationOptions options;
   options.verbose = true;
@@ -83,6 +83,14 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--Gps.rtk", gps.rtk)->capture_default_str();
   app.add_option("--Gps.rtk_horizontal_m", gps.rtk_horizontal_m)->capture_default_str();
   app.add_option("--Gps.rtk_vertical_m", gps.rtk_vertical_m)->capture_default_str();
+  app.add_option("--Gps.start_offset_images", gps.start_offset_images,
+                 "the first N images' GPS moved by --Gps.start_offset_m (unsettled fix)")
+      ->capture_default_str();
+  app.add_option("--Gps.start_offset_m", gps.start_offset_m)->capture_default_str();
+  app.add_option("--Gps.spike_fraction", gps.spike_fraction,
+                 "share of the other images whose GPS is moved by --Gps.spike_m (multipath)")
+      ->capture_default_str();
+  app.add_option("--Gps.spike_m", gps.spike_m)->capture_default_str();
   app.add_option("--Gps.origin_latitude_deg", gps.origin_latitude_deg)->capture_default_str();
   app.add_option("--Gps.origin_longitude_deg", gps.origin_longitude_deg)->capture_default_str();
   app.add_option("--Gps.origin_altitude_m", gps.origin_altitude_m)->capture_default_str();

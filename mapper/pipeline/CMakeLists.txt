@@ -7,6 +7,8 @@ add_library(deepaat_pipeline
   network_pose_initializer.cc
   initial_reconstruction.cc
   image_checks.cc
+  resection.cc
+  gps_outliers.cc
   point_colors.cc
   model_output.cc
   mapper.cc

@@ -1,5 +1,7 @@
 #include "mapper/pipeline/image_checks.h"
 
+#include <Eigen/Eigenvalues>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <unordered_map>
@@ -8,31 +10,68 @@
 namespace deepaat {
 namespace {
 
-// Per image: number of observations and their summed pixel error.
+// Per image: number of observations, their summed pixel error and the
+// moments of their pixel positions.
 struct ImageResiduals {
   size_t num_observations = 0;
   double sum_error_px = 0.0;
+  Eigen::Vector2d sum_xy = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d sum_xy_xy = Eigen::Matrix2d::Zero();
+
+  // Standard deviation of the pixel positions along their weaker axis.
+  double MinorSpreadPx() const {
+    if (num_observations < 2) return 0.0;
+    const double n = static_cast<double>(num_observations);
+    const Eigen::Vector2d mean = sum_xy / n;
+    const Eigen::Matrix2d covariance = sum_xy_xy / n - mean * mean.transpose();
+    return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(covariance)
+                                       .eigenvalues()
+                                       .minCoeff()));
+  }
 };
 
 std::unordered_map<uint32_t, ImageResiduals> ComputeImageResiduals(const SparseModel& model) {
   std::unordered_map<uint32_t, ImageResiduals> residuals;
+  const ReprojectionErrors reprojection(model);
   for (const ModelPoint3D& point : model.points3D) {
     for (const TrackElement& element : point.track) {
       const ModelImage* image = model.FindImage(element.image_id);
       if (image == nullptr) continue;
-      const Camera* camera = model.FindCamera(image->camera_id);
-      const Eigen::Vector3d xc = image->Rotation() * point.xyz + image->tvec;
+      const Eigen::Vector2d& xy = image->points2D[element.point2D_idx].xy;
       ImageResiduals& r = residuals[element.image_id];
       ++r.num_observations;
-      if (xc.z() <= 0) {
-        r.sum_error_px += 1e6;  // behind the camera: fails any threshold
-        continue;
-      }
-      const Eigen::Vector2d projected = camera->CamToImage(xc.hnormalized());
-      r.sum_error_px += (projected - image->points2D[element.point2D_idx].xy).norm();
+      // Behind the camera counts as infinitely wrong (fails any threshold).
+      r.sum_error_px += std::sqrt(reprojection.Squared(element, point.point3D_id, point.xyz));
+      r.sum_xy += xy;
+      r.sum_xy_xy += xy * xy.transpose();
     }
   }
   return residuals;
+}
+
+// Per model image: false when its verified pairs contradict its rotation
+// (RotationsSupportedByPairs); images without judged pairs pass.
+std::unordered_map<uint32_t, bool> RotationsSupported(const ImageCheckOptions& options,
+                                                      const Scene& scene,
+                                                      const SparseModel& model) {
+  std::unordered_map<uint32_t, bool> supported;
+  if (options.max_pair_rotation_disagreement_deg <= 0) return supported;
+  std::vector<uint32_t> images;  // scene indices of the model's images
+  std::vector<Eigen::Matrix3d> rotations;
+  for (size_t i = 0; i < scene.images.size(); ++i) {
+    const ModelImage* image = model.FindImage(scene.images[i].image_id);
+    if (image == nullptr) continue;
+    images.push_back(static_cast<uint32_t>(i));
+    rotations.push_back(image->Rotation());
+  }
+  RotationAveragingOptions pairs = options.pairs;
+  pairs.num_threads = options.num_threads;
+  const std::vector<RelativePose> edges =
+      EstimateClusterRelativePoses(scene, BuildImageTrackIndex(scene), images, pairs);
+  const std::vector<bool> ok =
+      RotationsSupportedByPairs(edges, rotations, options.max_pair_rotation_disagreement_deg);
+  for (size_t k = 0; k < images.size(); ++k) supported[scene.images[images[k]].image_id] = ok[k];
+  return supported;
 }
 
 }  // namespace
@@ -66,29 +105,34 @@ void RemoveImages(const std::vector<uint32_t>& image_ids, SparseModel* model) {
   model->RebuildIndex();
 }
 
-std::vector<ImageCheckResult> CheckImages(const ImageCheckOptions& options, const GpsPriors* gps,
+std::vector<ImageCheckResult> CheckImages(const ImageCheckOptions& options, const Scene& scene,
                                           const std::vector<std::vector<uint32_t>>& cluster_image_ids,
                                           SparseModel* model) {
+  model->RebuildIndex();
   const auto residuals = ComputeImageResiduals(*model);
+  const auto supported = RotationsSupported(options, scene, *model);
   std::vector<ImageCheckResult> failed;
   std::vector<uint32_t> failed_ids;
   for (const ModelImage& image : model->images) {
     const auto it = residuals.find(image.image_id);
     const ImageResiduals r = it == residuals.end() ? ImageResiduals() : it->second;
+    const Camera* camera = model->FindCamera(image.camera_id);
+    const double min_spread_px =
+        options.min_observation_spread * std::max(camera->width, camera->height);
+    const auto pairs = supported.find(image.image_id);
     std::ostringstream reason;
+    reason.precision(3);
     if (r.num_observations < size_t(options.min_num_observations)) {
       reason << r.num_observations << " observations < " << options.min_num_observations;
+    } else if (r.MinorSpreadPx() < min_spread_px) {
+      reason << "observations spread " << r.MinorSpreadPx() << " px < " << min_spread_px
+             << " px: they do not determine its pose";
     } else if (r.sum_error_px / r.num_observations > options.max_mean_reproj_error_px) {
       reason << "mean reprojection error " << r.sum_error_px / r.num_observations << " px > "
              << options.max_mean_reproj_error_px;
-    } else if (gps != nullptr && options.max_gps_distance_m > 0) {
-      const auto prior = gps->find(image.image_id);
-      if (prior != gps->end()) {
-        const double distance = (image.ProjectionCenter() - prior->second).norm();
-        if (distance > options.max_gps_distance_m) {
-          reason << "centre " << distance << " m from its GPS > " << options.max_gps_distance_m;
-        }
-      }
+    } else if (pairs != supported.end() && !pairs->second) {
+      reason << "rotation contradicted by most of its verified pairs (> "
+             << options.max_pair_rotation_disagreement_deg << " deg)";
     }
     if (reason.str().empty()) continue;
     failed.push_back({image.name, reason.str()});

@@ -1,21 +1,37 @@
 #pragma once
-// "No silent garbage": after the global BA every image is checked (enough
-// 3D observations, low reprojection error, close to its GPS). An image that
-// fails is removed from the model -- left unregistered rather than placed
-// wrongly -- with a log line saying which and why; points left with fewer
-// than two observations go with it. Clusters are summarised likewise.
+// "No silent garbage": after the global BA every image is judged on its own
+// evidence -- enough inlier observations, spread over the image so that
+// they determine a pose, a low mean reprojection error, and a rotation its
+// verified pairs do not contradict. Never on its GPS: a wrong fix is found
+// and named by gps_outliers.h, and the image is placed by its
+// observations. An image that fails is removed from the model -- left
+// unregistered rather than placed wrongly -- with a log line saying which
+// and why; points left with fewer than two observations go with it.
+// Clusters are summarised likewise.
 #include <string>
 #include <vector>
 
 #include "colmap_ext/model.h"
-#include "mapper/sfm/bundle_adjustment.h"
+#include "mapper/pipeline/rotation_averaging.h"
+#include "mapper/scene/scene.h"
 
 namespace deepaat {
 
 struct ImageCheckOptions {
-  int min_num_observations = 15;         // 2D points with a 3D point
+  int min_num_observations = 15;          // 2D points with a 3D point
+  // The observations' spread: the standard deviation of their pixel
+  // positions along the weaker axis, as a fraction of the image's larger
+  // side. Points on a line (or in one corner) leave a pose free to turn.
+  double min_observation_spread = 0.05;
   double max_mean_reproj_error_px = 2.0;  // over the image's observations
-  double max_gps_distance_m = 30.0;       // |centre - GPS|; <= 0: off
+  // Rotation of an image against its strongest verified pairs (their
+  // essential matrices or homographies): it fails when most of them, and
+  // at least two, disagree by more than this (<= 0: off). Matcher
+  // geometries through the prior focal length agree with correct poses to
+  // about a degree on the shared sets.
+  double max_pair_rotation_disagreement_deg = 5.0;
+  RotationAveragingOptions pairs;  // which pairs, and how their poses are estimated
+  int num_threads = -1;
 };
 
 struct ImageCheckResult {
@@ -26,7 +42,7 @@ struct ImageCheckResult {
 // Removes failing images from `model`; returns them in model order.
 // `clusters` (scene image ids per cluster; may be empty) gets one summary
 // line per cluster that lost images.
-std::vector<ImageCheckResult> CheckImages(const ImageCheckOptions& options, const GpsPriors* gps,
+std::vector<ImageCheckResult> CheckImages(const ImageCheckOptions& options, const Scene& scene,
                                           const std::vector<std::vector<uint32_t>>& cluster_image_ids,
                                           SparseModel* model);
 

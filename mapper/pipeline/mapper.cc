@@ -92,6 +92,8 @@ MapperOptions::MapperOptions() {
 }
 
 void MapperOptions::Propagate(double gps_prior_sigma_m) {
+  checks.num_threads = num_threads;
+  checks.pairs = pose_init.rotation_averaging;
   initial.triangulation.num_threads = num_threads;
   initial.bundle_adjustment.num_threads = num_threads;
   refinement.triangulation.num_threads = num_threads;
@@ -191,7 +193,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
     Log(line);
   }
 
-  const GpsPriors gps = CollectGpsPriors(scene);
+  GpsPriors gps = CollectGpsPriors(scene);  // less the outliers the images find
   const GpsPriors* gps_prior = options.use_gps_prior ? &gps : nullptr;
   const bool adjust = options.mode == MapperMode::kMapper;
   Log(adjust ? "Triangulation and coarse bundle adjustment" : "Triangulation (no BA)");
@@ -217,12 +219,25 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
                   refined.num_filtered_observations, refined.num_filtered_points,
                   refined.num_retriangulated_points);
     Log(line);
+    if (gps_prior != nullptr) {
+      const GpsOutlierSummary outliers =
+          RemoveGpsOutliers(options.gps_outliers, refinement, scene,
+                            options.readmit_outliers ? nullptr : &initial.keep, &gps, &model);
+      report.gps_outliers = outliers.outliers;
+      report.adjustments.insert(report.adjustments.end(), outliers.adjustments.begin(),
+                                outliers.adjustments.end());
+      const GpsResidualJudgement& last = outliers.last_round;
+      std::snprintf(line, sizeof(line),
+                    "  %zu GPS outliers (GPS vs resected centres: median %.2f m, MAD %.2f m, "
+                    "threshold %.1f m)",
+                    outliers.outliers.size(), last.median_m, last.mad_m, last.threshold_m);
+      Log(line);
+    }
     time.ba_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - ba_start).count();
 
     StageTimer timer(&time.checks_s);
     Log("Checking images");
-    report.failed_images =
-        CheckImages(options.checks, gps_prior, ToImageIds(scene, clusters), &model);
+    report.failed_images = CheckImages(options.checks, scene, ToImageIds(scene, clusters), &model);
     Log("  " + std::to_string(report.failed_images.size()) + " images failed the checks");
   } else {
     model.UpdatePointErrors();
@@ -283,6 +298,13 @@ std::string FormatMapperReport(const MapperReport& report) {
                 points, observations, points ? double(observations) / points : 0.0,
                 points ? error_sum / points : 0.0);
   out << line;
+  out << "  GPS outliers: " << report.gps_outliers.size();
+  for (size_t k = 0; k < report.gps_outliers.size(); ++k) {
+    std::snprintf(line, sizeof(line), "%s%s %.1f m", k == 0 ? " (" : ", ",
+                  report.gps_outliers[k].image_name.c_str(), report.gps_outliers[k].residual_m);
+    out << line;
+  }
+  out << (report.gps_outliers.empty() ? "\n" : ")\n");
   return out.str();
 }
 

@@ -6,6 +6,8 @@
 //   -> drop predicted outliers, triangulate every track, coarse BA rounds
 //                                          initial_reconstruction.h
 //   -> one global BA (+ filter, re-triangulate, adjust)  mapper/sfm/bundle_adjustment.h
+//   -> GPS outliers found from the images, re-placed, adjusted again
+//                                          gps_outliers.h
 //   -> per-image checks                    image_checks.h
 //   -> colours, one model per component    point_colors.h, model_output.h
 // `deepaat predict` runs the same chain up to the initial triangulation
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "mapper/pipeline/clustering.h"
+#include "mapper/pipeline/gps_outliers.h"
 #include "mapper/pipeline/image_checks.h"
 #include "mapper/pipeline/initial_reconstruction.h"
 #include "mapper/pipeline/model_output.h"
@@ -36,6 +39,7 @@ struct MapperOptions {
   PoseInitOptions pose_init;
   InitialReconstructionOptions initial;
   GlobalRefinementOptions refinement;
+  GpsOutlierOptions gps_outliers;
   ImageCheckOptions checks;
   ModelOutputOptions output;
   bool use_gps_prior = true;  // GPS prior on camera centres in every BA
@@ -72,6 +76,7 @@ struct MapperReport {
   size_t num_components = 0;
   size_t num_clusters = 0;
   std::vector<ImageCheckResult> failed_images;
+  std::vector<GpsOutlier> gps_outliers;  // priors the images contradicted (dropped)
   std::vector<SparseModel> models;  // as written: OUT/0, OUT/1, ...
   std::vector<std::string> model_paths;
   MapperTimings timings;

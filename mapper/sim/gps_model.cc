@@ -1,6 +1,8 @@
 #include "mapper/sim/gps_model.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "mapper/sim/random.h"
 
@@ -41,6 +43,46 @@ std::vector<Eigen::Vector3d> SimulateGps(const std::vector<Eigen::Vector3d>& tru
     gps[i] = true_centers[i] + error;
   }
   return gps;
+}
+
+namespace {
+
+Eigen::Vector3d HorizontalOffset(double length_m, std::mt19937_64& rng) {
+  const double azimuth = Uniform(rng, 0.0, 2.0 * M_PI);
+  return length_m * Eigen::Vector3d(std::sin(azimuth), std::cos(azimuth), 0.0);
+}
+
+}  // namespace
+
+const char* GpsOutlierKindName(GpsOutlierKind kind) {
+  switch (kind) {
+    case GpsOutlierKind::kStartOffset:
+      return "start";
+    case GpsOutlierKind::kSpike:
+      return "spike";
+    case GpsOutlierKind::kNone:
+      break;
+  }
+  return "none";
+}
+
+std::vector<GpsOutlierOffset> SimulateGpsOutliers(size_t num_images, const GpsOptions& options,
+                                                  std::mt19937_64& rng) {
+  std::vector<GpsOutlierOffset> outliers(num_images);
+  const size_t num_start = std::min<size_t>(num_images, options.start_offset_images);
+  const Eigen::Vector3d start = HorizontalOffset(options.start_offset_m, rng);
+  for (size_t i = 0; i < num_start; ++i) outliers[i] = {GpsOutlierKind::kStartOffset, start};
+  // Spikes on a random subset of the remaining images, exactly the fraction
+  // asked for (rounded).
+  std::vector<size_t> others(num_images - num_start);
+  std::iota(others.begin(), others.end(), num_start);
+  std::shuffle(others.begin(), others.end(), rng);
+  const size_t num_spikes =
+      std::min(others.size(), static_cast<size_t>(std::lround(options.spike_fraction * num_images)));
+  for (size_t k = 0; k < num_spikes; ++k) {
+    outliers[others[k]] = {GpsOutlierKind::kSpike, HorizontalOffset(options.spike_m, rng)};
+  }
+  return outliers;
 }
 
 }  // namespace deepaat::sim

@@ -4,6 +4,7 @@
 // or white centimetre noise (RTK).
 #include <Eigen/Core>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "mapper/sim/simulation_options.h"
@@ -16,5 +17,20 @@ std::vector<Eigen::Vector3d> SimulateGps(const std::vector<Eigen::Vector3d>& tru
                                          const std::vector<double>& times_s,
                                          const std::vector<int>& flights,
                                          const GpsOptions& options, std::mt19937_64& rng);
+
+enum class GpsOutlierKind { kNone, kStartOffset, kSpike };
+const char* GpsOutlierKindName(GpsOutlierKind kind);  // "none", "start", "spike"
+
+struct GpsOutlierOffset {
+  GpsOutlierKind kind = GpsOutlierKind::kNone;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // added to the measured position
+};
+
+// Per image (capture order) the outlier offset that GpsOptions'
+// start_offset_* and spike_* ask for; kNone for the others. Drawn from its
+// own stream, so the outliers change no other part of a survey but the
+// pairs the spatial matcher picks from the moved positions.
+std::vector<GpsOutlierOffset> SimulateGpsOutliers(size_t num_images, const GpsOptions& options,
+                                                  std::mt19937_64& rng);
 
 }  // namespace deepaat::sim

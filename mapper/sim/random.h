@@ -33,6 +33,7 @@ enum class RngStream : uint64_t {
   kDescriptorPrototype,
   kDescriptorNoise,
   kClutterPrototype,
+  kGpsOutliers,
 };
 
 inline std::mt19937_64 MakeRng(uint64_t seed, RngStream stream, uint64_t index = 0) {

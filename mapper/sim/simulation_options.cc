@@ -50,6 +50,9 @@ void SimulationOptions::Validate() const {
   Check(gps.bias_horizontal_m >= 0 && gps.bias_vertical_m >= 0 && gps.noise_horizontal_m >= 0 &&
             gps.noise_vertical_m >= 0 && gps.rtk_horizontal_m >= 0 && gps.rtk_vertical_m >= 0,
         "--Gps.* errors", ">= 0");
+  Check(gps.start_offset_images >= 0, "--Gps.start_offset_images", ">= 0");
+  Check(gps.start_offset_m >= 0 && gps.spike_m >= 0, "--Gps.start_offset_m/spike_m", ">= 0");
+  Check(gps.spike_fraction >= 0 && gps.spike_fraction <= 1, "--Gps.spike_fraction", "in [0, 1]");
   Check(gps.correlation_time_s > 0, "--Gps.correlation_time_s", "> 0");
   Check(gps.origin_latitude_deg > -90 && gps.origin_latitude_deg < 90, "--Gps.origin_latitude_deg",
         "in (-90, 90)");

@@ -83,6 +83,16 @@ struct GpsOptions {
   bool rtk = false;
   double rtk_horizontal_m = 0.02;
   double rtk_vertical_m = 0.03;
+  // Per-image outliers on top of that error (gps_outliers.txt holds the
+  // truth): a fix that had not settled when the survey started (the first
+  // start_offset_images images all moved by start_offset_m in one random
+  // horizontal direction), and multipath spikes (spike_fraction of the
+  // other images, each moved by spike_m in its own random horizontal
+  // direction). 0: none.
+  int start_offset_images = 0;
+  double start_offset_m = 50.0;
+  double spike_fraction = 0.0;
+  double spike_m = 50.0;
   // Geodetic origin of the local ENU frame (and of the terrain).
   double origin_latitude_deg = 47.3769;
   double origin_longitude_deg = 8.5417;

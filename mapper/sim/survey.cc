@@ -136,6 +136,9 @@ SimulatedSurvey SimulateSurvey(const SimulationOptions& options) {
   }
   std::mt19937_64 gps_rng = MakeRng(options.seed, RngStream::kGps);
   const std::vector<Eigen::Vector3d> gps = SimulateGps(centers, times, flights, options.gps, gps_rng);
+  std::mt19937_64 outlier_rng = MakeRng(options.seed, RngStream::kGpsOutliers);
+  const std::vector<GpsOutlierOffset> outliers =
+      SimulateGpsOutliers(plan.size(), options.gps, outlier_rng);
   survey.images.resize(plan.size());
   for (size_t i = 0; i < plan.size(); ++i) {
     SimulatedImage& image = survey.images[i];
@@ -145,7 +148,8 @@ SimulatedSurvey SimulateSurvey(const SimulationOptions& options) {
     image.name = name;
     image.plan = plan[i];
     image.pose = poses[i];
-    image.gps_enu = gps[i];
+    image.gps_outlier = outliers[i];
+    image.gps_enu = gps[i] + outliers[i].offset;
   }
   progress.Print(std::to_string(plan.size()) + " images in " +
                  std::to_string(plan.back().strip + 1) + " strips, " +

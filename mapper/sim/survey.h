@@ -14,6 +14,7 @@
 #include "colmap_ext/database.h"
 #include "mapper/scene/enu_frame.h"
 #include "mapper/sim/flight_plan.h"
+#include "mapper/sim/gps_model.h"
 #include "mapper/sim/simulation_options.h"
 #include "mapper/sim/terrain.h"
 
@@ -47,7 +48,8 @@ struct SimulatedImage {
   std::string name;
   PlannedImage plan;
   CameraPose pose;  // truth, world (ENU) -> camera
-  Eigen::Vector3d gps_enu = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gps_enu = Eigen::Vector3d::Zero();  // measured, outlier offset included
+  GpsOutlierOffset gps_outlier;
   std::vector<SimKeypoint> keypoints;
   std::vector<KeypointLabel> labels;  // per keypoint
 };

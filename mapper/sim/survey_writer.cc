@@ -155,6 +155,20 @@ void WriteGps(const SimulatedSurvey& survey, const std::string& path) {
   file.Close();
 }
 
+// The truth of the GPS outliers: one line per moved image.
+void WriteGpsOutliers(const SimulatedSurvey& survey, const std::string& path) {
+  TextFile file(path);
+  char line[256];
+  for (const SimulatedImage& image : survey.images) {
+    if (image.gps_outlier.kind == GpsOutlierKind::kNone) continue;
+    const Eigen::Vector3d& d = image.gps_outlier.offset;
+    const int n = std::snprintf(line, sizeof(line), "%s %s %.4f %.4f %.4f\n", image.name.c_str(),
+                                GpsOutlierKindName(image.gps_outlier.kind), d.x(), d.y(), d.z());
+    file.Write(line, n);
+  }
+  file.Close();
+}
+
 }  // namespace
 
 void WriteSurvey(const SimulatedSurvey& survey, const std::string& dir,
@@ -189,6 +203,7 @@ void WriteSurvey(const SimulatedSurvey& survey, const std::string& dir,
     }
     WriteLabels(survey, (temp / "labels.txt").string());
     WriteGps(survey, (temp / "gps.txt").string());
+    WriteGpsOutliers(survey, (temp / "gps_outliers.txt").string());
     if (options.write_plot) WriteFlightPlanImage(survey, (temp / "flight_plan.png").string());
     if (fs::exists(target)) fs::remove(target);  // the empty folder
     fs::rename(temp, target);

@@ -5,6 +5,8 @@
 //   DIR/reference/         ground-truth model (ENU) + origin.txt (its geodetic origin)
 //   DIR/labels.txt         image_id keypoint_index inlier(0|1), per matched keypoint
 //   DIR/gps.txt            image_name true_e true_n true_u gps_e gps_n gps_u
+//   DIR/gps_outliers.txt   image_name start|spike offset_e offset_n offset_u, per
+//                          image whose GPS was moved (GpsOptions); empty if none
 //   DIR/flight_plan.png    the flight over the terrain (optional)
 // Everything is written to a sibling temp folder that is renamed to DIR at
 // the end, so an interrupted run leaves no half-written output.

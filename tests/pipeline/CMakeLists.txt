@@ -1,8 +1,12 @@
 deepaat_add_test(pipeline_unit_test
-  SOURCES clustering_test.cc pipeline_stages_test.cc ../sfm/synthetic_scene.cc
+  SOURCES clustering_test.cc pipeline_stages_test.cc gps_outliers_test.cc ../sfm/synthetic_scene.cc
   LIBS deepaat_pipeline)
 # End-to-end tests run the `deepaat` binary (and the real `colmap`).
 deepaat_add_test(pipeline_mapper_test
   SOURCES mapper_integration_test.cc mapper_bad_input_test.cc real_data_test.cc
   LIBS deepaat_pipeline deepaat_sfm colmap_ext)
 add_dependencies(pipeline_mapper_test deepaat)
+deepaat_add_test(pipeline_gps_outlier_test
+  SOURCES gps_outlier_survey_test.cc
+  LIBS deepaat_pipeline deepaat_sfm colmap_ext)
+add_dependencies(pipeline_gps_outlier_test deepaat)

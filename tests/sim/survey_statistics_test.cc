@@ -160,6 +160,39 @@ TEST(SurveyStatistics, RtkGpsIsCentimetreLevel) {
   EXPECT_LT(stats.max_norm, 0.2);
 }
 
+TEST(SurveyStatistics, GpsOutliersAreTheFlightStartAndTheSpikesAsked) {
+  GpsOptions options;
+  options.start_offset_images = 4;
+  options.start_offset_m = 35.0;
+  options.spike_fraction = 0.1;
+  options.spike_m = 80.0;
+  std::mt19937_64 rng(9);
+  const std::vector<sim::GpsOutlierOffset> outliers = sim::SimulateGpsOutliers(60, options, rng);
+  ASSERT_EQ(outliers.size(), 60u);
+  size_t spikes = 0;
+  for (size_t i = 0; i < outliers.size(); ++i) {
+    const sim::GpsOutlierOffset& outlier = outliers[i];
+    EXPECT_EQ(outlier.offset.z(), 0.0);  // horizontal
+    if (i < 4) {
+      EXPECT_EQ(outlier.kind, sim::GpsOutlierKind::kStartOffset);
+      EXPECT_NEAR(outlier.offset.norm(), 35.0, 1e-9);
+      EXPECT_EQ(outlier.offset, outliers[0].offset);  // one direction for the start
+    } else if (outlier.kind == sim::GpsOutlierKind::kSpike) {
+      EXPECT_NEAR(outlier.offset.norm(), 80.0, 1e-9);
+      ++spikes;
+    } else {
+      EXPECT_EQ(outlier.kind, sim::GpsOutlierKind::kNone);
+      EXPECT_EQ(outlier.offset, Eigen::Vector3d::Zero());
+    }
+  }
+  EXPECT_EQ(spikes, 6u);  // round(0.1 x 60)
+  // Off by default: no outlier at all.
+  const auto none = sim::SimulateGpsOutliers(60, GpsOptions(), rng);
+  EXPECT_TRUE(std::all_of(none.begin(), none.end(), [](const sim::GpsOutlierOffset& o) {
+    return o.kind == sim::GpsOutlierKind::kNone;
+  }));
+}
+
 TEST(SurveyStatistics, SurveyGpsDiffersFromTruthByMetres) {
   const SimulatedSurvey& survey = test::DefaultSurvey();
   double sum = 0.0;

@@ -159,7 +159,8 @@ TEST(SimulateCommand, WritesASurveyAndRefusesToOverwriteIt) {
                               "--Flight.altitude_agl_m 80 --Gps.rtk 1";
   const test::CommandResult first = test::RunCommand(command);
   ASSERT_EQ(first.exit_code, 0) << first.output;
-  for (const char* file : {"database.db", "labels.txt", "gps.txt", "flight_plan.png",
+  for (const char* file : {"database.db", "labels.txt", "gps.txt", "gps_outliers.txt",
+                           "flight_plan.png",
                            "reference/cameras.bin", "reference/images.bin",
                            "reference/points3D.bin", "reference/origin.txt"}) {
     EXPECT_TRUE(fs::exists(temp.path() / "s" / file)) << file;

@@ -1,0 +1,44 @@
+#pragma once
+// Absolute pose of one image from its 2D-3D correspondences (RANSAC P3P,
+// then Levenberg-Marquardt on the inliers; OpenCV's solvePnPRansac and
+// solvePnPRefineLM): where an image's own observations put it, whatever
+// its current pose or its GPS.
+#include <Eigen/Core>
+#include <vector>
+
+#include "colmap_ext/camera_models.h"
+#include "colmap_ext/model.h"
+#include "mapper/scene/scene.h"
+
+namespace deepaat {
+
+struct ResectionOptions {
+  double max_error_px = 4.0;  // inlier threshold (the global refinement's filter)
+  int min_num_inliers = 30;   // fewer: the pose is not determined
+  int max_num_trials = 1000;
+  double confidence = 0.999;
+};
+
+struct Resection {
+  bool success = false;  // >= min_num_inliers inliers
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // world -> camera
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  size_t num_correspondences = 0;
+  size_t num_inliers = 0;
+  Eigen::Vector3d Center() const { return -R.transpose() * t; }
+};
+
+// Pose of a `camera` seeing world points `points` at `pixels`.
+Resection ResectCamera(const Camera& camera, const std::vector<Eigen::Vector2d>& pixels,
+                       const std::vector<Eigen::Vector3d>& points,
+                       const ResectionOptions& options);
+
+// Resects scene image `image_index` from the model points of the tracks it
+// is in (`image_tracks` as BuildImageTrackIndex; point id = track index + 1,
+// as TriangulateScene makes), whether or not the model kept its own
+// observation of them, through the model's (adjusted) camera.
+Resection ResectSceneImage(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+                           const SparseModel& model, uint32_t image_index,
+                           const ResectionOptions& options);
+
+}  // namespace deepaat
