@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <unordered_map>
 
-#include "mapper/pipeline/rotation_averaging.h"
+#include "mapper/pipeline/relative_pose.h"
 #include "mapper/sfm/parallel.h"
 #include "mapper/sfm/similarity_alignment.h"
 

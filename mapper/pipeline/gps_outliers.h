@@ -18,7 +18,7 @@
 
 #include "mapper/pipeline/resection.h"
 #include "mapper/scene/scene.h"
-#include "mapper/sfm/bundle_adjustment.h"
+#include "mapper/sfm/global_refinement.h"
 #include "mapper/sfm/similarity_alignment.h"
 
 namespace deepaat {

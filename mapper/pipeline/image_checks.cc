@@ -7,6 +7,8 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "mapper/pipeline/rotation_guard.h"
+
 namespace deepaat {
 namespace {
 
@@ -64,7 +66,7 @@ std::unordered_map<uint32_t, bool> RotationsSupported(const ImageCheckOptions& o
     images.push_back(static_cast<uint32_t>(i));
     rotations.push_back(image->Rotation());
   }
-  RotationAveragingOptions pairs = options.pairs;
+  RelativePoseOptions pairs = options.pairs;
   pairs.num_threads = options.num_threads;
   const std::vector<RelativePose> edges =
       EstimateClusterRelativePoses(scene, BuildImageTrackIndex(scene), images, pairs);

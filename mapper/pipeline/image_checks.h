@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "colmap_ext/model.h"
-#include "mapper/pipeline/rotation_averaging.h"
+#include "mapper/pipeline/relative_pose.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {
@@ -30,7 +30,7 @@ struct ImageCheckOptions {
   // geometries through the prior focal length agree with correct poses to
   // about a degree on the shared sets.
   double max_pair_rotation_disagreement_deg = 5.0;
-  RotationAveragingOptions pairs;  // which pairs, and how their poses are estimated
+  RelativePoseOptions pairs;  // which pairs, and how their poses are estimated
   int num_threads = -1;
 };
 

@@ -93,7 +93,7 @@ MapperOptions::MapperOptions() {
 
 void MapperOptions::Propagate(double gps_prior_sigma_m) {
   checks.num_threads = num_threads;
-  checks.pairs = pose_init.rotation_averaging;
+  checks.pairs = pose_init.rotation_averaging.relative_pose;
   initial.triangulation.num_threads = num_threads;
   initial.bundle_adjustment.num_threads = num_threads;
   refinement.triangulation.num_threads = num_threads;
