@@ -220,6 +220,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
                   refined.num_retriangulated_points);
     Log(line);
     if (gps_prior != nullptr) {
+      const auto outliers_start = std::chrono::steady_clock::now();
       const GpsOutlierSummary outliers =
           RemoveGpsOutliers(options.gps_outliers, refinement, scene,
                             options.readmit_outliers ? nullptr : &initial.keep, &gps, &model);
@@ -229,8 +230,11 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
       const GpsResidualJudgement& last = outliers.last_round;
       std::snprintf(line, sizeof(line),
                     "  %zu GPS outliers (GPS vs resected centres: median %.2f m, MAD %.2f m, "
-                    "threshold %.1f m)",
-                    outliers.outliers.size(), last.median_m, last.mad_m, last.threshold_m);
+                    "threshold %.1f m; %.2f s)",
+                    outliers.outliers.size(), last.median_m, last.mad_m, last.threshold_m,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                  outliers_start)
+                        .count());
       Log(line);
     }
     time.ba_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - ba_start).count();

@@ -80,6 +80,16 @@ Resection ResectSceneImage(const Scene& scene, const std::vector<std::vector<uin
   }
   // The model's camera: the adjustment refined the database's prior one.
   const Camera* camera = model.FindCamera(image.camera_id);
+  const size_t cap = options.max_num_correspondences;
+  if (options.max_num_correspondences > 0 && points.size() > cap) {
+    for (size_t k = 0; k < cap; ++k) {
+      const size_t from = k * points.size() / cap;
+      pixels[k] = pixels[from];
+      points[k] = points[from];
+    }
+    pixels.resize(cap);
+    points.resize(cap);
+  }
   return ResectCamera(camera != nullptr ? *camera : scene.CameraOf(image), pixels, points,
                       options);
 }

@@ -16,6 +16,10 @@ struct ResectionOptions {
   double max_error_px = 4.0;  // inlier threshold (the global refinement's filter)
   int min_num_inliers = 30;   // fewer: the pose is not determined
   int max_num_trials = 1000;
+  // At most this many correspondences, evenly spaced over the image's
+  // tracks (<= 0: all): a pose to judge a GPS fix by, or to restart an
+  // adjustment from, needs no more, and RANSAC's cost grows with them.
+  int max_num_correspondences = 300;
   double confidence = 0.999;
 };
 
