@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "mapper/pipeline/mapper_report.h"
 #include "mapper/pipeline/resection.h"
 #include "mapper/scene/scene.h"
 #include "mapper/sfm/global_refinement.h"
@@ -42,10 +43,8 @@ struct GpsOutlierOptions {
   ResectionOptions resection;
 };
 
-struct GpsOutlier {
-  std::string image_name;
-  double residual_m = 0.0;  // |GPS - observation-placed centre| after the similarity
-};
+// GpsOutlier (mapper_report.h): residual_m = |GPS - observation-placed
+// centre| after the similarity.
 
 // One round's judgement of the block's residuals.
 struct GpsResidualJudgement {
