@@ -166,6 +166,31 @@ void SettleImageOutcomes(const std::vector<SparseModel>& models,
   }
 }
 
+// After the first global refinement: the priors the images contradict are
+// dropped from `gps`, their images re-placed and the model refined again
+// (gps_outliers.h); the outliers go into the report.
+void RemoveGpsOutliersOf(const MapperOptions& options, const Scene& scene,
+                         const InitialPoses& initial, GpsPriors* gps, MapperReport* report,
+                         SparseModel* model) {
+  StageTimer timer(&report->timings.ba_s);
+  GlobalRefinementOptions refinement = options.refinement;
+  refinement.log_adjustments = true;
+  const GpsOutlierSummary outliers =
+      RemoveGpsOutliers(options.gps_outliers, refinement, scene,
+                        options.readmit_outliers ? nullptr : &initial.keep, gps, model);
+  report->gps_outliers = outliers.outliers;
+  report->adjustments.insert(report->adjustments.end(), outliers.adjustments.begin(),
+                             outliers.adjustments.end());
+  const GpsResidualJudgement& last = outliers.last_round;
+  char line[200];
+  std::snprintf(line, sizeof(line),
+                "  %zu GPS outliers (GPS vs resected centres: median %.2f m, MAD %.2f m, "
+                "threshold %.1f m; %.2f s)",
+                outliers.outliers.size(), last.median_m, last.mad_m, last.threshold_m,
+                timer.Seconds());
+  Log(line);
+}
+
 }  // namespace
 
 MapperOptions::MapperOptions() {
@@ -178,6 +203,8 @@ MapperOptions::MapperOptions() {
 }
 
 void MapperOptions::Propagate(double gps_prior_sigma_m) {
+  checks.num_threads = num_threads;
+  checks.pairs = pose_init.rotation_averaging.relative_pose;
   initial.triangulation.num_threads = num_threads;
   initial.bundle_adjustment.num_threads = num_threads;
   refinement.triangulation.num_threads = num_threads;
@@ -251,7 +278,7 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
                                 const std::vector<std::vector<uint32_t>>& clusters,
                                 MapperReport* report) const {
   MapperTimings& time = report->timings;
-  const GpsPriors gps = CollectGpsPriors(scene);
+  GpsPriors gps = CollectGpsPriors(scene);  // less the outliers the images find
   const GpsPriors* gps_prior = options_.use_gps_prior ? &gps : nullptr;
   const bool adjust = options_.mode == MapperMode::kMapper;
   Log(adjust ? "Triangulation and coarse bundle adjustment" : "Triangulation (no BA)");
@@ -266,11 +293,14 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
     return model;
   }
   RefineModel(scene, initial, gps_prior, report, &model);
+  if (gps_prior != nullptr) {
+    RemoveGpsOutliersOf(options_, scene, initial, &gps, report, &model);
+  }
 
   StageTimer timer(&time.checks_s);
   Log("Checking images");
   const std::vector<ImageCheckResult> failed =
-      CheckImages(options_.checks, gps_prior, ToImageIds(scene, clusters), &model);
+      CheckImages(options_.checks, scene, ToImageIds(scene, clusters), &model);
   Log("  " + std::to_string(failed.size()) + " images failed the checks");
   std::unordered_map<std::string, std::string> reason_of;
   for (const ImageCheckResult& image : failed) reason_of[image.name] = image.reason;

@@ -7,6 +7,8 @@
 //   -> drop predicted outliers, triangulate every track, coarse BA rounds
 //                                          initial_reconstruction.h
 //   -> one global BA (+ filter, re-triangulate, adjust)  mapper/sfm/global_refinement.h
+//   -> GPS outliers found from the images, re-placed, adjusted again
+//                                          gps_outliers.h
 //   -> per-image checks                    image_checks.h
 //   -> one model per component             model_output.h
 // The caller reads the database, colours the points and writes the models
@@ -17,6 +19,7 @@
 #include <vector>
 
 #include "mapper/pipeline/clustering.h"
+#include "mapper/pipeline/gps_outliers.h"
 #include "mapper/pipeline/image_checks.h"
 #include "mapper/pipeline/initial_reconstruction.h"
 #include "mapper/pipeline/mapper_report.h"
@@ -40,6 +43,7 @@ struct MapperOptions {
   PoseInitOptions pose_init;
   InitialReconstructionOptions initial;
   GlobalRefinementOptions refinement;
+  GpsOutlierOptions gps_outliers;
   ImageCheckOptions checks;
   ModelOutputOptions output;
   bool use_gps_prior = true;  // GPS prior on camera centres in every BA

@@ -136,6 +136,13 @@ std::string FormatMapperReport(const MapperReport& report) {
                 total.num_points, total.num_observations, total.mean_track_length,
                 total.mean_reprojection_error_px);
   out << line;
+  out << "  GPS outliers: " << report.gps_outliers.size();
+  for (size_t k = 0; k < report.gps_outliers.size(); ++k) {
+    std::snprintf(line, sizeof(line), "%s%s %.1f m", k == 0 ? " (" : ", ",
+                  report.gps_outliers[k].image_name.c_str(), report.gps_outliers[k].residual_m);
+    out << line;
+  }
+  out << (report.gps_outliers.empty() ? "\n" : ")\n");
   return out.str();
 }
 

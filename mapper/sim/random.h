@@ -34,6 +34,7 @@ enum class RngStream : uint64_t {
   kDescriptorNoise,
   kClutterPrototype,
   kRender,
+  kGpsOutliers,
 };
 
 inline std::mt19937_64 MakeRng(uint64_t seed, RngStream stream, uint64_t index = 0) {
