@@ -1,8 +1,10 @@
 add_library(colmap_ext
   camera_models.cc
   database.cc
+  database_sensors.cc
   database_writer.cc
   model.cc
   model_io.cc
+  rigs_frames_io.cc
 )
 target_link_libraries(colmap_ext PUBLIC Eigen3::Eigen SQLite::SQLite3)

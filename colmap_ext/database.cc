@@ -92,6 +92,26 @@ Eigen::Matrix3d ReadMatrix3Blob(const Statement& stmt, int col, const std::strin
   return matrix;
 }
 
+// Rows of frame_data and pose_priors for images that are not in the images
+// table: references to missing rows (the image ids are sorted).
+void CheckAllReferenced(const std::string& path, const std::vector<DatabaseImage>& images,
+                        const std::map<uint32_t, Database::CameraFrame>& camera_frames,
+                        const std::map<uint32_t, PositionPrior>& unused_priors) {
+  if (!unused_priors.empty()) {
+    throw Error(path + ": table pose_priors: a prior for image (data) id " +
+                std::to_string(unused_priors.begin()->first) + ", which is not in images");
+  }
+  if (camera_frames.size() == images.size()) return;  // each image has its row
+  std::set<uint32_t> image_ids;
+  for (const DatabaseImage& image : images) image_ids.insert(image.image_id);
+  for (const auto& [data_id, frame] : camera_frames) {
+    if (image_ids.count(data_id)) continue;
+    throw Error(path + ": table frame_data: frame " + std::to_string(frame.frame_id) +
+                " names image (data) id " + std::to_string(data_id) +
+                " of camera " + std::to_string(frame.camera_id) + ", which is not in images");
+  }
+}
+
 }  // namespace
 
 uint64_t ImagePairToPairId(uint32_t image_id1, uint32_t image_id2) {
@@ -142,19 +162,8 @@ Database::Database(const std::string& path) : path_(path) {
     if (!missing.empty()) {
       throw Error(path + ": not a COLMAP database (missing table(s): " + missing + ")");
     }
-    const std::set<std::string> image_columns = TableColumns(db_, path, "images");
-    has_image_prior_columns_ = image_columns.count("prior_tx") && image_columns.count("prior_ty") &&
-                               image_columns.count("prior_tz");
-    if (tables.count("pose_priors")) {
-      const std::set<std::string> columns = TableColumns(db_, path, "pose_priors");
-      if (!columns.count("image_id") || !columns.count("position") ||
-          !columns.count("coordinate_system")) {
-        throw Error(path +
-                    ": unsupported pose_priors table (expected columns image_id, position, "
-                    "coordinate_system as in COLMAP 3.10)");
-      }
-      has_pose_priors_table_ = true;
-    }
+    DetectLayout(tables);
+    CheckDescriptorTypes();
   } catch (...) {
     sqlite3_close(db_);
     db_ = nullptr;
@@ -163,6 +172,96 @@ Database::Database(const std::string& path) : path_(path) {
 }
 
 Database::~Database() { sqlite3_close(db_); }
+
+std::string DatabaseLayoutName(DatabaseLayout layout) {
+  switch (layout) {
+    case DatabaseLayout::kColmap38:
+      return "COLMAP 3.8-3.9";
+    case DatabaseLayout::kColmap310:
+      return "COLMAP 3.10";
+    case DatabaseLayout::kColmap311:
+      return "COLMAP 3.11";
+    case DatabaseLayout::kColmap312:
+      return "COLMAP 3.12-3.13";
+    case DatabaseLayout::kColmap40:
+      return "COLMAP 4.0-4.1";
+  }
+  return "unknown";
+}
+
+// From the columns, not PRAGMA user_version: databases pass through tools
+// (pycolmap, hand-made SQL, our converter) that do not keep it.
+void Database::DetectLayout(const std::set<std::string>& tables) {
+  const std::set<std::string> image_columns = TableColumns(db_, path_, "images");
+  has_image_prior_columns_ = image_columns.count("prior_tx") && image_columns.count("prior_ty") &&
+                             image_columns.count("prior_tz");
+  has_descriptor_type_ = TableColumns(db_, path_, "descriptors").count("type") > 0;
+  std::string missing_rig_tables;
+  size_t num_rig_tables = 0;
+  for (const char* table : {"rigs", "rig_sensors", "frames", "frame_data"}) {
+    if (tables.count(table)) {
+      ++num_rig_tables;
+    } else {
+      missing_rig_tables += std::string(missing_rig_tables.empty() ? "" : ", ") + table;
+    }
+  }
+  if (num_rig_tables > 0 && num_rig_tables < 4) {
+    throw Error(path_ + ": incomplete rig tables (COLMAP >= 3.12 has rigs, rig_sensors, frames "
+                "and frame_data; missing " + missing_rig_tables + ")");
+  }
+  const bool has_rig_tables = num_rig_tables == 4;
+  layout_ = has_rig_tables ? DatabaseLayout::kColmap312 : DatabaseLayout::kColmap38;
+  if (tables.count("pose_priors")) {
+    const std::set<std::string> columns = TableColumns(db_, path_, "pose_priors");
+    const auto has = [&columns](const char* name) { return columns.count(name) > 0; };
+    has_pose_priors_table_ = true;
+    if (has("corr_data_id") && has("corr_sensor_id") && has("corr_sensor_type") &&
+        has("position") && has("position_covariance") && has("coordinate_system")) {
+      layout_ = DatabaseLayout::kColmap40;
+    } else if (has("image_id") && has("position") && has("coordinate_system")) {
+      if (!has_rig_tables) {
+        layout_ = has("position_covariance") ? DatabaseLayout::kColmap311
+                                             : DatabaseLayout::kColmap310;
+      }
+    } else {
+      throw Error(path_ + ": unsupported pose_priors table (expected the columns of COLMAP 3.10 "
+                  "(image_id, position, coordinate_system), 3.11-3.13 (+ position_covariance) "
+                  "or 4.0-4.1 (corr_data_id, corr_sensor_id, corr_sensor_type, position, "
+                  "position_covariance, gravity, coordinate_system))");
+    }
+  }
+  if (has_descriptor_type_) layout_ = DatabaseLayout::kColmap40;
+  if (layout_ == DatabaseLayout::kColmap40 && !has_rig_tables) {
+    throw Error(path_ + ": COLMAP 4 pose_priors or descriptors.type without the rig and frame "
+                "tables (missing " + missing_rig_tables + ")");
+  }
+}
+
+// COLMAP 4's FeatureExtractorType (src/colmap/feature/types.h at 4.1.1):
+// UNDEFINED = -1, SIFT, ALIKED_N16ROT, ALIKED_N32. UNDEFINED rows are what
+// older writers leave; they are SIFT when they have 128 byte columns.
+void Database::CheckDescriptorTypes() const {
+  if (!has_descriptor_type_) return;
+  Statement stmt(db_, path_,
+                 "SELECT type, COUNT(*), MIN(image_id), MIN(cols), MAX(cols) FROM descriptors "
+                 "WHERE rows > 0 GROUP BY type");
+  while (stmt.Step()) {
+    const int64_t type = stmt.ColumnInt64(0);
+    const std::string count = std::to_string(stmt.ColumnInt64(1));
+    const std::string example = "e.g. image_id " + std::to_string(stmt.ColumnInt64(2));
+    if (type == -1 && (stmt.ColumnInt64(3) != 128 || stmt.ColumnInt64(4) != 128)) {
+      throw Error(path_ + ": table descriptors: " + count + " images have descriptors of type "
+                  "UNDEFINED that are not 128-byte SIFT (" + example + ")");
+    }
+    if (type == 0 || type == -1) continue;
+    const std::string name = type == 1   ? "ALIKED_N16ROT"
+                             : type == 2 ? "ALIKED_N32"
+                                         : "unknown type " + std::to_string(type);
+    throw Error(path_ + ": table descriptors: " + count + " images have " + name +
+                " descriptors (" + example + "); DeepAAT reads SIFT only (extract with "
+                "--FeatureExtraction.type SIFT)");
+  }
+}
 
 std::vector<Camera> Database::ReadAllCameras() const {
   Statement stmt(db_, path_,
@@ -202,27 +301,10 @@ std::vector<Camera> Database::ReadAllCameras() const {
 }
 
 std::vector<DatabaseImage> Database::ReadAllImages() const {
-  std::map<uint32_t, PositionPrior> pose_priors;
-  if (has_pose_priors_table_) {
-    Statement stmt(db_, path_, "SELECT image_id, position, coordinate_system FROM pose_priors");
-    while (stmt.Step()) {
-      const uint32_t image_id = static_cast<uint32_t>(stmt.ColumnInt64(0));
-      size_t num_bytes = 0;
-      const void* data = stmt.ColumnBlob(1, &num_bytes);
-      if (num_bytes != 3 * sizeof(double)) {
-        throw Error(path_ + ": table pose_priors, image_id " + std::to_string(image_id) +
-                    ": position blob has " + std::to_string(num_bytes) + " bytes, expected 24");
-      }
-      PositionPrior prior;
-      std::memcpy(prior.position.data(), data, num_bytes);
-      if (!prior.position.allFinite()) continue;  // COLMAP writes NaN for "no prior"
-      const int64_t system = stmt.ColumnInt64(2);
-      prior.coordinate_system = system == 0   ? PriorCoordinateSystem::kWGS84
-                                : system == 1 ? PriorCoordinateSystem::kCartesian
-                                              : PriorCoordinateSystem::kUnknown;
-      pose_priors[image_id] = prior;
-    }
-  }
+  const std::map<uint32_t, CameraFrame> camera_frames =
+      HasRigTables() ? ReadCameraFrames() : std::map<uint32_t, CameraFrame>();
+  std::map<uint32_t, PositionPrior> pose_priors =
+      has_pose_priors_table_ ? ReadPosePriors(camera_frames) : std::map<uint32_t, PositionPrior>();
   Statement stmt(db_, path_,
                  std::string("SELECT image_id, name, camera_id") +
                      (has_image_prior_columns_ ? ", prior_tx, prior_ty, prior_tz" : "") +
@@ -233,9 +315,26 @@ std::vector<DatabaseImage> Database::ReadAllImages() const {
     image.image_id = static_cast<uint32_t>(stmt.ColumnInt64(0));
     image.name = stmt.ColumnText(1);
     image.camera_id = static_cast<uint32_t>(stmt.ColumnInt64(2));
+    const std::string where = "image '" + image.name + "' (image_id " +
+                              std::to_string(image.image_id) + ")";
+    if (HasRigTables()) {
+      const auto frame = camera_frames.find(image.image_id);
+      if (frame == camera_frames.end()) {
+        throw Error(path_ + ": " + where + " has no frame_data row (every image of a COLMAP "
+                    ">= 3.12 database belongs to a frame)");
+      }
+      if (frame->second.camera_id != image.camera_id) {
+        throw Error(path_ + ": " + where + " has camera_id " + std::to_string(image.camera_id) +
+                    " but its frame_data row names camera " +
+                    std::to_string(frame->second.camera_id));
+      }
+      image.frame_id = frame->second.frame_id;
+      image.rig_id = frame->second.rig_id;
+    }
     const auto pose_prior = pose_priors.find(image.image_id);
     if (pose_prior != pose_priors.end()) {
       image.position_prior = pose_prior->second;
+      pose_priors.erase(pose_prior);
     } else if (has_image_prior_columns_ && !stmt.ColumnIsNull(3) && !stmt.ColumnIsNull(4) &&
                !stmt.ColumnIsNull(5)) {
       // COLMAP 3.8: EXIF latitude, longitude, altitude; NULL (NaN) = none.
@@ -247,6 +346,7 @@ std::vector<DatabaseImage> Database::ReadAllImages() const {
     }
     images.push_back(std::move(image));
   }
+  CheckAllReferenced(path_, images, camera_frames, pose_priors);
   return images;
 }
 

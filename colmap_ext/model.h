@@ -29,6 +29,11 @@ struct ModelImage {
   uint32_t camera_id = 0;
   std::string name;
   std::vector<ModelPoint2D> points2D;
+  // COLMAP 4's frame and rig of the image (frames.bin; the database's
+  // frame_data). 0: none given, COLMAP 4's own default applies (frame id =
+  // image id, rig id = camera id, as it does for a model without rigs.bin).
+  uint32_t frame_id = 0;
+  uint32_t rig_id = 0;
 
   Eigen::Matrix3d Rotation() const;
   Eigen::Vector3d ProjectionCenter() const;  // -R^T t
@@ -53,6 +58,9 @@ class SparseModel {
   std::vector<Camera> cameras;
   std::vector<ModelImage> images;
   std::vector<ModelPoint3D> points3D;
+  // rigs.bin and frames.bin (COLMAP 4) were read with the model, or are to
+  // be written with it (binary only; model_io.h).
+  bool rigs_and_frames = false;
 
   // Lookups by id; rebuild the index after changing the vectors.
   void RebuildIndex();

@@ -11,84 +11,19 @@
 #include <fstream>
 #include <sstream>
 
+#include "colmap_ext/binary_io.h"
 #include "colmap_ext/error.h"
+#include "colmap_ext/rigs_frames_io.h"
 
 namespace deepaat {
 namespace {
 
 namespace fs = std::filesystem;
+using binary::Append;
+using binary::BinaryReader;
 
-// ---------------------------------------------------------------- files
-
-std::string ReadWholeFile(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw Error(path + ": cannot open model file");
-  std::ostringstream stream;
-  stream << file.rdbuf();
-  if (file.bad()) throw Error(path + ": read error");
-  return stream.str();
-}
-
-void WriteWholeFile(const std::string& path, const std::string& bytes) {
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) throw Error(path + ": cannot create model file");
-  file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  file.close();
-  if (!file) throw Error(path + ": write failed");
-}
-
-// ---------------------------------------------------------------- binary
-
-// Little-endian reader over a file's bytes with bounds checks (x86/ARM
-// hosts are little-endian, as COLMAP's files).
-class BinaryReader {
- public:
-  BinaryReader(const std::string& path, const std::string& bytes) : path_(path), bytes_(bytes) {}
-
-  template <typename T>
-  T Read() {
-    T value;
-    Need(sizeof(T));
-    std::memcpy(&value, bytes_.data() + pos_, sizeof(T));
-    pos_ += sizeof(T);
-    return value;
-  }
-  std::string ReadString() {  // null-terminated
-    const size_t end = bytes_.find('\0', pos_);
-    if (end == std::string::npos) Fail("unterminated string");
-    std::string text = bytes_.substr(pos_, end - pos_);
-    pos_ = end + 1;
-    return text;
-  }
-  // A count of items of `item_size` bytes that must fit in the rest.
-  uint64_t ReadCount(size_t item_size) {
-    const uint64_t count = Read<uint64_t>();
-    if (item_size > 0 && count > (bytes_.size() - pos_) / item_size) {
-      Fail("count " + std::to_string(count) + " exceeds the file size");
-    }
-    return count;
-  }
-  void ExpectEnd() const {
-    if (pos_ != bytes_.size()) Fail("unexpected trailing bytes");
-  }
-  [[noreturn]] void Fail(const std::string& what) const {
-    throw Error(path_ + ": corrupt model file at byte " + std::to_string(pos_) + ": " + what);
-  }
-
- private:
-  void Need(size_t n) const {
-    if (bytes_.size() - pos_ < n) Fail("truncated");
-  }
-
-  const std::string& path_;
-  const std::string& bytes_;
-  size_t pos_ = 0;
-};
-
-template <typename T>
-void Append(std::string* out, T value) {
-  out->append(reinterpret_cast<const char*>(&value), sizeof(T));
-}
+using binary::ReadWholeFile;
+using binary::WriteWholeFile;
 
 std::vector<Camera> ReadCamerasBinary(const std::string& path) {
   const std::string bytes = ReadWholeFile(path);
@@ -467,6 +402,15 @@ SparseModel ReadModel(const std::string& dir) {
     model.cameras = ReadCamerasBinary((root / "cameras.bin").string());
     model.images = ReadImagesBinary((root / "images.bin").string());
     model.points3D = ReadPoints3DBinary((root / "points3D.bin").string());
+    const bool has_rigs = fs::exists(root / "rigs.bin"), has_frames = fs::exists(root / "frames.bin");
+    if (has_rigs != has_frames) {
+      throw Error(dir + ": " + (has_rigs ? "rigs.bin without frames.bin" : "frames.bin without rigs.bin") +
+                  " (COLMAP 4 writes both)");
+    }
+    if (has_rigs) {
+      ReadRigsAndFramesBinary((root / "rigs.bin").string(), (root / "frames.bin").string(),
+                              &model);
+    }
   } else if (AllExist(root, ".txt")) {
     model.cameras = ReadCamerasText((root / "cameras.txt").string());
     model.images = ReadImagesText((root / "images.txt").string());
@@ -494,6 +438,10 @@ void WriteModel(const SparseModel& model, const std::string& dir, ModelFormat fo
     WriteWholeFile((root / "cameras.bin").string(), CamerasBinary(model.cameras));
     WriteWholeFile((root / "images.bin").string(), ImagesBinary(model.images));
     WriteWholeFile((root / "points3D.bin").string(), Points3DBinary(model.points3D));
+    if (model.rigs_and_frames) {
+      WriteWholeFile((root / "rigs.bin").string(), RigsBinary(model));
+      WriteWholeFile((root / "frames.bin").string(), FramesBinary(model));
+    }
   } else {
     WriteWholeFile((root / "cameras.txt").string(), CamerasText(model.cameras));
     WriteWholeFile((root / "images.txt").string(), ImagesText(model));

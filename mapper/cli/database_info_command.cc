@@ -27,18 +27,28 @@ struct DatabaseSummary {
   size_t num_verified_pairs = 0;  // two_view_geometries rows with inliers
   size_t num_inlier_matches = 0;
   bool pose_priors_table = false;
+  DatabaseLayout layout = DatabaseLayout::kColmap38;
+  size_t num_rigs = 0;
+  size_t num_multi_camera_rigs = 0;
+  size_t num_priors_with_covariance = 0;
 };
 
 DatabaseSummary ReadEverything(const std::string& path) {
   const Database database(path);
   DatabaseSummary summary;
   summary.pose_priors_table = database.HasPosePriorsTable();
+  summary.layout = database.layout();
+  for (const DatabaseRig& rig : database.ReadAllRigs()) {
+    ++summary.num_rigs;
+    summary.num_multi_camera_rigs += rig.camera_ids.size() > 1;
+  }
   summary.cameras = database.ReadAllCameras();
   summary.images = database.ReadAllImages();
   for (const DatabaseImage& image : summary.images) {
     if (image.position_prior) {
       ++summary.num_images_with_prior;
       ++summary.priors_by_system[image.position_prior->coordinate_system];
+      summary.num_priors_with_covariance += image.position_prior->HasCovariance();
     }
     summary.num_keypoints += database.ReadKeypoints(image.image_id).rows();
     summary.num_descriptors += database.ReadDescriptors(image.image_id).rows();
@@ -62,7 +72,7 @@ const char* PriorSystemName(PriorCoordinateSystem system) {
       return "WGS84 lat/lon/alt";
     case PriorCoordinateSystem::kCartesian:
       return "cartesian";
-    case PriorCoordinateSystem::kUnknown:
+    case PriorCoordinateSystem::kUndefined:
       break;
   }
   return "unknown frame";
@@ -75,7 +85,7 @@ double PerItem(size_t total, size_t count) { return count == 0 ? 0.0 : double(to
 int RunDatabaseInfo(int argc, char** argv) {
   CLI::App app("Reads a COLMAP database completely (read-only) and summarises it", "database_info");
   std::string database_path;
-  app.add_option("--database_path", database_path, "COLMAP database (3.8 or >= 3.10 schema)")
+  app.add_option("--database_path", database_path, "COLMAP database (COLMAP 3.8 to 4.1)")
       ->required();
   try {
     app.parse(argc, argv);
@@ -93,6 +103,11 @@ int RunDatabaseInfo(int argc, char** argv) {
   const double cpu_seconds = double(std::clock() - cpu_start) / CLOCKS_PER_SEC;
 
   std::cout << "database: " << database_path << "\n";
+  std::cout << "layout: " << DatabaseLayoutName(summary.layout) << "\n";
+  if (summary.layout >= DatabaseLayout::kColmap312) {
+    std::cout << "rigs: " << summary.num_rigs << " (" << summary.num_multi_camera_rigs
+              << " with several cameras)\n";
+  }
   std::cout << "cameras: " << summary.cameras.size() << "\n";
   for (const Camera& camera : summary.cameras) {
     std::cout << "  camera " << camera.camera_id << ": " << CameraModelName(camera.model) << " "
@@ -106,8 +121,11 @@ int RunDatabaseInfo(int argc, char** argv) {
               << PriorSystemName(system);
   }
   if (!summary.priors_by_system.empty()) std::cout << ")";
-  std::cout << " from " << (summary.pose_priors_table ? "pose_priors" : "images.prior_tx/ty/tz")
-            << "\n";
+  std::cout << " from " << (summary.pose_priors_table ? "pose_priors" : "images.prior_tx/ty/tz");
+  if (summary.num_priors_with_covariance > 0) {
+    std::cout << ", " << summary.num_priors_with_covariance << " with a position covariance";
+  }
+  std::cout << "\n";
   char line[256];
   std::snprintf(line, sizeof(line), "keypoints: %zu total, %.1f per image\n",
                 summary.num_keypoints, PerItem(summary.num_keypoints, summary.images.size()));

@@ -47,7 +47,7 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
               loss_function = "cauchy", trust_region = "dogleg";
   double gps_prior_sigma = options.refinement.bundle_adjustment.gps_sigma_m;
   int refine_focal = 1, refine_principal = 0, refine_extra = 1, use_gps_prior = 1,
-      readmit_outliers = 1;
+      readmit_outliers = 1, write_rigs_frames = 0;
   BundleAdjustmentOptions& ba = options.refinement.bundle_adjustment;
 
   app.add_option("--database_path", paths.database_path, "COLMAP database (read only)")->required();
@@ -89,6 +89,10 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
       ->capture_default_str();
   app.add_option("--DeepAAT.output_frame", output_frame, "ENU (local metres) or ECEF")
       ->capture_default_str();
+  app.add_option("--DeepAAT.write_rigs_frames", write_rigs_frames,
+                 "Also write COLMAP 4's rigs.bin and frames.bin (BIN only; 0: COLMAP 3.8's "
+                 "three files, which COLMAP 4 reads too)")
+      ->capture_default_str();
   app.add_option("--DeepAAT.ba_loss_function", loss_function, "trivial, huber, cauchy, soft_l1")
       ->capture_default_str();
   app.add_option("--DeepAAT.ba_trust_region", trust_region,
@@ -123,6 +127,7 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
   if (!image_list_path.empty()) options.scene.image_names = ReadImageList(image_list_path);
   options.output.format = ParseModelFormat(output_type);
   options.output.frame = OutputFrameFromName(output_frame);
+  options.output.write_rigs_and_frames = write_rigs_frames != 0;
   options.pose_init.type = PoseInitTypeFromName(pose_init);
   if (predict && options.pose_init.type != PoseInitType::kNetwork) {
     std::printf("note: predict with --DeepAAT.pose_init %s writes the baseline's poses\n",

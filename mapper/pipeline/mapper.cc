@@ -37,6 +37,9 @@ GpsPriors CollectGpsPriors(const Scene& scene) {
   GpsPriors gps;
   for (const SceneImage& image : scene.images) {
     if (image.has_gps) gps[image.image_id] = image.gps_enu;
+    if (image.has_gps && image.has_gps_covariance) {
+      gps.sqrt_information[image.image_id] = GpsSqrtInformation(image.gps_covariance);
+    }
   }
   return gps;
 }
@@ -129,6 +132,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
     scene_options.load_descriptors = options.pose_init.type == PoseInitType::kNetwork;
     scene = LoadScene(database, scene_options);
   }
+  CheckOutputOptions(options.output, scene.enu_frame);
   report.num_images = scene.images.size();
   report.num_tracks = scene.tracks.size();
   const Eigen::Vector3d origin = scene.enu_frame.origin_wgs84();
@@ -140,6 +144,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
                 scene.tracks.size(), scene.NumObservations(), time.read_s, origin[0], origin[1],
                 origin[2]);
   Log(line);
+  if (scene.enu_frame.is_cartesian()) Log("  (CARTESIAN priors: the model is in their frame)");
   if (scene.images.size() < 2) {
     throw Error("database " + paths.database_path + " has " + std::to_string(scene.images.size()) +
                 " usable image(s); at least 2 are needed");
@@ -240,6 +245,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
   }
   {
     StageTimer timer(&time.write_s);
+    for (SparseModel& part : report.models) SetFramesFromScene(scene, &part);
     report.model_paths =
         WriteModels(report.models, scene.enu_frame, paths.output_path, options.output);
     for (size_t k = 0; k < report.model_paths.size(); ++k) {

@@ -32,6 +32,28 @@ void CheckOutputPath(const std::string& output_path) {
   }
 }
 
+void CheckOutputOptions(const ModelOutputOptions& options, const EnuFrame& frame) {
+  if (options.frame == OutputFrame::kEcef && frame.is_cartesian()) {
+    throw Error("--DeepAAT.output_frame ECEF: the GPS priors are CARTESIAN (the database's own "
+                "frame, no geodetic origin); write the model in that frame (ENU) instead");
+  }
+  if (options.write_rigs_and_frames && options.format != ModelFormat::kBinary) {
+    throw Error("rigs.bin and frames.bin are binary files: use --output_type BIN with "
+                "--DeepAAT.write_rigs_frames 1");
+  }
+}
+
+void SetFramesFromScene(const Scene& scene, SparseModel* model) {
+  std::unordered_map<uint32_t, const SceneImage*> scene_images;
+  for (const SceneImage& image : scene.images) scene_images[image.image_id] = &image;
+  for (ModelImage& image : model->images) {
+    const auto it = scene_images.find(image.image_id);
+    if (it == scene_images.end()) continue;
+    image.frame_id = it->second->frame_id;
+    image.rig_id = it->second->rig_id;
+  }
+}
+
 std::vector<SparseModel> SplitModel(const SparseModel& model,
                                     const std::vector<std::vector<uint32_t>>& image_id_groups,
                                     size_t min_num_images) {
@@ -111,15 +133,16 @@ std::vector<std::string> WriteModels(const std::vector<SparseModel>& models,
     for (size_t k = 0; k < models.size(); ++k) {
       const fs::path folder = staging / std::to_string(k);
       fs::create_directories(folder);
+      SparseModel model = models[k];
+      model.rigs_and_frames = options.write_rigs_and_frames;
       if (options.frame == OutputFrame::kEcef) {
-        SparseModel ecef = models[k];
         Sim3 enu_to_ecef;
         enu_to_ecef.R = frame.EnuToEcefRotation();
         enu_to_ecef.t = frame.EnuToEcef(Eigen::Vector3d::Zero());
-        TransformModel(enu_to_ecef, &ecef);
-        WriteModel(ecef, folder.string(), options.format);
+        TransformModel(enu_to_ecef, &model);
+        WriteModel(model, folder.string(), options.format);
       } else {
-        WriteModel(models[k], folder.string(), options.format);
+        WriteModel(model, folder.string(), options.format);
         frame.Write((folder / "origin.txt").string());
       }
     }

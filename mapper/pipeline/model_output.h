@@ -2,7 +2,8 @@
 // Writing the mapper's result as COLMAP does: one model per connected
 // component of the match graph, OUT/0 the largest, then OUT/1, ... Models
 // are in local ENU metres with the geodetic origin in OUT/k/origin.txt
-// (EnuFrame side file), or in ECEF on request. Every model folder is
+// (EnuFrame side file; CARTESIAN for the priors' own frame), or in ECEF on
+// request. Every model folder is
 // written under a hidden staging folder in OUT and renamed into place, so
 // an interrupted run leaves no partial OUT/k.
 #include <string>
@@ -11,6 +12,7 @@
 #include "colmap_ext/model.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/scene/enu_frame.h"
+#include "mapper/scene/scene.h"
 
 namespace deepaat {
 
@@ -21,7 +23,17 @@ struct ModelOutputOptions {
   ModelFormat format = ModelFormat::kBinary;
   OutputFrame frame = OutputFrame::kEnu;
   size_t min_num_images = 2;  // smaller components are not written
+  // Also rigs.bin and frames.bin as COLMAP 4.1.1 writes them (binary only);
+  // COLMAP 4 reads the models without them too.
+  bool write_rigs_and_frames = false;
 };
+
+// ECEF output needs a geodetic origin, which CARTESIAN priors lack; rigs
+// and frames are binary files. deepaat::Error before any work otherwise.
+void CheckOutputOptions(const ModelOutputOptions& options, const EnuFrame& frame);
+
+// The database's frame and rig of each image (for rigs.bin / frames.bin).
+void SetFramesFromScene(const Scene& scene, SparseModel* model);
 
 // Throws deepaat::Error unless OUT is an existing folder without a model
 // folder OUT/0 (checked before any work, so nothing is computed in vain).

@@ -6,11 +6,14 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <string>
 
 #include "colmap_ext/error.h"
 
 namespace deepaat {
 namespace {
+
+constexpr const char* kCartesianTag = "CARTESIAN";
 
 GeographicLib::LocalCartesian MakeLocalCartesian(double lat, double lon, double alt) {
   return GeographicLib::LocalCartesian(lat, lon, alt, GeographicLib::Geocentric::WGS84());
@@ -29,9 +32,23 @@ EnuFrame::EnuFrame(double latitude_deg, double longitude_deg, double altitude_m)
   }
 }
 
+EnuFrame EnuFrame::Cartesian() {
+  EnuFrame frame;
+  frame.cartesian_ = true;
+  return frame;
+}
+
+void EnuFrame::CheckGeodetic() const {
+  if (cartesian_) {
+    throw Error("the model is in the database's CARTESIAN pose-prior frame, which has no "
+                "geodetic origin (no WGS84 or ECEF output)");
+  }
+}
+
 Eigen::Vector3d EnuFrame::origin_wgs84() const { return Eigen::Vector3d(lat0_, lon0_, alt0_); }
 
 Eigen::Vector3d EnuFrame::Wgs84ToEnu(const Eigen::Vector3d& lat_lon_alt) const {
+  CheckGeodetic();
   Eigen::Vector3d enu;
   MakeLocalCartesian(lat0_, lon0_, alt0_)
       .Forward(lat_lon_alt.x(), lat_lon_alt.y(), lat_lon_alt.z(), enu.x(), enu.y(), enu.z());
@@ -39,6 +56,7 @@ Eigen::Vector3d EnuFrame::Wgs84ToEnu(const Eigen::Vector3d& lat_lon_alt) const {
 }
 
 Eigen::Vector3d EnuFrame::EnuToWgs84(const Eigen::Vector3d& enu) const {
+  CheckGeodetic();
   Eigen::Vector3d lla;
   MakeLocalCartesian(lat0_, lon0_, alt0_)
       .Reverse(enu.x(), enu.y(), enu.z(), lla.x(), lla.y(), lla.z());
@@ -54,6 +72,7 @@ Eigen::Vector3d EnuFrame::EnuToEcef(const Eigen::Vector3d& enu) const {
 }
 
 Eigen::Matrix3d EnuFrame::EnuToEcefRotation() const {
+  CheckGeodetic();
   // Columns are the east, north, up unit vectors in ECEF.
   const double lat = lat0_ * M_PI / 180.0;
   const double lon = lon0_ * M_PI / 180.0;
@@ -69,13 +88,23 @@ Eigen::Matrix3d EnuFrame::EnuToEcefRotation() const {
 void EnuFrame::Write(const std::string& path) const {
   std::ofstream file(path);
   if (!file) throw Error("cannot write ENU origin file " + path);
-  file << std::setprecision(17) << lat0_ << " " << lon0_ << " " << alt0_ << "\n";
+  if (cartesian_) {
+    file << kCartesianTag << " (the database's Cartesian pose-prior frame, metres; no geodetic "
+         << "origin)\n";
+  } else {
+    file << std::setprecision(17) << lat0_ << " " << lon0_ << " " << alt0_ << "\n";
+  }
   if (!file) throw Error("cannot write ENU origin file " + path);
 }
 
 EnuFrame EnuFrame::Read(const std::string& path) {
   std::ifstream file(path);
   if (!file) throw Error("cannot open ENU origin file " + path);
+  std::string first;
+  file >> first;
+  if (first == kCartesianTag) return Cartesian();
+  file.clear();
+  file.seekg(0);
   double lat, lon, alt;
   if (!(file >> lat >> lon >> alt)) {
     throw Error("ENU origin file " + path +

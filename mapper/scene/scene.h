@@ -22,6 +22,14 @@ struct SceneImage {
   size_t camera_index = 0;       // into Scene::cameras
   bool has_gps = false;
   Eigen::Vector3d gps_enu = Eigen::Vector3d::Zero();
+  // The prior's position_covariance (m^2, ENU axes) when the database has a
+  // positive-definite one; otherwise the BA uses --DeepAAT.gps_prior_sigma.
+  bool has_gps_covariance = false;
+  Eigen::Matrix3d gps_covariance = Eigen::Matrix3d::Identity();
+  // The database's frame and rig of the image (COLMAP >= 3.12); 0 before,
+  // where COLMAP 4 takes the image id and the camera id.
+  uint32_t frame_id = 0;
+  uint32_t rig_id = 0;
   std::vector<Eigen::Vector2d> keypoints;  // pixels, every keypoint in the DB
 };
 
@@ -47,12 +55,16 @@ struct Track {
   std::vector<TrackObservation> observations;
 };
 
+// L^-1 for covariance = L L^T (positive definite): the prior residual
+// L^-1 (c - gps) has unit covariance.
+Eigen::Matrix3d GpsSqrtInformation(const Eigen::Matrix3d& covariance);
+
 struct Scene {
   std::vector<Camera> cameras;
   std::vector<SceneImage> images;  // sorted by image_id
   std::vector<ImagePair> image_pairs;
   std::vector<Track> tracks;
-  EnuFrame enu_frame;
+  EnuFrame enu_frame;  // or EnuFrame::Cartesian() for CARTESIAN priors
 
   // Descriptors of tracked keypoints only (loading all of them would not fit
   // 5,000 images in memory): row descriptor_row[t][k] of `descriptors` is

@@ -1,5 +1,7 @@
 #include "mapper/scene/scene_loader.h"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <iostream>
 #include <unordered_map>
@@ -81,7 +83,48 @@ void LoadTrackedDescriptors(const Database& database, Scene* scene) {
 bool HasPrior(const DatabaseImage& image) {
   const auto& prior = image.position_prior;
   return prior && prior->position.allFinite() &&
-         prior->coordinate_system != PriorCoordinateSystem::kUnknown;
+         prior->coordinate_system != PriorCoordinateSystem::kUndefined;
+}
+
+bool IsPositiveDefinite(const Eigen::Matrix3d& covariance) {
+  if (!covariance.isApprox(covariance.transpose(), 1e-9)) return false;
+  Eigen::LLT<Eigen::Matrix3d> llt(covariance);
+  return llt.info() == Eigen::Success;
+}
+
+void AddCovariance(const DatabaseImage& image, GpsEnu* gps) {
+  const PositionPrior& prior = *image.position_prior;
+  if (!prior.HasCovariance()) {
+    ++gps->num_covariance_nan;
+  } else if (!IsPositiveDefinite(prior.covariance)) {
+    ++gps->num_covariance_not_pd;
+  } else {
+    gps->covariances[image.image_id] = prior.covariance;
+  }
+}
+
+// One line: how many priors weigh by their covariance, and why the others
+// fall back to the sigma (EXIF GPS has no covariance: all NaN is normal).
+void LogCovariances(const GpsEnu& gps) {
+  if (gps.covariances.empty() && gps.num_covariance_not_pd == 0) return;
+  std::cout << (gps.num_covariance_nan + gps.num_covariance_not_pd > 0 ? "warning: " : "")
+            << "GPS priors: " << gps.covariances.size() << " weighted by their "
+            << "position_covariance; " << gps.num_covariance_nan << " without one (NaN) and "
+            << gps.num_covariance_not_pd
+            << " not positive definite use --DeepAAT.gps_prior_sigma" << std::endl;
+}
+
+// Multi-camera rigs (COLMAP >= 3.12): DeepAAT has no rig constraint; each
+// camera of the rig is reconstructed as a camera of its own.
+void LogRigs(const Database& database) {
+  for (const DatabaseRig& rig : database.ReadAllRigs()) {
+    if (rig.camera_ids.size() < 2) continue;
+    std::string ids;
+    for (const uint32_t id : rig.camera_ids) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+    std::cout << "Rig " << rig.rig_id << " has " << rig.camera_ids.size() << " cameras (" << ids
+              << "): each is mapped as its own camera, without the rig's relative poses"
+              << std::endl;
+  }
 }
 
 }  // namespace
@@ -108,6 +151,8 @@ GpsEnu ConvertGpsToEnu(const std::vector<DatabaseImage>& images, const std::stri
   if (num_wgs84 > 0) {
     mean /= static_cast<double>(num_wgs84);
     gps.frame = EnuFrame(mean.x(), mean.y(), mean.z());
+  } else if (num_cartesian > 0) {
+    gps.frame = EnuFrame::Cartesian();
   }
   for (const DatabaseImage& image : images) {
     if (!HasPrior(image)) continue;
@@ -115,6 +160,7 @@ GpsEnu ConvertGpsToEnu(const std::vector<DatabaseImage>& images, const std::stri
     gps.positions[image.image_id] = prior.coordinate_system == PriorCoordinateSystem::kWGS84
                                         ? gps.frame.Wgs84ToEnu(prior.position)
                                         : prior.position;
+    AddCovariance(image, &gps);
   }
   return gps;
 }
@@ -144,6 +190,8 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
                   std::to_string(db_image.camera_id) + ", which is not in the cameras table");
     }
     image.camera_index = camera->second;
+    image.frame_id = db_image.frame_id;
+    image.rig_id = db_image.rig_id;
     const FeatureKeypoints keypoints = database.ReadKeypoints(db_image.image_id);
     image.keypoints.resize(static_cast<size_t>(keypoints.rows()));
     for (Eigen::Index k = 0; k < keypoints.rows(); ++k) {
@@ -167,7 +215,12 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
     if (it == gps.positions.end()) continue;
     image.has_gps = true;
     image.gps_enu = it->second;
+    const auto covariance = gps.covariances.find(image.image_id);
+    image.has_gps_covariance = covariance != gps.covariances.end();
+    if (image.has_gps_covariance) image.gps_covariance = covariance->second;
   }
+  LogCovariances(gps);
+  LogRigs(database);
 
   std::vector<FeatureMatches> pair_matches;
   for (TwoViewGeometry& geometry : database.ReadTwoViewGeometries()) {

@@ -25,13 +25,17 @@ struct SceneLoaderOptions {
 Scene LoadScene(const Database& database, const SceneLoaderOptions& options);
 
 // GPS priors in local ENU: WGS84 priors around their mean (lat, lon, alt)
-// as origin; Cartesian priors (pose_priors, COLMAP >= 3.10) are taken as
-// local metric coordinates (origin (0, 0, 0)). Mixing both is an Error.
+// as origin; Cartesian priors (pose_priors, COLMAP >= 3.10) stay in their
+// own frame (EnuFrame::Cartesian()). Mixing both is an Error. Covariances
+// are kept when positive definite.
 struct GpsEnu {
   EnuFrame frame;
   std::unordered_map<uint32_t, Eigen::Vector3d> positions;  // image_id -> ENU
+  std::unordered_map<uint32_t, Eigen::Matrix3d> covariances;  // image_id -> m^2
   size_t num_missing = 0;                                     // images without a prior
   std::string first_missing;                                  // name of one of them
+  size_t num_covariance_nan = 0;     // priors without a covariance (NaN)
+  size_t num_covariance_not_pd = 0;  // finite but not positive definite
 };
 GpsEnu ConvertGpsToEnu(const std::vector<DatabaseImage>& images, const std::string& db_path);
 

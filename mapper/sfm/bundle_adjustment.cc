@@ -42,21 +42,27 @@ ceres::CostFunction* MakeReprojectionCost(CameraModelId model, const Eigen::Vect
   throw Error("bundle adjustment: camera model " + CameraModelName(model) + " not supported");
 }
 
-// (camera centre - GPS) / sigma, centre = -R^T t.
+// sqrt_information (camera centre - GPS), centre = -R^T t.
 struct GpsPriorCost {
-  GpsPriorCost(const Eigen::Vector3d& gps, double sigma) : gps(gps), inv_sigma(1.0 / sigma) {}
+  GpsPriorCost(const Eigen::Vector3d& gps, const Eigen::Matrix3d& sqrt_information)
+      : gps(gps), sqrt_information(sqrt_information) {}
 
   template <typename T>
   bool operator()(const T* pose, T* residual) const {
     const T q_inverse[4] = {pose[0], -pose[1], -pose[2], -pose[3]};
     T rotated[3];
     ceres::UnitQuaternionRotatePoint(q_inverse, pose + 4, rotated);
-    for (int i = 0; i < 3; ++i) residual[i] = (-rotated[i] - T(gps(i))) * T(inv_sigma);
+    T error[3];
+    for (int i = 0; i < 3; ++i) error[i] = -rotated[i] - T(gps(i));
+    for (int i = 0; i < 3; ++i) {
+      residual[i] = T(sqrt_information(i, 0)) * error[0] + T(sqrt_information(i, 1)) * error[1] +
+                    T(sqrt_information(i, 2)) * error[2];
+    }
     return true;
   }
 
   Eigen::Vector3d gps;
-  double inv_sigma;
+  Eigen::Matrix3d sqrt_information;
 };
 
 std::unique_ptr<ceres::LossFunction> MakeLoss(LossFunctionType type, double scale) {
@@ -398,8 +404,13 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
       ceres::LossFunction* gps_loss =
           options.gps_loss_scale > 0 ? new ceres::HuberLoss(options.gps_loss_scale) : nullptr;
       if (gps_loss != nullptr) gps_losses.emplace_back(gps_loss);
+      const auto weight = gps->sqrt_information.find(it->first);
+      const Eigen::Matrix3d sqrt_information =
+          weight != gps->sqrt_information.end()
+              ? weight->second
+              : Eigen::Matrix3d(Eigen::Matrix3d::Identity() / options.gps_sigma_m);
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GpsPriorCost, 3, kPoseSize>(
-                                   new GpsPriorCost(it->second, options.gps_sigma_m)),
+                                   new GpsPriorCost(it->second, sqrt_information)),
                                gps_loss, poses[i].data());
     }
   }

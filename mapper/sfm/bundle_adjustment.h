@@ -21,8 +21,14 @@
 
 namespace deepaat {
 
-// image_id -> GPS camera centre in the model's (ENU) frame, metres.
-using GpsPriors = std::unordered_map<uint32_t, Eigen::Vector3d>;
+// image_id -> GPS camera centre in the model's (ENU) frame, metres. Images
+// in `sqrt_information` weigh their prior residual by it (the inverse
+// Cholesky factor of the database's position_covariance), the others by
+// 1 / gps_sigma_m. A map with one extra member, so that the stages that
+// only look positions up stay as they are.
+struct GpsPriors : std::unordered_map<uint32_t, Eigen::Vector3d> {
+  std::unordered_map<uint32_t, Eigen::Matrix3d> sqrt_information;
+};
 
 enum class TrustRegionStrategy { kLevenbergMarquardt, kDogleg };
 // "dogleg" or "levenberg_marquardt" (also "lm"); deepaat::Error otherwise.
@@ -39,7 +45,7 @@ struct BundleAdjustmentOptions {
   bool refine_poses = true;
 
   // GPS prior (used when priors are passed): residual (c - gps) / sigma per
-  // axis. It also fixes the gauge; without priors the gauge stays free (LM
+  // axis, or sqrt_information (c - gps) where the priors give it. It also fixes the gauge; without priors the gauge stays free (LM
   // damping), as in COLMAP's bundle_adjuster.
   double gps_sigma_m = 3.0;
   // Robust loss on the GPS residual (in sigmas; <= 0: plain squares).

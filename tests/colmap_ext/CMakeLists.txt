@@ -7,3 +7,9 @@ deepaat_add_test(colmap_ext_tests
   LIBS colmap_ext SQLite::SQLite3)
 # The tests run `deepaat database_info` and the real `colmap`.
 add_dependencies(colmap_ext_tests deepaat)
+# The five COLMAP database layouts, on the real colmap's database of the
+# bundled sample rewritten by layout_converter.h; runs `deepaat mapper`.
+deepaat_add_test(database_layouts_test
+  SOURCES database_layouts_test.cc colmap4_fixture_test.cc
+  LIBS deepaat_scene colmap_ext SQLite::SQLite3)
+add_dependencies(database_layouts_test deepaat)
