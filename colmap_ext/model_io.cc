@@ -5,24 +5,18 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
-#include <fstream>
 
+#include "colmap_ext/binary_io.h"
 #include "colmap_ext/error.h"
 #include "colmap_ext/model_io_binary.h"
 #include "colmap_ext/model_io_text.h"
+#include "colmap_ext/rigs_frames_io.h"
 
 namespace deepaat {
 namespace {
 
 namespace fs = std::filesystem;
-
-void WriteWholeFile(const std::string& path, const std::string& bytes) {
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) throw Error(path + ": cannot create model file");
-  file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  file.close();
-  if (!file) throw Error(path + ": write failed");
-}
+using binary::WriteWholeFile;
 
 bool AllExist(const fs::path& dir, const std::string& extension) {
   for (const char* name : {"cameras", "images", "points3D"}) {
@@ -41,6 +35,16 @@ SparseModel ReadModel(const std::string& dir) {
     model.cameras = ReadCamerasBinary((root / "cameras.bin").string());
     model.images = ReadImagesBinary((root / "images.bin").string());
     model.points3D = ReadPoints3DBinary((root / "points3D.bin").string());
+    const bool has_rigs = fs::exists(root / "rigs.bin");
+    const bool has_frames = fs::exists(root / "frames.bin");
+    if (has_rigs != has_frames) {
+      throw Error(dir + ": " + (has_rigs ? "rigs.bin without frames.bin" : "frames.bin without rigs.bin") +
+                  " (COLMAP 4 writes both)");
+    }
+    if (has_rigs) {
+      ReadRigsAndFramesBinary((root / "rigs.bin").string(), (root / "frames.bin").string(),
+                              &model);
+    }
   } else if (AllExist(root, ".txt")) {
     model.cameras = ReadCamerasText((root / "cameras.txt").string());
     model.images = ReadImagesText((root / "images.txt").string());
@@ -68,6 +72,10 @@ void WriteModel(const SparseModel& model, const std::string& dir, ModelFormat fo
     WriteWholeFile((root / "cameras.bin").string(), CamerasBinary(model.cameras));
     WriteWholeFile((root / "images.bin").string(), ImagesBinary(model.images));
     WriteWholeFile((root / "points3D.bin").string(), Points3DBinary(model.points3D));
+    if (model.rigs_and_frames) {
+      WriteWholeFile((root / "rigs.bin").string(), RigsBinary(model));
+      WriteWholeFile((root / "frames.bin").string(), FramesBinary(model));
+    }
   } else {
     WriteWholeFile((root / "cameras.txt").string(), CamerasText(model.cameras));
     WriteWholeFile((root / "images.txt").string(), ImagesText(model));

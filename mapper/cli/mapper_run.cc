@@ -49,6 +49,7 @@ Scene ReadScene(const std::string& database_path, const SceneLoaderOptions& opti
                 scene.tracks.size(), scene.NumObservations(), *seconds, origin[0], origin[1],
                 origin[2]);
   Log(line);
+  if (scene.enu_frame.is_cartesian()) Log("  (CARTESIAN priors: the model is in their frame)");
   return scene;
 }
 
@@ -78,6 +79,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
   Log("Pose initialisation: " + mapper.DescribePoseInitialization());
   double read_s = 0.0;
   const Scene scene = ReadScene(paths.database_path, mapper.SceneOptions(), &read_s);
+  CheckOutputOptions(options.output, scene.enu_frame);
   const std::unique_ptr<PointColorReader> colors =
       StartColorReader(options, paths.image_path, scene);
 
@@ -90,6 +92,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
     report.timings.colors_s = SecondsSince(colors_start);
   }
   const auto write_start = Clock::now();
+  for (SparseModel& part : result.models) SetFramesFromScene(scene, &part);
   const std::vector<std::string> written =
       WriteModels(result.models, scene.enu_frame, paths.output_path, options.output);
   for (size_t k = 0; k < written.size(); ++k) {

@@ -35,6 +35,9 @@ GpsPriors CollectGpsPriors(const Scene& scene) {
   GpsPriors gps;
   for (const SceneImage& image : scene.images) {
     if (image.has_gps) gps[image.image_id] = image.gps_enu;
+    if (image.has_gps && image.has_gps_covariance) {
+      gps.sqrt_information[image.image_id] = GpsSqrtInformation(image.gps_covariance);
+    }
   }
   return gps;
 }
