@@ -8,36 +8,10 @@
 #include <unordered_map>
 
 #include "colmap_ext/error.h"
+#include "mapper/scene/union_find.h"
 
 namespace deepaat {
 namespace {
-
-// Union-find over dense node ids (image offset + keypoint index): one
-// uint32 per keypoint, path halving, smaller id becomes the root (keeps the
-// result independent of the match order).
-class UnionFind {
- public:
-  explicit UnionFind(size_t num_nodes) : parent_(num_nodes) {
-    std::iota(parent_.begin(), parent_.end(), 0u);
-  }
-  uint32_t Find(uint32_t x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
-  void Union(uint32_t a, uint32_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a == b) return;
-    if (a < b) std::swap(a, b);
-    parent_[a] = b;
-  }
-
- private:
-  std::vector<uint32_t> parent_;
-};
 
 struct Edge {
   uint32_t strength;  // inliers of the image pair the match comes from
@@ -57,8 +31,7 @@ class ComponentSplitter {
              std::vector<Edge>* edges, std::vector<std::vector<uint32_t>>* sets) {
     images_ = &images;
     const size_t n = nodes.size();
-    parent_.resize(n);
-    std::iota(parent_.begin(), parent_.end(), 0u);
+    sets_.Reset(n);
     members_.assign(n, {});
     for (size_t i = 0; i < n; ++i) members_[i] = {static_cast<uint32_t>(i)};
     auto local = [&nodes](uint32_t node) {
@@ -68,16 +41,16 @@ class ComponentSplitter {
     std::stable_sort(edges->begin(), edges->end(),
                      [](const Edge& a, const Edge& b) { return a.strength > b.strength; });
     for (const Edge& edge : *edges) {
-      uint32_t a = FindLocal(local(edge.node1));
-      uint32_t b = FindLocal(local(edge.node2));
+      uint32_t a = sets_.Find(local(edge.node1));
+      uint32_t b = sets_.Find(local(edge.node2));
       if (a == b || SharesImage(a, b)) continue;
       if (members_[a].size() < members_[b].size()) std::swap(a, b);
-      parent_[b] = a;
+      sets_.Link(a, b);
       members_[a].insert(members_[a].end(), members_[b].begin(), members_[b].end());
       members_[b].clear();
     }
     for (size_t i = 0; i < n; ++i) {
-      if (parent_[i] != i) continue;
+      if (!sets_.IsRoot(static_cast<uint32_t>(i))) continue;
       std::vector<uint32_t> set;
       for (uint32_t m : members_[i]) set.push_back(nodes[m]);
       sets->push_back(std::move(set));
@@ -85,13 +58,6 @@ class ComponentSplitter {
   }
 
  private:
-  uint32_t FindLocal(uint32_t x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
   bool SharesImage(uint32_t a, uint32_t b) const {
     for (uint32_t ma : members_[a]) {
       for (uint32_t mb : members_[b]) {
@@ -102,7 +68,7 @@ class ComponentSplitter {
   }
 
   const std::vector<uint32_t>* images_ = nullptr;
-  std::vector<uint32_t> parent_;
+  UnionFind sets_;  // over indices into `nodes`
   std::vector<std::vector<uint32_t>> members_;
 };
 
