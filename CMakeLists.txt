@@ -20,7 +20,18 @@ find_package(Ceres REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 find_package(GeographicLib REQUIRED)
 find_package(SQLite3 REQUIRED)
-find_package(Torch REQUIRED)
+# OFF: everything but `deepaat train` / `convert_weights` and the tests that
+# compare with libtorch, built without libtorch installed.
+option(DEEPAAT_WITH_TORCH "Build the libtorch half (training, reference tests)" ON)
+if(DEEPAAT_WITH_TORCH)
+  find_package(Torch REQUIRED)
+endif()
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# OpenBLAS's own cblas.h and library (sgemm of the native forward pass).
+find_path(OPENBLAS_INCLUDE_DIR cblas.h
+  PATHS /usr/include/x86_64-linux-gnu/openblas-pthread /usr/include/openblas REQUIRED NO_DEFAULT_PATH)
+find_library(OPENBLAS_LIBRARY NAMES openblas
+  PATHS /usr/lib/x86_64-linux-gnu/openblas-pthread REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)

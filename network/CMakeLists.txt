@@ -1,16 +1,30 @@
-# Torch-free half: what the mapper builds, reads and loads.
+# Torch-free half: what the mapper builds, reads, loads and runs (the
+# weights file and the native forward pass).
 add_library(deepaat_network_api
+  architecture.cc
   blas_threads.cc
   cluster.cc
+  native_network.cc
+  native_ops.cc
   pose_network.cc
   torch_module.cc
+  weights_file.cc
 )
 target_compile_definitions(deepaat_network_api PRIVATE
-  DEEPAAT_NETWORK_WEIGHTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/weights"
-  DEEPAAT_TORCH_MODULE_PATH="$<TARGET_FILE:deepaat_torch>")
-target_link_libraries(deepaat_network_api PUBLIC deepaat_scene colmap_ext PRIVATE ${CMAKE_DL_LIBS})
+  DEEPAAT_NETWORK_WEIGHTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/weights")
+target_include_directories(deepaat_network_api PRIVATE ${OPENBLAS_INCLUDE_DIR})
+target_link_libraries(deepaat_network_api
+  PUBLIC deepaat_scene colmap_ext nlohmann_json::nlohmann_json
+  PRIVATE OpenSSL::Crypto ${OPENBLAS_LIBRARY} ${CMAKE_DL_LIBS})
 
-# libtorch half: the network, its training; tests and tools link it directly.
+if(NOT DEEPAAT_WITH_TORCH)
+  return()
+endif()
+target_compile_definitions(deepaat_network_api PRIVATE
+  DEEPAAT_TORCH_MODULE_PATH="$<TARGET_FILE:deepaat_torch>")
+
+# libtorch half: the libtorch model, its training, the version-2 reader;
+# tests and tools link it directly.
 add_library(deepaat_network
   cpu_threads.cc
   training.cc
@@ -26,7 +40,7 @@ target_link_libraries(deepaat_network PUBLIC
 
 # The run-time module `deepaat` loads (torch_module.h). Only its entry point
 # is exported; the static libraries inside stay private to it.
-add_library(deepaat_torch MODULE torch_module_entry.cc train_command.cc)
+add_library(deepaat_torch MODULE torch_module_entry.cc train_command.cc convert_weights_command.cc)
 target_link_libraries(deepaat_torch PRIVATE deepaat_network CLI11::CLI11)
 set_target_properties(deepaat_torch PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
 target_link_options(deepaat_torch PRIVATE -Wl,--exclude-libs,ALL)

@@ -1,23 +1,8 @@
 #include "network/model.h"
 
 #include <cmath>
-#include <sstream>
 
 namespace deepaat {
-
-std::string ModelOptions::Describe() const {
-  std::ostringstream out;
-  out << "width=" << width << " depth=" << depth << " pe_levels=" << pe_levels
-      << " embed_width=" << embed_width << " use_gps=" << use_gps
-      << " use_descriptors=" << use_descriptors << " use_view_geometry=" << use_view_geometry;
-  return out.str();
-}
-
-bool ModelOptions::operator==(const ModelOptions& other) const {
-  return width == other.width && depth == other.depth && pe_levels == other.pe_levels &&
-         embed_width == other.embed_width && use_gps == other.use_gps &&
-         use_descriptors == other.use_descriptors && use_view_geometry == other.use_view_geometry;
-}
 
 torch::Tensor PositionalEncoding(const torch::Tensor& x, int64_t levels) {
   std::vector<torch::Tensor> parts = {x};

@@ -8,24 +8,10 @@
 
 #include <string>
 
+#include "network/architecture.h"
 #include "network/sparse.h"
 
 namespace deepaat {
-
-struct ModelOptions {
-  int64_t width = 128;       // encoder channels (paper 256)
-  int64_t depth = 3;         // residual PEL blocks
-  int64_t pe_levels = 4;     // L of the positional encoding
-  int64_t embed_width = 32;  // Linear(eps(gps) + des -> embed_width)
-  bool use_gps = true;       // ablation switches (kept in the weights file)
-  bool use_descriptors = true;
-  // View-geometry features (deviation, docs/network.md): K^-1 coordinates
-  // times the GPS direction from the camera towards its track's mean GPS.
-  bool use_view_geometry = true;
-
-  std::string Describe() const;
-  bool operator==(const ModelOptions& other) const;
-};
 
 struct ModelInput {
   SparseStructure structure;

@@ -1,8 +1,8 @@
 #pragma once
 // The DeepAAT network as the mapper sees it, without torch: options, the
-// per-cluster prediction, and the interface the libtorch implementation
-// (network/inference.h) provides through the torch module
-// (network/torch_module.h).
+// per-cluster prediction, and the interface both forward passes provide:
+// the torch-free one the mapper runs (native_network.h) and libtorch's
+// (inference.h), the reference of the equivalence tests.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -39,13 +39,16 @@ class PoseNetwork {
   virtual std::string Describe() const = 0;
 };
 
-// The checks of a weights file that need no torch: it exists and is a torch
-// archive (zip). deepaat::Error naming the file otherwise; LoadWeights
-// (weights.h) starts with them and checks the rest.
-void CheckWeightsArchive(const std::string& path);
+// The prediction from a forward pass's raw outputs (shared by both
+// forward passes): scores as given, quaternions [M x 4] renormalised with
+// w >= 0, centres = GPS + normalised offsets [M x 3] taken back to ENU.
+ClusterPrediction MakeClusterPrediction(const ClusterInput& input, const NetworkOptions& options,
+                                        std::vector<float> inlier_scores,
+                                        const std::vector<float>& quats,
+                                        const std::vector<float>& offsets);
 
 // The weights shipped with the source tree (absolute path baked in at build
-// time: DEEPAAT_SOURCE_DIR/network/weights/deepaat_default.pt).
+// time: DEEPAAT_SOURCE_DIR/network/weights/deepaat_default.weights).
 std::string DefaultWeightsPath();
 
 }  // namespace deepaat

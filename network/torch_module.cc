@@ -14,6 +14,7 @@ namespace fs = std::filesystem;
 
 constexpr const char* kModuleFileName = "libdeepaat_torch.so";
 
+#ifdef DEEPAAT_TORCH_MODULE_PATH
 std::vector<fs::path> CandidatePaths() {
   std::vector<fs::path> paths;
   std::error_code error;
@@ -48,10 +49,18 @@ const TorchModule* Load(std::string* error) {
            looked_in + ")";
   return nullptr;
 }
+#else
+const TorchModule* Load(std::string* error) {
+  *error = "this build has no libtorch (configured with -DDEEPAAT_WITH_TORCH=OFF): "
+           "`deepaat train` and `deepaat convert_weights` need a build with it";
+  return nullptr;
+}
+#endif
 
 }  // namespace
 
 const TorchModule& LoadTorchModule() {
+
   // A function-local static: initialised once, concurrent callers wait.
   static std::string error;
   static const TorchModule* const module = Load(&error);

@@ -4,12 +4,12 @@
 #include <vector>
 
 #include "colmap_ext/error.h"
-#include "network/pose_network.h"
 
 namespace deepaat {
 namespace {
 
 const char kFormatTag[] = "deepaat-weights";
+constexpr int64_t kVersion2 = 2;
 
 c10::IValue ReadValue(torch::serialize::InputArchive& archive, const std::string& key,
                       const std::string& path) {
@@ -29,41 +29,48 @@ int64_t ReadInt(torch::serialize::InputArchive& archive, const std::string& key,
 
 }  // namespace
 
-void SaveWeights(DeepAATModel model, const WeightsMetadata& metadata, const std::string& path) {
-  torch::serialize::OutputArchive archive;
-  const ModelOptions& options = model->options();
-  archive.write("format", c10::IValue(std::string(kFormatTag)));
-  archive.write("version", c10::IValue(kWeightsFormatVersion));
-  archive.write("width", c10::IValue(options.width));
-  archive.write("depth", c10::IValue(options.depth));
-  archive.write("pe_levels", c10::IValue(options.pe_levels));
-  archive.write("embed_width", c10::IValue(options.embed_width));
-  archive.write("use_gps", c10::IValue(static_cast<int64_t>(options.use_gps)));
-  archive.write("use_descriptors", c10::IValue(static_cast<int64_t>(options.use_descriptors)));
-  archive.write("use_view_geometry",
-                c10::IValue(static_cast<int64_t>(options.use_view_geometry)));
-  archive.write("descriptor_scale", c10::IValue(metadata.descriptor_scale));
-  archive.write("train_step", c10::IValue(metadata.train_step));
-  std::vector<std::string> names;
-  int64_t index = 0;
+WeightsFile ToWeightsFile(DeepAATModel model, const WeightsMetadata& metadata) {
+  WeightsFile weights;
+  weights.architecture = model->options();
+  weights.descriptor_scale = metadata.descriptor_scale;
+  weights.train_step = metadata.train_step;
   for (const auto& parameter : model->named_parameters()) {
-    names.push_back(parameter.key());
-    archive.write("p" + std::to_string(index++), parameter.value().detach().clone());
+    const torch::Tensor values = parameter.value().detach().to(torch::kFloat32).contiguous();
+    WeightsTensor tensor;
+    tensor.shape.assign(values.sizes().begin(), values.sizes().end());
+    tensor.values.assign(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
+    weights.tensors.emplace(parameter.key(), std::move(tensor));
   }
-  archive.write("parameter_names", c10::IValue(names));
-  const std::string temp = path + ".tmp";
-  try {
-    archive.save_to(temp);
-  } catch (const c10::Error& error) {
-    throw Error(path + ": cannot write weights file");
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) throw Error(path + ": cannot write weights file (" + ec.message() + ")");
+  return weights;
+}
+
+void SaveWeights(DeepAATModel model, const WeightsMetadata& metadata, const std::string& path) {
+  WriteWeightsFile(ToWeightsFile(model, metadata), path);
 }
 
 DeepAATModel LoadWeights(const std::string& path, WeightsMetadata* metadata) {
-  CheckWeightsArchive(path);
+  const WeightsFile weights = ReadWeightsFile(path);
+  DeepAATModel model(weights.architecture);
+  auto parameters = model->named_parameters();
+  torch::NoGradGuard no_grad;
+  for (auto& parameter : parameters) {
+    // ReadWeightsFile checked names and shapes against ParameterShapes;
+    // a model that registers others is this build's bug, said as such.
+    const auto it = weights.tensors.find(parameter.key());
+    if (it == weights.tensors.end() ||
+        !(parameter.value().sizes() == c10::IntArrayRef(it->second.shape))) {
+      throw Error(path + ": the libtorch model's parameter '" + parameter.key() +
+                  "' is not in ParameterShapes (architecture.cc)");
+    }
+    parameter.value().copy_(torch::from_blob(const_cast<float*>(it->second.values.data()),
+                                             parameter.value().sizes(), torch::kFloat32));
+  }
+  if (metadata != nullptr) *metadata = {weights.descriptor_scale, weights.train_step};
+  return model;
+}
+
+DeepAATModel LoadVersion2Weights(const std::string& path, WeightsMetadata* metadata) {
+  if (!std::filesystem::is_regular_file(path)) throw Error(path + ": weights file not found");
   torch::serialize::InputArchive archive;
   try {
     archive.load_from(path);
@@ -75,9 +82,9 @@ DeepAATModel LoadWeights(const std::string& path, WeightsMetadata* metadata) {
     throw Error(path + ": not a DeepAAT weights file");
   }
   const int64_t version = ReadInt(archive, "version", path);
-  if (version != kWeightsFormatVersion) {
-    throw Error(path + ": weights format version " + std::to_string(version) +
-                ", this build reads version " + std::to_string(kWeightsFormatVersion));
+  if (version != kVersion2) {
+    throw Error(path + ": torch-archive weights of version " + std::to_string(version) +
+                ", the converter reads version 2");
   }
   ModelOptions options;
   options.width = ReadInt(archive, "width", path);

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Reproducible recipe of the shipped weights network/weights/deepaat_default.pt:
+# Reproducible recipe of the shipped weights network/weights/deepaat_default.weights:
 # simulates the training and validation blocks, then runs `deepaat train`.
 #   scripts/train_weights.sh [WORK_DIR] [DEEPAAT_BINARY]
 # WORK_DIR (default /tmp/deepaat_train) receives the blocks, the log and the
-# checkpoint; the last step is copied to network/weights/deepaat_default.pt.
+# checkpoint; the last step is copied to network/weights/deepaat_default.weights.
 # Took 75 min on the 2-core machine (26 blocks ~30 s, 10,000 steps at
 # 0.27-0.9 s/step; docs/network.md).
 set -euo pipefail
@@ -87,4 +87,4 @@ fi
   --num_threads 2 --seed 1 ${RESUME:+--resume}
 # Ship the last step: the 6 validation clusters' loss is too noisy to pick
 # a step by (docs/network.md, "The shipped weights").
-cp "$WORK/checkpoint.pt" "$ROOT/network/weights/deepaat_default.pt"
+cp "$WORK/checkpoint.pt" "$ROOT/network/weights/deepaat_default.weights"

@@ -9,6 +9,8 @@ add_executable(deepaat
   train_command.cc
 )
 target_link_libraries(deepaat PRIVATE colmap_ext deepaat_scene deepaat_sfm deepaat_pipeline deepaat_sim deepaat_network_api CLI11::CLI11 ${TCMALLOC_LIBRARY})
-# The network runs from the torch module, loaded at run time.
-add_dependencies(deepaat deepaat_torch)
+# `train` and `convert_weights` run from the torch module, loaded at run time.
+if(DEEPAAT_WITH_TORCH)
+  add_dependencies(deepaat deepaat_torch)
+endif()
 install(TARGETS deepaat RUNTIME DESTINATION bin)

@@ -10,5 +10,6 @@ int RunSimulate(int argc, char** argv);
 int RunEvaluate(int argc, char** argv);
 int RunBundleAdjuster(int argc, char** argv);
 int RunTrain(int argc, char** argv);
+int RunConvertWeights(int argc, char** argv);
 
 }  // namespace deepaat

@@ -32,6 +32,8 @@ const std::vector<Command>& Commands() {
        "Bundle-adjust a COLMAP model (as colmap bundle_adjuster)"},
       {"train", deepaat::RunTrain,
        "Train the DeepAAT network on simulated/real blocks (docs/network.md)"},
+      {"convert_weights", deepaat::RunConvertWeights,
+       "Convert a version-2 weights file (.pt) to version 3 (docs/formats.md)"},
   };
   return commands;
 }

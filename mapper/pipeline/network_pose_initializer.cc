@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "network/torch_module.h"
+#include "network/native_network.h"
 
 namespace deepaat {
 namespace {
@@ -23,14 +23,10 @@ std::string WeightsPath(const PoseInitOptions& options) {
 }  // namespace
 
 NetworkPoseInitializer::NetworkPoseInitializer(const PoseInitOptions& options)
-    : options_(options), weights_path_(WeightsPath(options)) {
-  CheckWeightsArchive(weights_path_);  // a missing file fails before any work
-  // libtorch's start-up (~0.4 s) overlaps the database read and clustering.
-  loading_ = std::async(std::launch::async,
-                        [network = ToNetworkOptions(options), path = weights_path_] {
-                          return LoadTorchModule().load_network(network, path);
-                        })
-                 .share();
+    : options_(options),
+      weights_path_(WeightsPath(options)),
+      network_(std::make_unique<NativeNetwork>(ToNetworkOptions(options), weights_path_)) {
+  std::printf("  network: %s\n", network_->Describe().c_str());
 }
 
 std::string NetworkPoseInitializer::Describe() const {
@@ -41,17 +37,9 @@ void NetworkPoseInitializer::Prepare(const Scene& scene) {
   if (options_.max_rotation_disagreement_deg > 0) image_tracks_ = BuildImageTrackIndex(scene);
 }
 
-const PoseNetwork& NetworkPoseInitializer::Network() const {
-  const PoseNetwork& network = *loading_.get();
-  std::call_once(described_, [&] { std::printf("  network: %s\n", network.Describe().c_str()); });
-  return network;
-}
-
 ClusterInitialization NetworkPoseInitializer::InitializeCluster(
     const Scene& scene, const std::vector<uint32_t>& cluster, int num_threads) const {
   ClusterInitialization result;
-  // What needs no network comes first: on a small block the module is
-  // still loading.
   const ClusterInput input = BuildClusterInput(scene, cluster);
   if (input.NumObservations() == 0) return result;  // no shared track: images stay uninitialised
   RotationAveragingOptions averaging = options_.rotation_averaging;
@@ -60,7 +48,7 @@ ClusterInitialization NetworkPoseInitializer::InitializeCluster(
   const std::vector<RelativePose> edges =
       guard ? EstimateClusterRelativePoses(scene, image_tracks_, input.image_indices, averaging)
             : std::vector<RelativePose>();
-  const ClusterPrediction prediction = Network().Predict(input, num_threads);
+  const ClusterPrediction prediction = network_->Predict(input, num_threads);
   std::vector<Eigen::Matrix3d> rotations = prediction.rotations;
   if (guard) {
     const double max_deg = options_.max_rotation_disagreement_deg;

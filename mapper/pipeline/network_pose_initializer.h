@@ -5,9 +5,7 @@
 // are not scored and stay kept. A predicted rotation that most of its
 // image's pairs contradict is replaced by the averaged pair rotation
 // (rotation_averaging.h), so that one wrong prediction cannot break the BA.
-#include <future>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "mapper/pipeline/pose_initializer.h"
@@ -17,10 +15,8 @@ namespace deepaat {
 
 class NetworkPoseInitializer : public PoseInitializer {
  public:
-  // Checks that the weights file is a torch archive (deepaat::Error naming
-  // it if not), then loads the torch module and the weights on a worker
-  // thread; the clusters wait for them (and throw the error of a file that
-  // is not DeepAAT weights of this version).
+  // Reads and checks the weights file (deepaat::Error naming it if it is
+  // missing, corrupt or of another version) before any other work.
   explicit NetworkPoseInitializer(const PoseInitOptions& options);
   std::string Describe() const override;
   void Prepare(const Scene& scene) override;
@@ -29,13 +25,9 @@ class NetworkPoseInitializer : public PoseInitializer {
                                           int num_threads) const override;
 
  private:
-  // Waits for the load (thread-safe); logs the architecture once.
-  const PoseNetwork& Network() const;
-
   PoseInitOptions options_;
   std::string weights_path_;
-  std::shared_future<std::unique_ptr<PoseNetwork>> loading_;
-  mutable std::once_flag described_;
+  std::unique_ptr<const PoseNetwork> network_;
   std::vector<std::vector<uint32_t>> image_tracks_;  // scene-wide (Prepare)
 };
 

@@ -1,19 +1,21 @@
 // deepaat_bench_network: the shipped (or given) weights on evaluation blocks
 // (DIR/database.db + DIR/reference/) -- outlier Acc/Pre/Rec/F1, rotation and
 // position error against the GPS error, inference time and peak memory per
-// cluster -- and the forward time on a synthetic 130-image cluster of a given
-// size. Used by scripts/bench_network.sh; not part of the product CLI.
+// cluster -- and the forward time of the native and the libtorch pass on a
+// synthetic 130-image cluster of a given size. Used by scripts/bench_network.sh; not part of the product CLI.
 #include <CLI/CLI.hpp>
 #include <sys/resource.h>
 
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <random>
 
 #include "colmap_ext/error.h"
 #include "network/cpu_threads.h"
 #include "network/inference.h"
+#include "network/native_network.h"
 #include "network/model.h"
 #include "network/tensors.h"
 #include "network/training.h"
@@ -76,7 +78,7 @@ void PrintMetrics(const char* what, const Metrics& m) {
               100 * m.InlierFraction(), m.RotationErrorDeg(), m.PositionError(), m.GpsError());
 }
 
-void BenchBlock(const Network& network, int num_threads, const std::string& dir, int num_clusters,
+void BenchBlock(const PoseNetwork& network, int num_threads, const std::string& dir, int num_clusters,
                 const SampleOptions& sample_options, uint64_t seed) {
   const TrainingBlock block(dir, TrainingBlockOptions());
   std::mt19937_64 rng(seed);
@@ -113,36 +115,77 @@ void BenchBlock(const Network& network, int num_threads, const std::string& dir,
   std::fflush(stdout);
 }
 
-// Forward time of a random 130-image cluster with `nnz` observations.
-void BenchSpeed(const std::string& weights, int num_threads, int64_t nnz) {
-  SetCpuThreads(num_threads);
-  DeepAATModel model = LoadWeights(weights);
+// A random 130-image cluster with `nnz` observations (~6 per point).
+ClusterInput RandomCluster(int64_t nnz) {
   const int64_t m = 130, n = nnz / 6;
-  torch::manual_seed(0);
-  ModelInput input;
-  input.structure = SparseStructure(std::get<0>(torch::randint(0, m, {nnz}, torch::kInt64).sort()),
-                                    torch::randint(0, n, {nnz}, torch::kInt64), m, n);
-  input.measurements = 0.3 * torch::randn({nnz, 2});
-  input.descriptors = torch::rand({nnz, 128});
-  input.gps = torch::randn({m, 3});
-  c10::InferenceMode guard;
-  double best = 1e9, sum = 0, cpu_best = 1e9;
-  const int repeats = 5;
+  std::mt19937_64 rng(0);
+  std::normal_distribution<float> normal;
+  ClusterInput input;
+  for (int64_t j = 0; j < m; ++j) {
+    input.image_indices.push_back(j);
+    input.gps_enu.emplace_back(100 * normal(rng), 100 * normal(rng), 100 + normal(rng));
+  }
+  input.gps_normalization = ComputeGpsNormalization(input.gps_enu);
+  for (int64_t p = 0; p < n; ++p) input.track_indices.push_back(p);
+  for (int64_t i = 0; i < nnz; ++i) {
+    input.observations.push_back({static_cast<uint32_t>(rng() % m), static_cast<uint32_t>(rng() % n), 0, 0});
+  }
+  std::sort(input.observations.begin(), input.observations.end(),
+            [](const ClusterObservation& a, const ClusterObservation& b) {
+              return a.camera != b.camera ? a.camera < b.camera : a.point < b.point;
+            });
+  for (int64_t i = 0; i < nnz; ++i) {
+    input.measurements.push_back(0.3f * normal(rng));
+    input.measurements.push_back(0.3f * normal(rng));
+    for (int c = 0; c < 128; ++c) input.descriptors.push_back(static_cast<uint8_t>(rng() % 256));
+  }
+  return input;
+}
+
+struct Timing {
+  double best = 1e9, sum = 0, cpu_best = 1e9, peak_mb = 0;
+  void Print(const char* engine, int repeats) const {
+    std::printf("  %-8s forward best %.3f s mean %.3f s, CPU time best %.3f s, peak +%.0f MB\n",
+                engine, best, sum / repeats, cpu_best, peak_mb);
+  }
+};
+
+void TimePredict(const PoseNetwork& network, const ClusterInput& input, int num_threads,
+                 Timing* timing) {
   ResetPeakRss();
   const double rss_before = PeakRssMb();
+  const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = CpuSeconds();
+  network.Predict(input, num_threads);
+  const double seconds = Seconds(start);
+  timing->cpu_best = std::min(timing->cpu_best, CpuSeconds() - cpu_start);
+  timing->best = std::min(timing->best, seconds);
+  timing->sum += seconds;
+  timing->peak_mb = std::max(timing->peak_mb, PeakRssMb() - rss_before);
+}
+
+// The native and the libtorch forward pass on the same random 130-image
+// cluster and threads, interleaved run by run (the machine's speed drifts).
+void BenchSpeed(const std::string& weights, int num_threads, int64_t nnz) {
+  const ClusterInput input = RandomCluster(nnz);
+  const NativeNetwork native(NetworkOptions{}, weights);
+  const Network torch_network(NetworkOptions{}, weights);
+  // One untimed pass each: libtorch's first pass pays its allocator's
+  // warm-up, which a mapper run pays once.
+  native.Predict(input, num_threads);
+  torch_network.Predict(input, num_threads);
+  const int repeats = 5;
+  Timing native_timing, torch_timing;
   for (int r = 0; r < repeats; ++r) {
-    const auto start = std::chrono::steady_clock::now();
-    const double cpu_start = CpuSeconds();
-    model->forward(input);
-    const double seconds = Seconds(start);
-    cpu_best = std::min(cpu_best, CpuSeconds() - cpu_start);
-    best = std::min(best, seconds);
-    sum += seconds;
+    TimePredict(torch_network, input, num_threads, &torch_timing);
+    TimePredict(native, input, num_threads, &native_timing);
   }
-  std::printf("speed: %s, 130 images, %lld observations, %d threads: forward best %.3f s "
-              "mean %.3f s, CPU time best %.3f s, peak +%.0f MB\n",
-              model->options().Describe().c_str(), static_cast<long long>(nnz), num_threads, best,
-              sum / repeats, cpu_best, PeakRssMb() - rss_before);
+  std::printf("speed: %s, 130 images, %lld observations, %d threads, %d interleaved runs:\n",
+              native.Describe().c_str(), static_cast<long long>(nnz), num_threads, repeats);
+  torch_timing.Print("libtorch", repeats);
+  native_timing.Print("native", repeats);
+  std::printf("  native / libtorch: best %.2f, mean %.2f\n", native_timing.best / torch_timing.best,
+              native_timing.sum / torch_timing.sum);
 }
 
 }  // namespace
@@ -165,12 +208,22 @@ int main(int argc, char** argv) {
   app.add_option("--num_threads", num_threads);
   app.add_option("--speed_observations", speed_observations, "0 = no speed test");
   app.add_option("--seed", seed);
+  std::string engine = "native";
+  app.add_option("--engine", engine, "Forward pass of the block metrics: native or torch");
   CLI11_PARSE(app, argc, argv);
   try {
     if (speed_observations > 0) deepaat::BenchSpeed(weights, num_threads, speed_observations);
-    const deepaat::Network network(deepaat::NetworkOptions{0.5f}, weights);
+    if (blocks.empty()) return 0;
+    std::unique_ptr<deepaat::PoseNetwork> network;
+    if (engine == "native") {
+      network = std::make_unique<deepaat::NativeNetwork>(deepaat::NetworkOptions{0.5f}, weights);
+    } else if (engine == "torch") {
+      network = std::make_unique<deepaat::Network>(deepaat::NetworkOptions{0.5f}, weights);
+    } else {
+      throw deepaat::Error("--engine must be native or torch, not " + engine);
+    }
     for (const std::string& block : blocks) {
-      deepaat::BenchBlock(network, num_threads, block, num_clusters, sample_options, seed);
+      deepaat::BenchBlock(*network, num_threads, block, num_clusters, sample_options, seed);
     }
   } catch (const deepaat::Error& error) {
     std::fprintf(stderr, "error: %s\n", error.what());

@@ -1,4 +1,13 @@
+# Torch-free: the weights file format.
+deepaat_add_test(network_weights_file_test SOURCES weights_file_test.cc
+  LIBS deepaat_network_api OpenSSL::Crypto)
+if(NOT DEEPAAT_WITH_TORCH)
+  return()
+endif()
 deepaat_add_test(network_model_test SOURCES model_test.cc LIBS deepaat_network)
 deepaat_add_test(network_weights_test SOURCES weights_test.cc LIBS deepaat_network)
 deepaat_add_test(network_data_test SOURCES training_data_test.cc LIBS deepaat_network colmap_ext)
 deepaat_add_test(network_shipped_weights_test SOURCES shipped_weights_test.cc LIBS deepaat_network)
+# The native forward pass against libtorch's.
+deepaat_add_test(network_native_test SOURCES native_network_test.cc LIBS deepaat_network)
+add_dependencies(network_native_test deepaat)

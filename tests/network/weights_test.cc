@@ -95,7 +95,8 @@ TEST(NetworkWeights, CorruptFileIsAnError) {
   test::TempDir dir;
   const std::string garbage = dir / "garbage.pt";
   std::ofstream(garbage) << "this is not a torch archive";
-  ExpectError([&] { LoadWeights(garbage); }, garbage, "corrupt");
+  ExpectError([&] { LoadWeights(garbage); }, garbage, "not a DeepAAT weights file");
+  ExpectError([&] { LoadVersion2Weights(garbage); }, garbage, "corrupt");
 
   // A real weights file cut in half.
   const std::string good = dir / "good.pt";
@@ -103,7 +104,7 @@ TEST(NetworkWeights, CorruptFileIsAnError) {
   const std::string bytes = test::ReadFileBytes(good);
   const std::string truncated = dir / "truncated.pt";
   std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
-  ExpectError([&] { LoadWeights(truncated); }, truncated, "corrupt");
+  ExpectError([&] { LoadWeights(truncated); }, truncated, "truncated");
 }
 
 TEST(NetworkWeights, ForeignArchiveIsAnError) {
@@ -112,24 +113,26 @@ TEST(NetworkWeights, ForeignArchiveIsAnError) {
   torch::serialize::OutputArchive archive;
   archive.write("weight", torch::ones({3}));
   archive.save_to(path);
-  ExpectError([&] { LoadWeights(path); }, path, "not a DeepAAT weights file");
+  ExpectError([&] { LoadVersion2Weights(path); }, path, "not a DeepAAT weights file");
+  ExpectError([&] { LoadWeights(path); }, path, "format version 2");
 
   torch::serialize::OutputArchive future;
   future.write("format", c10::IValue(std::string("deepaat-weights")));
-  future.write("version", c10::IValue(kWeightsFormatVersion + 1));
+  future.write("version", c10::IValue(int64_t{3}));
   const std::string future_path = dir / "future.pt";
   future.save_to(future_path);
-  ExpectError([&] { LoadWeights(future_path); }, future_path, "version");
+  ExpectError([&] { LoadVersion2Weights(future_path); }, future_path, "version 3");
 }
 
-TEST(NetworkWeights, TensorsNotMatchingTheRecordedArchitectureAreAnError) {
+// The version-2 reader of `deepaat convert_weights`.
+TEST(NetworkWeights, Version2TensorsNotMatchingTheRecordedArchitectureAreAnError) {
   test::TempDir dir;
   // Header of a width-32 model, tensors of a width-16 one.
   DeepAATModel small(Options(16));
   const ModelOptions claimed = Options(32);
   torch::serialize::OutputArchive archive;
   archive.write("format", c10::IValue(std::string("deepaat-weights")));
-  archive.write("version", c10::IValue(kWeightsFormatVersion));
+  archive.write("version", c10::IValue(int64_t{2}));
   archive.write("width", c10::IValue(claimed.width));
   archive.write("depth", c10::IValue(claimed.depth));
   archive.write("pe_levels", c10::IValue(claimed.pe_levels));
@@ -148,7 +151,7 @@ TEST(NetworkWeights, TensorsNotMatchingTheRecordedArchitectureAreAnError) {
   archive.write("parameter_names", c10::IValue(names));
   const std::string path = dir / "mismatch.pt";
   archive.save_to(path);
-  ExpectError([&] { LoadWeights(path); }, path, "has shape");
+  ExpectError([&] { LoadVersion2Weights(path); }, path, "has shape");
 }
 
 }  // namespace

@@ -150,6 +150,33 @@ TEST_F(MapperIntegration, NetworkInitialisationWithShippedWeights) {
       << "the input database changed";
 }
 
+TEST_F(MapperIntegration, NetworkRunNeverLoadsLibtorch) {
+  if (!fs::exists(DefaultWeightsPath())) {
+    GTEST_SKIP() << "no shipped weights at " << DefaultWeightsPath();
+  }
+  // The dynamic loader's own log of every file it opens (LD_DEBUG=files,
+  // one log per process), for a network-initialised mapper run.
+  const std::string out = *temp_ / "out_no_torch";
+  const std::string log = *temp_ / "loader";
+  fs::create_directories(out);
+  const test::CommandResult run = test::RunCommand(
+      "LD_DEBUG=files LD_DEBUG_OUTPUT=" + log + " " + test::DeepaatBinary() +
+      " mapper --database_path " + survey_ + "/database.db --output_path " + out +
+      " --DeepAAT.max_cluster_size 60 --DeepAAT.pose_init network");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("DeepAAT network"), std::string::npos) << run.output;
+  std::string opened;
+  for (const auto& entry : fs::directory_iterator(temp_->path())) {
+    if (entry.path().filename().string().rfind("loader", 0) == 0) {
+      opened += test::ReadFileBytes(entry.path().string());
+    }
+  }
+  // The log is the loader's: it names what deepaat does link.
+  ASSERT_NE(opened.find("file=libGeographicLib"), std::string::npos) << "no loader log at " << log << ".*";
+  EXPECT_EQ(opened.find("libtorch"), std::string::npos);
+  EXPECT_EQ(opened.find("libdeepaat_torch"), std::string::npos);
+}
+
 TEST_F(MapperIntegration, NetworkWithColmapDefaultsStaysBelowGpsNoise) {
   if (!fs::exists(DefaultWeightsPath())) {
     GTEST_SKIP() << "no shipped weights at " << DefaultWeightsPath();

@@ -1,0 +1,399 @@
+#include "network/native_network.h"
+
+#include <cblas.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "colmap_ext/error.h"
+#include "mapper/sfm/parallel.h"
+#include "network/blas_threads.h"
+#include "network/native_ops.h"
+
+namespace deepaat {
+
+using native::Dense;
+using native::Matrix;
+using native::Rows;
+using native::Segments;
+
+namespace native {
+
+// y = (A x + B mean_cams(x) + C mean_points(x) + D mean_all(x)) / 4.
+struct PeLayer {
+  Dense a, b, c, d;
+};
+
+struct ResidualBlock {
+  PeLayer pel1, pel2;
+  bool has_skip = false;
+  Dense skip;
+};
+
+}  // namespace native
+
+using native::PeLayer;
+using native::ResidualBlock;
+
+struct NativeNetwork::Layers {
+  Dense embed_gps, embed_des;
+  std::vector<ResidualBlock> blocks;
+  Dense head1, head2, head3, rot1, rot2, pos_gps, pos1, pos2;
+};
+
+namespace {
+
+PeLayer TakePeLayer(const WeightsFile& weights, const std::string& name) {
+  return {native::TakeDense(weights, name + ".a"), native::TakeDense(weights, name + ".b"),
+          native::TakeDense(weights, name + ".c"), native::TakeDense(weights, name + ".d")};
+}
+
+// eps(x) = [x, sin(2^l pi x), cos(2^l pi x)]_{l<L} of `columns` values,
+// laid out as libtorch's cat of whole column groups.
+void PositionalEncoding(const float* x, int columns, int64_t levels, float* out) {
+  std::copy(x, x + columns, out);
+  for (int64_t l = 0; l < levels; ++l) {
+    const float scale = static_cast<float>(std::pow(2.0, static_cast<double>(l)) * M_PI);
+    float* sines = out + columns * (1 + 2 * l);
+    float* cosines = sines + columns;
+    for (int c = 0; c < columns; ++c) {
+      sines[c] = std::sin(x[c] * scale);
+      cosines[c] = std::cos(x[c] * scale);
+    }
+  }
+}
+
+// Everything one forward pass works in, sized once for the cluster.
+struct Workspace {
+  const ModelOptions& options;
+  const Segments cameras, points;
+  const int num_threads;
+  Matrix x, y, z;                        // [nnz, max channels]
+  Matrix point_means, camera_means;      // [N | M, max channels]
+  Matrix point_terms, camera_terms;      // [N | M, width]
+
+  Workspace(const ModelOptions& model, const ClusterInput& input, int threads)
+      : options(model),
+        cameras(RowSegments(input, /*by_camera=*/true), input.NumCameras()),
+        points(RowSegments(input, /*by_camera=*/false), input.NumPoints()),
+        num_threads(threads) {
+    const int64_t n = input.NumObservations();
+    const int64_t channels = std::max(model.InputChannels(), model.width);
+    x = Matrix(n, channels);
+    y = Matrix(n, channels);
+    z = Matrix(n, channels);
+    point_means = Matrix(input.NumPoints(), channels);
+    camera_means = Matrix(input.NumCameras(), channels);
+    point_terms = Matrix(input.NumPoints(), model.width);
+    camera_terms = Matrix(input.NumCameras(), model.width);
+  }
+
+  static std::vector<uint32_t> RowSegments(const ClusterInput& input, bool by_camera) {
+    std::vector<uint32_t> segment(input.NumObservations());
+    for (size_t i = 0; i < segment.size(); ++i) {
+      segment[i] = by_camera ? input.observations[i].camera : input.observations[i].point;
+    }
+    return segment;
+  }
+
+  // Observation-wise: out[i] = (out[i] + per_point[point of i] +
+  // per_camera[camera of i] + global) / 4, for rows [begin, end).
+  void CombineTerms(const Rows& out, const Rows& per_point, const Rows& per_camera,
+                    const std::vector<float>& global, int64_t begin, int64_t end) const {
+    for (int64_t r = begin; r < end; ++r) {
+      float* to = out.Row(r);
+      const float* camera = per_camera.Row(cameras.index[r]);
+      const float* point = per_point.Row(points.index[r]);
+      for (int64_t c = 0; c < out.cols; ++c) {
+        to[c] = (to[c] + point[c] + camera[c] + global[c]) * 0.25f;
+      }
+    }
+  }
+
+  // The mean of all rows, from the camera means (every row has one camera).
+  std::vector<double> GlobalMean(const Rows& camera_mean) const {
+    std::vector<double> mean(camera_mean.cols, 0.0);
+    for (size_t m = 0; m < cameras.NumSegments(); ++m) {
+      const double count = cameras.offsets[m + 1] - cameras.offsets[m];
+      for (int64_t c = 0; c < camera_mean.cols; ++c) mean[c] += count * camera_mean.Row(m)[c];
+    }
+    const double n = std::max<size_t>(1, cameras.index.size());
+    for (double& value : mean) value /= n;
+    return mean;
+  }
+
+  // x[:, 0:E] = des W_des^T + b_des (+ eps(gps) W_gps^T of the row's
+  // camera); x[:, E:E+2pe] = eps(measurement).
+  void Embed(const ClusterInput& input, const Dense& embed_des, const Dense& embed_gps,
+             float descriptor_scale, Matrix& gps) {
+    const int64_t e = options.embed_width, pe = options.EncodedChannels();
+    const Rows embed = x.Columns(0, e);
+    if (options.use_descriptors) {
+      EmbedDescriptors(input, embed_des, descriptor_scale, embed);
+    } else {
+      for (int64_t r = 0; r < embed.rows; ++r) {
+        std::copy(embed_des.bias.begin(), embed_des.bias.end(), embed.Row(r));
+      }
+    }
+    // Without GPS the camera term stays zero.
+    const Rows camera_embed = camera_terms.Columns(0, e);
+    std::fill(camera_terms.values.begin(), camera_terms.values.end(), 0.0f);
+    if (options.use_gps) {
+      Matrix encoded(gps.rows, 3 * pe);
+      for (int64_t j = 0; j < gps.rows; ++j) {
+        PositionalEncoding(gps.View().Row(j), 3, options.pe_levels, encoded.View().Row(j));
+      }
+      native::ApplyDense(encoded.View(), embed_gps, 1.0f, false, 1, camera_embed);
+    }
+    ParallelFor(input.NumObservations(), num_threads, [&](size_t begin, size_t end) {
+      for (size_t r = begin; r < end; ++r) {
+        float* to = embed.Row(r);
+        const float* camera = camera_embed.Row(cameras.index[r]);
+        for (int64_t c = 0; c < e; ++c) to[c] += camera[c];
+        PositionalEncoding(&input.measurements[2 * r], 2, options.pe_levels, x.Row(r) + e);
+      }
+    });
+  }
+
+  // des W^T + b, the uint8 descriptors converted a block of rows at a time.
+  void EmbedDescriptors(const ClusterInput& input, const Dense& layer, float scale,
+                        const Rows& out) const {
+    ParallelFor(input.NumObservations(), num_threads, [&](size_t begin, size_t end) {
+      constexpr int64_t kBlock = 256;
+      std::vector<float> block(kBlock * 128);
+      for (size_t first = begin; first < end; first += kBlock) {
+        const int64_t rows = std::min<int64_t>(kBlock, end - first);
+        const uint8_t* from = &input.descriptors[128 * first];
+        for (int64_t k = 0; k < rows * 128; ++k) block[k] = static_cast<float>(from[k]) * scale;
+        const Rows des{block.data(), rows, 128, 128};
+        native::ApplyDense(des, layer, 1.0f, true, 1,
+                           Rows{out.Row(first), rows, out.cols, out.stride});
+      }
+    });
+  }
+
+  // The view-geometry channels into x[:, E+2pe : +6]: K^-1 coordinates
+  // times the normalised GPS vector from the row's camera to the mean GPS
+  // of its track's cameras, over the RMS of all. Returns their camera means.
+  Matrix ViewGeometry(const ClusterInput& input, const Matrix& gps) {
+    const int64_t n = input.NumObservations();
+    const Rows channels = x.Columns(options.embed_width + 2 * options.EncodedChannels(), 6);
+    // Each row's camera GPS, to average it by point with SegmentMean.
+    const Rows camera_gps = y.Columns(0, 3);
+    for (int64_t r = 0; r < n; ++r) {
+      std::copy_n(&gps.values[3 * cameras.index[r]], 3, camera_gps.Row(r));
+    }
+    const Rows track_gps = point_means.Columns(0, 3);
+    native::SegmentMean(camera_gps, points, num_threads, track_gps);
+    double sum_squares = 0;
+    for (int64_t r = 0; r < n; ++r) {
+      const float* camera = camera_gps.Row(r);
+      const float* track = track_gps.Row(points.index[r]);
+      float* to = channels.Row(r);
+      for (int a = 0; a < 2; ++a) {
+        for (int b = 0; b < 3; ++b) {
+          to[3 * a + b] = input.measurements[2 * r + a] * (track[b] - camera[b]);
+          sum_squares += static_cast<double>(to[3 * a + b]) * to[3 * a + b];
+        }
+      }
+    }
+    const float rms =
+        static_cast<float>(std::sqrt(sum_squares / std::max<int64_t>(1, 6 * n))) + 1e-12f;
+    for (int64_t r = 0; r < n; ++r) {
+      for (int k = 0; k < 6; ++k) channels.Row(r)[k] /= rms;
+    }
+    Matrix means(input.NumCameras(), 6);
+    native::SegmentMean(channels, cameras, num_threads, means.View());
+    return means;
+  }
+
+  // The four terms are rounded and summed in libtorch's order,
+  // ((A x + a) + (B p + b) + (C c + c') + (D g + d)) / 4 (the norm after
+  // the layer magnifies rounding where a channel's offset is large against
+  // its spread).
+  void PermutationEquivariantLayer(const Rows& in, const PeLayer& layer, const Rows& out) {
+    const Rows point_mean = point_means.Columns(0, in.cols);
+    const Rows camera_mean = camera_means.Columns(0, in.cols);
+    native::SegmentMean(in, points, num_threads, point_mean);
+    native::SegmentMean(in, cameras, num_threads, camera_mean);
+    // The means are taken before the maps (exact: they are affine).
+    const Rows point_term = point_terms.Columns(0, out.cols);
+    const Rows camera_term = camera_terms.Columns(0, out.cols);
+    native::ApplyDense(point_mean, layer.b, 1.0f, true, num_threads, point_term);
+    native::ApplyDense(camera_mean, layer.c, 1.0f, true, num_threads, camera_term);
+    const std::vector<double> global = GlobalMean(camera_mean);
+    std::vector<float> global_row(global.begin(), global.end()), global_term(out.cols);
+    native::ApplyDense(Rows{global_row.data(), 1, in.cols, in.cols}, layer.d, 1.0f, true, 1,
+                       Rows{global_term.data(), 1, out.cols, out.cols});
+    native::ApplyDense(in, layer.a, 1.0f, true, num_threads, out,
+                       [&](int64_t begin, int64_t end) {
+                         CombineTerms(out, point_term, camera_term, global_term, begin, end);
+                       });
+  }
+
+  void Normalize(const Rows& rows, bool relu) const {
+    native::Standardize(rows, native::ComputeChannelStats(rows, num_threads), relu, num_threads);
+  }
+
+  // PEL -> Norm -> ReLU -> PEL -> Norm, + skip (identity, or Linear + Norm),
+  // -> ReLU; x (in channels) -> x (width channels).
+  void Residual(const ResidualBlock& block, int64_t in_channels) {
+    const int64_t w = options.width;
+    const Rows in = x.Columns(0, in_channels);
+    const Rows h = y.Columns(0, w);
+    const Rows out = z.Columns(0, w);
+    PermutationEquivariantLayer(in, block.pel1, h);
+    Normalize(h, /*relu=*/true);
+    PermutationEquivariantLayer(h, block.pel2, out);
+    Normalize(out, /*relu=*/false);
+    if (block.has_skip) {
+      native::ApplyDense(in, block.skip, 1.0f, true, num_threads, h);
+      Normalize(h, /*relu=*/false);
+      native::Add(out, h, num_threads);
+    } else {
+      native::Add(out, in, num_threads);
+    }
+    native::Relu(out, num_threads);
+    std::swap(x, z);
+  }
+
+  // [rows - mean of its point's rows, rows - mean of its camera's rows],
+  // then ReLU: in (d channels) -> out (2d channels).
+  void ContextNormRelu(const Rows& in, const Rows& out) {
+    const Rows point_mean = point_means.Columns(0, in.cols);
+    const Rows camera_mean = camera_means.Columns(0, in.cols);
+    native::SegmentMean(in, points, num_threads, point_mean);
+    native::SegmentMean(in, cameras, num_threads, camera_mean);
+    const int64_t d = in.cols;
+    ParallelFor(in.rows, num_threads, [&](size_t begin, size_t end) {
+      for (size_t r = begin; r < end; ++r) {
+        const float* row = in.Row(r);
+        const float* point = point_mean.Row(points.index[r]);
+        const float* camera = camera_mean.Row(cameras.index[r]);
+        float* to = out.Row(r);
+        for (int64_t c = 0; c < d; ++c) {
+          to[c] = std::max(row[c] - point[c], 0.0f);
+          to[d + c] = std::max(row[c] - camera[c], 0.0f);
+        }
+      }
+    });
+  }
+};
+
+Matrix NormalizedGps(const ClusterInput& input) {
+  Matrix gps(input.NumCameras(), 3);
+  for (size_t j = 0; j < input.NumCameras(); ++j) {
+    const Eigen::Vector3d normalized = input.gps_normalization.Normalize(input.gps_enu[j]);
+    for (int c = 0; c < 3; ++c) gps.values[3 * j + c] = static_cast<float>(normalized[c]);
+  }
+  return gps;
+}
+
+// second(ReLU(first(x))) on a few rows (cameras).
+Matrix Mlp(Matrix& x, const Dense& first, const Dense& second) {
+  Matrix hidden(x.rows, first.out), out(x.rows, second.out);
+  native::ApplyDense(x.View(), first, 1.0f, true, 1, hidden.View());
+  native::Relu(hidden.View(), 1);
+  native::ApplyDense(hidden.View(), second, 1.0f, true, 1, out.View());
+  return out;
+}
+
+}  // namespace
+
+NativeNetwork::NativeNetwork(const NetworkOptions& options, const std::string& weights_path)
+    : NativeNetwork(options, ReadWeightsFile(weights_path)) {}
+
+NativeNetwork::NativeNetwork(const NetworkOptions& options, const WeightsFile& weights)
+    : options_(options),
+      architecture_(weights.architecture),
+      descriptor_scale_(static_cast<float>(weights.descriptor_scale)) {
+  auto layers = std::make_unique<Layers>();
+  layers->embed_gps = native::TakeDense(weights, "embed_gps");
+  layers->embed_des = native::TakeDense(weights, "embed_des");
+  int64_t in = architecture_.InputChannels();
+  for (int64_t i = 0; i < architecture_.depth; ++i) {
+    const std::string name = "blocks." + std::to_string(i);
+    ResidualBlock block;
+    block.pel1 = TakePeLayer(weights, name + ".pel1");
+    block.pel2 = TakePeLayer(weights, name + ".pel2");
+    block.has_skip = in != architecture_.width;
+    if (block.has_skip) block.skip = native::TakeDense(weights, name + ".skip");
+    layers->blocks.push_back(std::move(block));
+    in = architecture_.width;
+  }
+  for (auto [layer, name] : {std::pair{&layers->head1, "head1"}, {&layers->head2, "head2"},
+                             {&layers->head3, "head3"}, {&layers->rot1, "rot1"},
+                             {&layers->rot2, "rot2"}, {&layers->pos_gps, "pos_gps"},
+                             {&layers->pos1, "pos1"}, {&layers->pos2, "pos2"}}) {
+    *layer = native::TakeDense(weights, name);
+  }
+  layers_ = std::move(layers);
+}
+
+NativeNetwork::~NativeNetwork() = default;
+
+std::string NativeNetwork::Describe() const { return architecture_.Describe(); }
+
+NativeOutput NativeNetwork::Forward(const ClusterInput& input, int num_threads) const {
+  UseSingleThreadedBlas();  // the threads are ours: one sgemm per row block each
+  const ModelOptions& options = architecture_;
+  const Layers& layers = *layers_;
+  const int64_t w = options.width, h = w / 2, geometry = options.GeometryChannels();
+  Workspace work(options, input, num_threads);
+  Matrix gps = NormalizedGps(input);
+
+  work.Embed(input, layers.embed_des, layers.embed_gps, descriptor_scale_, gps);
+  Matrix camera_geometry;  // [M, 6]: the camera mean of the view-geometry channels
+  if (geometry > 0) camera_geometry = work.ViewGeometry(input, gps);
+  int64_t in = options.InputChannels();
+  for (const ResidualBlock& block : layers.blocks) {
+    work.Residual(block, in);
+    in = w;
+  }
+  const Rows features = work.x.Columns(0, w);
+
+  NativeOutput output;
+  // Outlier head: Proj -> CN -> ReLU -> Proj -> CN -> ReLU -> Proj.
+  const Rows head = work.y.Columns(0, h), normalized = work.z.Columns(0, 2 * h);
+  native::ApplyDense(features, layers.head1, 1.0f, true, num_threads, head);
+  work.ContextNormRelu(head, normalized);
+  native::ApplyDense(normalized, layers.head2, 1.0f, true, num_threads, head);
+  work.ContextNormRelu(head, normalized);
+  output.logits.resize(input.NumObservations());
+  native::ApplyDense(normalized, layers.head3, 1.0f, true, num_threads,
+                     Rows{output.logits.data(), static_cast<int64_t>(input.NumObservations()), 1, 1});
+
+  // Pose decoder on the camera means of the features.
+  const int64_t m = input.NumCameras();
+  Matrix rotation_in(m, w + geometry), position_in(m, w + h);
+  native::SegmentMean(features, work.cameras, num_threads, rotation_in.Columns(0, w));
+  for (int64_t j = 0; j < m; ++j) {
+    std::copy_n(rotation_in.View().Row(j), w, position_in.View().Row(j));
+    if (geometry > 0) std::copy_n(camera_geometry.View().Row(j), geometry, rotation_in.View().Row(j) + w);
+  }
+  output.quats = Mlp(rotation_in, layers.rot1, layers.rot2).values;
+  for (int64_t j = 0; j < m; ++j) {
+    float* q = &output.quats[4 * j];
+    const float norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (int c = 0; c < 4; ++c) q[c] /= std::max(norm, 1e-12f);
+  }
+  native::ApplyDense(gps.View(), layers.pos_gps, 1.0f, true, 1, position_in.Columns(w, h));
+  // Mean-free offsets: images fix the cluster's shape, not where it sits.
+  output.offsets = Mlp(position_in, layers.pos1, layers.pos2).values;
+  for (int c = 0; c < 3; ++c) {
+    double mean = 0;
+    for (int64_t j = 0; j < m; ++j) mean += output.offsets[3 * j + c];
+    mean /= std::max<int64_t>(1, m);
+    for (int64_t j = 0; j < m; ++j) output.offsets[3 * j + c] -= static_cast<float>(mean);
+  }
+  return output;
+}
+
+ClusterPrediction NativeNetwork::Predict(const ClusterInput& input, int num_threads) const {
+  const NativeOutput output = Forward(input, num_threads);
+  std::vector<float> scores(output.logits.size());
+  for (size_t i = 0; i < scores.size(); ++i) scores[i] = 1.0f / (1.0f + std::exp(-output.logits[i]));
+  return MakeClusterPrediction(input, options_, std::move(scores), output.quats, output.offsets);
+}
+
+}  // namespace deepaat

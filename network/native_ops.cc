@@ -1,0 +1,150 @@
+#include "network/native_ops.h"
+
+#include <cblas.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+
+#include "colmap_ext/error.h"
+#include "mapper/sfm/parallel.h"
+
+namespace deepaat::native {
+namespace {
+
+// Rows per sgemm call: a block of x and of out stays in the L2 cache while
+// the epilogue runs over it.
+constexpr int64_t kRowBlock = 256;
+
+}  // namespace
+
+Dense TakeDense(const WeightsFile& weights, const std::string& name) {
+  const WeightsTensor& weight = weights.Tensor(name + ".weight");
+  const WeightsTensor& bias = weights.Tensor(name + ".bias");
+  Dense layer;
+  layer.out = weight.shape.at(0);
+  layer.in = weight.shape.at(1);
+  layer.weight = weight.values;
+  layer.bias = bias.values;
+  return layer;
+}
+
+Segments::Segments(std::vector<uint32_t> row_segment, size_t num_segments)
+    : index(std::move(row_segment)), order(index.size()), offsets(num_segments + 1, 0) {
+  for (const uint32_t s : index) {
+    if (s >= num_segments) throw Error("network input: segment index out of range");
+    ++offsets[s + 1];
+  }
+  for (size_t s = 0; s < num_segments; ++s) offsets[s + 1] += offsets[s];
+  std::vector<uint32_t> next(offsets.begin(), offsets.end() - 1);
+  for (size_t row = 0; row < index.size(); ++row) order[next[index[row]]++] = row;
+}
+
+void SegmentMean(const Rows& x, const Segments& segments, int num_threads, const Rows& out) {
+  const int64_t d = x.cols;
+  ParallelFor(segments.NumSegments(), num_threads, [&](size_t begin, size_t end) {
+    for (size_t s = begin; s < end; ++s) {
+      float* to = out.Row(s);
+      std::fill(to, to + d, 0.0f);
+      const uint32_t first = segments.offsets[s], last = segments.offsets[s + 1];
+      for (uint32_t k = first; k < last; ++k) {
+        const float* from = x.Row(segments.order[k]);
+        for (int64_t c = 0; c < d; ++c) to[c] += from[c];
+      }
+      if (last > first) {
+        const float count = static_cast<float>(last - first);
+        for (int64_t c = 0; c < d; ++c) to[c] /= count;
+      }
+    }
+  });
+}
+
+void ApplyDense(const Rows& x, const Dense& layer, float alpha, bool add_bias, int num_threads,
+                const Rows& out, const RowBlockFn& epilogue) {
+  if (x.cols != layer.in || out.cols != layer.out || x.rows != out.rows) {
+    throw Error("network: layer of " + std::to_string(layer.in) + " -> " +
+                std::to_string(layer.out) + " applied to " + std::to_string(x.cols) + " -> " +
+                std::to_string(out.cols) + " columns");
+  }
+  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
+    for (int64_t first = begin; first < static_cast<int64_t>(end); first += kRowBlock) {
+      const int64_t rows = std::min<int64_t>(kRowBlock, end - first);
+      if (add_bias) {
+        for (int64_t r = first; r < first + rows; ++r) {
+          std::copy(layer.bias.begin(), layer.bias.end(), out.Row(r));
+        }
+      }
+      cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, layer.out, layer.in, alpha,
+                  x.Row(first), x.stride, layer.weight.data(), layer.in, add_bias ? 1.0f : 0.0f,
+                  out.Row(first), out.stride);
+      if (epilogue) epilogue(first, first + rows);
+    }
+  });
+}
+
+ChannelStats ComputeChannelStats(const Rows& x, int num_threads) {
+  const int64_t d = x.cols;
+  std::vector<double> sum(d, 0.0), sum_squares(d, 0.0);
+  std::mutex merge;
+  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
+    std::vector<double> local_sum(d, 0.0), local_squares(d, 0.0);
+    for (size_t r = begin; r < end; ++r) {
+      const float* row = x.Row(r);
+      for (int64_t c = 0; c < d; ++c) {
+        local_sum[c] += row[c];
+        local_squares[c] += static_cast<double>(row[c]) * row[c];
+      }
+    }
+    std::lock_guard<std::mutex> lock(merge);
+    for (int64_t c = 0; c < d; ++c) {
+      sum[c] += local_sum[c];
+      sum_squares[c] += local_squares[c];
+    }
+  });
+  ChannelStats stats;
+  stats.mean.resize(d);
+  stats.inv_std.resize(d);
+  const double n = std::max<int64_t>(1, x.rows);
+  for (int64_t c = 0; c < d; ++c) {
+    stats.mean[c] = sum[c] / n;
+    const double variance = std::max(0.0, sum_squares[c] / n - stats.mean[c] * stats.mean[c]);
+    stats.inv_std[c] = 1.0 / std::sqrt(variance + 1e-5);
+  }
+  return stats;
+}
+
+void Standardize(const Rows& x, const ChannelStats& stats, bool relu, int num_threads) {
+  const int64_t d = x.cols;
+  std::vector<float> mean(stats.mean.begin(), stats.mean.end());
+  std::vector<float> inv_std(stats.inv_std.begin(), stats.inv_std.end());
+  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
+    for (size_t r = begin; r < end; ++r) {
+      float* row = x.Row(r);
+      for (int64_t c = 0; c < d; ++c) {
+        const float value = (row[c] - mean[c]) * inv_std[c];
+        row[c] = relu ? std::max(value, 0.0f) : value;
+      }
+    }
+  });
+}
+
+void Relu(const Rows& x, int num_threads) {
+  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
+    for (size_t r = begin; r < end; ++r) {
+      float* row = x.Row(r);
+      for (int64_t c = 0; c < x.cols; ++c) row[c] = std::max(row[c], 0.0f);
+    }
+  });
+}
+
+void Add(const Rows& x, const Rows& y, int num_threads) {
+  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
+    for (size_t r = begin; r < end; ++r) {
+      float* to = x.Row(r);
+      const float* from = y.Row(r);
+      for (int64_t c = 0; c < x.cols; ++c) to[c] += from[c];
+    }
+  });
+}
+
+}  // namespace deepaat::native

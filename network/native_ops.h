@@ -1,0 +1,88 @@
+#pragma once
+// The kernels of the torch-free forward pass (native_network.h): row-major
+// float matrices over a cluster's observations, segment means by camera or
+// point, linear maps on OpenBLAS sgemm, per-channel normalisation. Every
+// kernel runs on num_threads threads over rows or segments and allocates
+// nothing per row.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "network/weights_file.h"
+
+namespace deepaat::native {
+
+// A row-major view: rows x cols values, row r at data + r * stride.
+struct Rows {
+  float* data = nullptr;
+  int64_t rows = 0;
+  int64_t cols = 0;
+  int64_t stride = 0;
+
+  float* Row(int64_t r) const { return data + r * stride; }
+  // Columns [begin, begin + count) of every row.
+  Rows Columns(int64_t begin, int64_t count) const { return {data + begin, rows, count, stride}; }
+};
+
+// Owns rows x cols values (stride = cols).
+struct Matrix {
+  std::vector<float> values;
+  int64_t rows = 0, cols = 0;
+
+  Matrix() = default;
+  Matrix(int64_t r, int64_t c) : values(r * c, 0.0f), rows(r), cols(c) {}
+  Rows View() { return {values.data(), rows, cols, cols}; }
+  float* Row(int64_t r) { return values.data() + r * cols; }
+  Rows Columns(int64_t begin, int64_t count) { return View().Columns(begin, count); }
+};
+
+// Linear(in, out) of libtorch: y = x W^T + b, W [out, in] row-major.
+struct Dense {
+  int64_t in = 0, out = 0;
+  std::vector<float> weight;
+  std::vector<float> bias;
+};
+
+// The layer `name` (name.weight, name.bias) of a checked weights file.
+Dense TakeDense(const WeightsFile& weights, const std::string& name);
+
+// Observations grouped by segment (camera or point): rows order[offsets[s]
+// .. offsets[s + 1]) belong to segment s, in increasing row order.
+struct Segments {
+  std::vector<uint32_t> index;    // [nnz] segment of each row
+  std::vector<uint32_t> order;    // [nnz]
+  std::vector<uint32_t> offsets;  // [S + 1]
+
+  Segments() = default;
+  Segments(std::vector<uint32_t> row_segment, size_t num_segments);
+  size_t NumSegments() const { return offsets.size() - 1; }
+};
+
+// out[s] = mean of the rows of segment s (0 for an empty one); out has
+// x.cols columns and NumSegments() rows.
+void SegmentMean(const Rows& x, const Segments& segments, int num_threads, const Rows& out);
+
+// fn(first_row, end_row) on a block of rows just written (still in cache).
+using RowBlockFn = std::function<void(int64_t, int64_t)>;
+
+// out = alpha (x W^T) (+ b if add_bias), in row blocks on num_threads
+// threads; epilogue (if set) runs on each block right after it is written.
+void ApplyDense(const Rows& x, const Dense& layer, float alpha, bool add_bias, int num_threads,
+                const Rows& out, const RowBlockFn& epilogue = nullptr);
+
+// Per-column mean and 1 / sqrt(biased variance + eps) over all rows
+// (libtorch's batch_norm in training mode, without affine), accumulated in
+// double.
+struct ChannelStats {
+  std::vector<double> mean, inv_std;
+};
+ChannelStats ComputeChannelStats(const Rows& x, int num_threads);
+// x = (x - mean) * inv_std, then max(x, 0) if relu.
+void Standardize(const Rows& x, const ChannelStats& stats, bool relu, int num_threads);
+
+void Relu(const Rows& x, int num_threads);
+// x += y elementwise.
+void Add(const Rows& x, const Rows& y, int num_threads);
+
+}  // namespace deepaat::native
