@@ -21,6 +21,7 @@ trap 'rm -rf "$tmp"' EXIT
 "$deepaat" simulate --output_path "$tmp/sample" "${SAMPLE_FLAGS[@]}" > "$tmp/simulate.log" ||
   { cat "$tmp/simulate.log" >&2; die "deepaat simulate failed"; }
 mkdir -p "$out"
-rm -rf "$out/images" "$out/reference" "$out/gps.txt" "$out/exif_gps.txt" "$out/simulation.json"
+rm -rf "$out/images" "$out/reference" "$out/gps.txt" "$out/exif_gps.txt" "$out/gps_outliers.txt" \
+  "$out/simulation.json"
 cp -r "$tmp/sample/." "$out/"
 echo "make_sample: wrote $out ($(du -sh "$out" | cut -f1))"

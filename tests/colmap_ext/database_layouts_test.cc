@@ -144,12 +144,9 @@ double MeanDistanceFromPriors(const std::string& model_dir, const std::string& d
   return count == 0 ? 0.0 : sum / count;
 }
 
-// The 4-image sample at 400 px is a weak block: some `colmap` 3.8 runs of it
-// (its SIFT threads are not deterministic) leave no model at all. Every
-// layout must then fail alike, and otherwise give the same model.
+// Every layout of the bundled sample's database maps to the same model.
 TEST(DatabaseLayouts, EachLayoutGivesTheSameModel) {
   TempDir dir;
-  std::optional<CommandResult> first;
   std::optional<SparseModel> reference;
   for (const DatabaseLayout layout : kLayouts) {
     SCOPED_TRACE(DatabaseLayoutName(layout));
@@ -158,13 +155,7 @@ TEST(DatabaseLayouts, EachLayoutGivesTheSameModel) {
     const std::string before = ReadFileBytes(path);
     const CommandResult run = Map(dir, path, name);
     EXPECT_EQ(ReadFileBytes(path), before);
-    if (!first) first = run;
-    ASSERT_EQ(run.exit_code, first->exit_code) << run.output;
-    if (run.exit_code != 0) {
-      EXPECT_NE(run.output.find("no model could be reconstructed"), std::string::npos)
-          << run.output;
-      continue;
-    }
+    ASSERT_EQ(run.exit_code, 0) << run.output;
     const SparseModel model = ReadModel(dir / ("out_" + name + "/0"));
     if (!reference) {
       reference = model;
@@ -178,7 +169,6 @@ TEST(DatabaseLayouts, EachLayoutGivesTheSameModel) {
     EXPECT_EQ(model.points3D.size(), reference->points3D.size());
     EXPECT_NEAR(model.MeanReprojectionError(), reference->MeanReprojectionError(), 0.001);
   }
-  if (!reference) std::printf("[ figures  ] this run's sample gave no model in any layout\n");
 }
 
 // CARTESIAN priors: the model stays in their frame (here ENU shifted by
