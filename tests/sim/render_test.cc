@@ -170,29 +170,33 @@ TEST(PhotoLabels, LabelsOfARenderedPairAgreeWithTheGeometry) {
   // depth) onto the rendered surface and reproject within 2 px; outliers do not.
   std::map<std::pair<uint32_t, uint32_t>, bool> label_of;
   for (const sim::PhotoLabel& label : labels) label_of[{label.image_id, label.keypoint}] = label.inlier;
-  const auto pixel = [&](int image, uint32_t k) {
+  // COLMAP numbers the images in the order its extractor threads finish, so
+  // the pair's images are looked up, not assumed to be the survey's 0 and 1.
+  const size_t m1 = matches.pairs[0].image_index1, m2 = matches.pairs[0].image_index2;
+  const size_t s1 = matches.survey_images[m1], s2 = matches.survey_images[m2];
+  const auto pixel = [&](size_t image, uint32_t k) {
     return Eigen::Vector2d(matches.keypoints[image](k, 0), matches.keypoints[image](k, 1));
   };
   for (Eigen::Index r = 0; r < verified.rows(); ++r) {
-    const bool inlier1 = label_of.at({matches.image_ids[0], verified(r, 0)});
-    ASSERT_EQ(inlier1, label_of.at({matches.image_ids[1], verified(r, 1)}));
-    const Eigen::Vector2d x1 = pixel(0, verified(r, 0)), x2 = pixel(1, verified(r, 1));
-    const Eigen::Vector3d X = Triangulate(survey, 0, x1, 1, x2);
+    const bool inlier1 = label_of.at({matches.image_ids[m1], verified(r, 0)});
+    ASSERT_EQ(inlier1, label_of.at({matches.image_ids[m2], verified(r, 1)}));
+    const Eigen::Vector2d x1 = pixel(m1, verified(r, 0)), x2 = pixel(m2, verified(r, 1));
+    const Eigen::Vector3d X = Triangulate(survey, s1, x1, s2, x2);
     Eigen::Vector2d p1, p2;
-    const bool in_front = survey.Project(0, X, &p1) && survey.Project(1, X, &p2);
+    const bool in_front = survey.Project(s1, X, &p1) && survey.Project(s2, X, &p2);
     const double error = in_front ? std::max((p1 - x1).norm(), (p2 - x2).norm()) : 1e9;
     Eigen::Vector3d surface;
     if (inlier1) {
       EXPECT_LT(error, 2.0) << "match " << r;
-      ASSERT_TRUE(renderer.BackProject(0, x1, &surface));
+      ASSERT_TRUE(renderer.BackProject(s1, x1, &surface));
       EXPECT_LT((surface - X).norm(), 1.5) << "match " << r;  // depth resolution at B/H 0.2
     } else {
       // The rule for a two-view track: a surface point lands > 2 px off.
-      Eigen::Vector3d s1, s2;
+      Eigen::Vector3d on1, on2;
       Eigen::Vector2d q2, q1;
-      const bool far12 = !renderer.BackProject(0, x1, &s1) || !survey.Project(1, s1, &q2) ||
+      const bool far12 = !renderer.BackProject(s1, x1, &on1) || !survey.Project(s2, on1, &q2) ||
                          (q2 - x2).norm() > 2.0;
-      const bool far21 = !renderer.BackProject(1, x2, &s2) || !survey.Project(0, s2, &q1) ||
+      const bool far21 = !renderer.BackProject(s2, x2, &on2) || !survey.Project(s1, on2, &q1) ||
                          (q1 - x1).norm() > 2.0;
       EXPECT_TRUE(far12 || far21) << "match " << r;
     }
