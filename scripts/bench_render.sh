@@ -11,11 +11,14 @@ source "$(dirname "$0")/lib/workflow.sh"
 USAGE="usage: scripts/bench_render.sh WORK [scripts/render_block.sh options]
 
 WORK must not exist; it gets block/ (scripts/render_block.sh, default 100 images),
-colmap/, deepaat/ and bench.md. Mapper threads: \$NUM_THREADS (default 2)."
+colmap/, deepaat/ and bench.md. Mapper threads: \$NUM_THREADS (default 2). Both mappers
+get the same camera refinement: principal point refined iff \$REFINE_PRINCIPAL_POINT=1
+(default 0, both mappers' default)."
 case ${1:-} in -h|--help) echo "$USAGE"; exit 0 ;; -*|"") usage_error "WORK is required" ;; esac
 work=$1
 shift
 num_threads=${NUM_THREADS:-2}
+refine_pp=${REFINE_PRINCIPAL_POINT:-0}
 [ -e "$work" ] && die "$work already exists"
 require_colmap
 deepaat=$(find_deepaat)
@@ -36,10 +39,10 @@ run_mapper() {  # run_mapper NAME CMD...: timed, on its own database copy
 }
 run_mapper colmap colmap mapper --database_path "$work/colmap/database.db" \
   --image_path "$block/images" --output_path "$work/colmap/sparse" \
-  --Mapper.num_threads "$num_threads" --Mapper.ba_refine_principal_point 1
+  --Mapper.num_threads "$num_threads" --Mapper.ba_refine_principal_point "$refine_pp"
 run_mapper deepaat "$deepaat" mapper --database_path "$work/deepaat/database.db" \
   --image_path "$block/images" --output_path "$work/deepaat/sparse" \
-  --Mapper.num_threads "$num_threads"
+  --Mapper.num_threads "$num_threads" --Mapper.ba_refine_principal_point "$refine_pp"
 
 row() {  # row NAME: one table row against the truth
   local name=$1 model=$work/$1/sparse/0 json
@@ -51,7 +54,7 @@ row() {  # row NAME: one table row against the truth
 }
 render_s=$(awk '$1 == "render_s" { print $2 }' "$block/timing.txt")
 {
-  echo "Rendered block: $num_images images ($*), $num_threads threads;" \
+  echo "Rendered block: $num_images images ($*), $num_threads threads, principal point refined: $refine_pp;" \
        "render $render_s s ($(awk -v s="$render_s" -v n="$num_images" 'BEGIN { printf "%.2f", s / n }') s per image incl. simulation and JPEG/EXIF)"
   grep -h "^label:" "$block/logs/label.log" || true
   echo
