@@ -1,5 +1,6 @@
 #include "colmap_ext/camera_models.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -109,6 +110,13 @@ void Camera::Validate() const {
 std::vector<int> Camera::FocalLengthIdxs() const { return Info(model).focal_idxs; }
 std::vector<int> Camera::PrincipalPointIdxs() const { return Info(model).principal_point_idxs; }
 std::vector<int> Camera::ExtraParamsIdxs() const { return Info(model).extra_idxs; }
+
+bool Camera::ProjectToImage(const Eigen::Vector3d& point_in_camera,
+                            Eigen::Vector2d* pixel) const {
+  if (!InFrontOfCamera(point_in_camera)) return false;
+  *pixel = CamToImage(point_in_camera.hnormalized());
+  return true;
+}
 
 double Camera::MeanFocalLength() const {
   const std::vector<int>& idxs = Info(model).focal_idxs;

@@ -6,6 +6,7 @@
 // The projection templates are usable with ceres::Jet for bundle adjustment.
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,13 @@ CameraModelId CameraModelFromName(const std::string& name);
 std::string CameraModelName(CameraModelId model);
 int CameraModelNumParams(CameraModelId model);
 
+// The one behind-the-camera rule, COLMAP's (src/base/projection.cc:
+// HasPointPositiveDepth, CalculateSquaredReprojectionError): a point in
+// camera coordinates projects iff its depth is at least machine epsilon.
+inline bool InFrontOfCamera(const Eigen::Vector3d& point_in_camera) {
+  return point_in_camera.z() >= std::numeric_limits<double>::epsilon();
+}
+
 struct Camera {
   uint32_t camera_id = 0;
   CameraModelId model = CameraModelId::kSimpleRadial;
@@ -39,6 +47,9 @@ struct Camera {
   Eigen::Vector2d ImageToCam(const Eigen::Vector2d& pixel) const;
   // Normalised image plane -> distorted pixel.
   Eigen::Vector2d CamToImage(const Eigen::Vector2d& normalized) const;
+  // Camera coordinates -> distorted pixel; false (pixel untouched) unless
+  // InFrontOfCamera.
+  bool ProjectToImage(const Eigen::Vector3d& point_in_camera, Eigen::Vector2d* pixel) const;
   double MeanFocalLength() const;
   // K = [fx 0 cx; 0 fy cy; 0 0 1] (distortion not included), as COLMAP's.
   Eigen::Matrix3d CalibrationMatrix() const;

@@ -114,12 +114,11 @@ ReprojectionErrors::ReprojectionErrors(const SparseModel& model)
 double ReprojectionErrors::Squared(size_t image, uint32_t point2D_idx,
                                    const Eigen::Vector3d& xyz) const {
   const ModelImage& view = model_.images[image];
-  const Eigen::Vector3d local = rotations_[image] * xyz + view.tvec;
-  if (local.z() < std::numeric_limits<double>::epsilon()) {
+  Eigen::Vector2d pixel;
+  if (!cameras_[image]->ProjectToImage(rotations_[image] * xyz + view.tvec, &pixel)) {
     return std::numeric_limits<double>::infinity();
   }
-  return (cameras_[image]->CamToImage(local.hnormalized()) - view.points2D[point2D_idx].xy)
-      .squaredNorm();
+  return (pixel - view.points2D[point2D_idx].xy).squaredNorm();
 }
 
 double ReprojectionErrors::Squared(const TrackElement& element, uint64_t point3D_id,

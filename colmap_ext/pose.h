@@ -2,9 +2,9 @@
 // Pose helpers with COLMAP's names (src/colmap/geometry/pose.h,
 // essential_matrix.h), header-only.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
-#include <algorithm>
 #include <cmath>
 
 namespace deepaat {
@@ -30,10 +30,11 @@ inline Eigen::Matrix3d ProjectToRotation(const Eigen::Matrix3d& M) {
   return svd.matrixU() * D * svd.matrixV().transpose();
 }
 
-// Angle of A B^T, degrees.
+// Angle of A B^T, degrees, from its quaternion: acos of the trace loses
+// precision near zero (about 1e-6 deg), where rotation errors are judged.
 inline double RotationAngleDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  const double c = std::clamp(((A * B.transpose()).trace() - 1.0) / 2.0, -1.0, 1.0);
-  return std::acos(c) * 180.0 / M_PI;
+  const Eigen::Quaterniond q(Eigen::Matrix3d(A * B.transpose()));
+  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w())) * 180.0 / M_PI;
 }
 
 }  // namespace deepaat

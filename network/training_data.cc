@@ -11,6 +11,7 @@
 #include "colmap_ext/database.h"
 #include "colmap_ext/error.h"
 #include "colmap_ext/model_io.h"
+#include "colmap_ext/sim3.h"
 #include "mapper/scene/enu_frame.h"
 #include "mapper/scene/scene_loader.h"
 
@@ -50,24 +51,23 @@ ReferenceInScene FromGpsAlignment(const std::vector<Eigen::Vector3d>& reference_
     src.col(i) = reference_centers[i];
     dst.col(i) = gps[i];
   }
-  const Eigen::Matrix4d sim = Eigen::umeyama(src, dst, /*with_scaling=*/true);
-  const Eigen::Matrix3d sR = sim.topLeftCorner<3, 3>();
-  const double scale = std::cbrt(sR.determinant());
+  Sim3 sim;
+  if (!EstimateSim3Umeyama(src, dst, &sim)) {
+    throw Error(dir + ": the reference centres (on one line?) cannot be aligned to the GPS");
+  }
   ReferenceInScene out;
-  out.rotation_change = (sR / scale).transpose();  // R' = R_ref R_s^T
-  const Eigen::Vector3d t = sim.topRightCorner<3, 1>();
-  out.center = [sR, t](const Eigen::Vector3d& c) { return Eigen::Vector3d(sR * c + t); };
+  out.rotation_change = sim.R.transpose();  // R' = R_ref R_s^T
+  out.center = [sim](const Eigen::Vector3d& c) { return sim.Apply(c); };
   return out;
 }
 
 bool Reprojects(const SparseModel& model, const ModelImage& image, const Eigen::Vector3d& xyz,
                 const Eigen::Vector2d& keypoint, double max_error) {
-  const Eigen::Vector3d x = image.Rotation() * xyz + image.tvec;
-  if (x.z() <= 1e-9) return false;
   const Camera* camera = model.FindCamera(image.camera_id);
-  if (camera == nullptr) return false;
-  const Eigen::Vector2d projected = camera->CamToImage(Eigen::Vector2d(x.x() / x.z(), x.y() / x.z()));
-  return (projected - keypoint).norm() <= max_error;
+  Eigen::Vector2d projected;
+  return camera != nullptr &&
+         camera->ProjectToImage(image.Rotation() * xyz + image.tvec, &projected) &&
+         (projected - keypoint).norm() <= max_error;
 }
 
 }  // namespace

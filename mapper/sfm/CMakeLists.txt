@@ -1,6 +1,7 @@
 add_library(deepaat_sfm
   bundle_adjustment.cc
   global_refinement.cc
+  loss_function.cc
   observation_filters.cc
   evaluation.cc
   similarity_alignment.cc

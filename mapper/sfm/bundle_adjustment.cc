@@ -65,20 +65,6 @@ struct GpsPriorCost {
   Eigen::Matrix3d sqrt_information;
 };
 
-std::unique_ptr<ceres::LossFunction> MakeLoss(LossFunctionType type, double scale) {
-  switch (type) {
-    case LossFunctionType::kTrivial:
-      return nullptr;
-    case LossFunctionType::kHuber:
-      return std::make_unique<ceres::HuberLoss>(scale);
-    case LossFunctionType::kCauchy:
-      return std::make_unique<ceres::CauchyLoss>(scale);
-    case LossFunctionType::kSoftL1:
-      return std::make_unique<ceres::SoftLOneLoss>(scale);
-  }
-  return nullptr;
-}
-
 // RMS reprojection error implied by a Ceres cost (0.5 sum of squared
 // residuals, so including loss and priors: a stopping and progress signal,
 // not a report).
@@ -344,7 +330,7 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
 
   // Losses outlive the problem, which does not own them.
   const std::unique_ptr<ceres::LossFunction> loss =
-      MakeLoss(options.loss_function, options.loss_scale_px);
+      MakeLossFunction(options.loss_function, options.loss_scale_px);
   std::vector<std::unique_ptr<ceres::LossFunction>> gps_losses;
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;

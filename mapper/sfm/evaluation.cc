@@ -10,16 +10,10 @@
 #include <unordered_map>
 
 #include "colmap_ext/error.h"
+#include "colmap_ext/pose.h"
 
 namespace deepaat {
 namespace {
-
-// Angle of a rotation from its quaternion (acos of the trace loses
-// precision near zero, where the interesting errors are).
-double RotationAngleDeg(const Eigen::Matrix3d& R) {
-  const Eigen::Quaterniond q(R);
-  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w())) * 180.0 / M_PI;
-}
 
 nlohmann::json StatsJson(const ErrorStatistics& stats) {
   return {{"mean", stats.mean}, {"median", stats.median}, {"max", stats.max}};
@@ -140,7 +134,7 @@ EvaluationResult Evaluate(const SparseModel& model, const SparseModel& reference
       error.name = ref.name;
       error.position_error = (sim.Apply(image.ProjectionCenter()) - ref.ProjectionCenter()).norm();
       error.rotation_error_deg =
-          RotationAngleDeg(image.Rotation() * sim.R.transpose() * ref.Rotation().transpose());
+          RotationAngleDeg(image.Rotation() * sim.R.transpose(), ref.Rotation());
       positions.push_back(error.position_error);
       rotations.push_back(error.rotation_error_deg);
       result.per_image.push_back(error);

@@ -19,22 +19,7 @@ Eigen::Matrix3Xd ToMatrix(const std::vector<Eigen::Vector3d>& points,
 
 bool EstimateOn(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
                 const std::vector<size_t>& indices, Sim3* sim3) {
-  if (indices.size() < 3) return false;
-  const Eigen::Matrix3Xd a = ToMatrix(src, indices), b = ToMatrix(dst, indices);
-  // Collinear (or coincident) sources leave a rotation free.
-  const Eigen::Matrix3Xd centered = a.colwise() - a.rowwise().mean();
-  const Eigen::Vector3d spectrum =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(centered * centered.transpose())
-          .eigenvalues();
-  if (!(spectrum(1) > 1e-12 * std::max(spectrum(2), 1e-300))) return false;
-  const Eigen::Matrix4d T = Eigen::umeyama(a, b, true);
-  if (!T.allFinite()) return false;
-  const double scale = std::cbrt(T.topLeftCorner<3, 3>().determinant());
-  if (!(scale > 0.0)) return false;
-  sim3->scale = scale;
-  sim3->R = T.topLeftCorner<3, 3>() / scale;
-  sim3->t = T.topRightCorner<3, 1>();
-  return true;
+  return EstimateSim3Umeyama(ToMatrix(src, indices), ToMatrix(dst, indices), sim3);
 }
 
 void Residuals(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
@@ -50,14 +35,6 @@ double Median(std::vector<double> values) {
 }
 
 }  // namespace
-
-Sim3 Sim3::Inverse() const {
-  Sim3 inverse;
-  inverse.scale = 1.0 / scale;
-  inverse.R = R.transpose();
-  inverse.t = -inverse.R * t / scale;
-  return inverse;
-}
 
 bool EstimateSim3(const std::vector<Eigen::Vector3d>& src,
                   const std::vector<Eigen::Vector3d>& dst, Sim3* sim3) {

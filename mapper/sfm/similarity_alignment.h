@@ -7,18 +7,9 @@
 #include <vector>
 
 #include "colmap_ext/model.h"
+#include "colmap_ext/sim3.h"
 
 namespace deepaat {
-
-// x -> scale * R * x + t.
-struct Sim3 {
-  double scale = 1.0;
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-
-  Eigen::Vector3d Apply(const Eigen::Vector3d& x) const { return scale * (R * x) + t; }
-  Sim3 Inverse() const;
-};
 
 // Least-squares dst ~ sim(src) (Umeyama 1991). Needs >= 3 non-collinear
 // pairs; false otherwise.

@@ -5,9 +5,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <unordered_map>
 
 #include "colmap_ext/error.h"
@@ -19,37 +19,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr size_t kMaxNumCameraParams = 16;
 
-// Robust rho(s) and rho'(s) of a squared residual norm s (Ceres' conventions).
-double Rho(LossFunctionType loss, double c, double s) {
-  const double c2 = c * c;
-  switch (loss) {
-    case LossFunctionType::kTrivial:
-      return s;
-    case LossFunctionType::kHuber:
-      return s <= c2 ? s : 2.0 * c * std::sqrt(s) - c2;
-    case LossFunctionType::kCauchy:
-      return c2 * std::log1p(s / c2);
-    case LossFunctionType::kSoftL1:
-      return 2.0 * c2 * (std::sqrt(1.0 + s / c2) - 1.0);
-  }
-  return s;
-}
-
-double RhoDerivative(LossFunctionType loss, double c, double s) {
-  const double c2 = c * c;
-  switch (loss) {
-    case LossFunctionType::kTrivial:
-      return 1.0;
-    case LossFunctionType::kHuber:
-      return s <= c2 ? 1.0 : c / std::sqrt(s);
-    case LossFunctionType::kCauchy:
-      return 1.0 / (1.0 + s / c2);
-    case LossFunctionType::kSoftL1:
-      return 1.0 / std::sqrt(1.0 + s / c2);
-  }
-  return 1.0;
-}
-
 // Pixel of X in a view and, with `jacobian`, d pixel / d X: the rigid
 // transform and the perspective division analytically, the camera model by
 // a Jet over (u, v) only (a Jet over X through all of it did three times
@@ -58,7 +27,7 @@ bool ProjectToPixel(const TriangulationView& view, const Eigen::Vector3d& X,
                     Eigen::Vector2d* pixel, Eigen::Matrix<double, 2, 3>* jacobian = nullptr) {
   const auto R = view.cam_from_world.leftCols<3>();
   const Eigen::Vector3d local = R * X + view.cam_from_world.col(3);
-  if (!(local.z() > std::numeric_limits<double>::epsilon())) return false;
+  if (!InFrontOfCamera(local)) return false;
   const double u = local.x() / local.z(), v = local.y() / local.z();
   if (jacobian == nullptr) {
     CamToImageT(view.camera->model, view.camera->params.data(), u, v, &pixel->x(), &pixel->y());
@@ -88,13 +57,15 @@ double SquaredError(const TriangulationView& view, const Eigen::Vector3d& X) {
   return (pixel - view.pixel).squaredNorm();
 }
 
-double RobustCost(const std::vector<TriangulationView>& views, LossFunctionType loss,
-                  double scale, const Eigen::Vector3d& X) {
+double RobustCost(const std::vector<TriangulationView>& views, const ceres::LossFunction* loss,
+                  const Eigen::Vector3d& X) {
   double cost = 0.0;
   for (const TriangulationView& view : views) {
     const double s = SquaredError(view, X);
     if (!std::isfinite(s)) return kInf;
-    cost += Rho(loss, scale, s);
+    double rho[3];
+    EvaluateLoss(loss, s, rho);
+    cost += rho[0];
   }
   return cost;
 }
@@ -216,17 +187,6 @@ const char* TriangulationStatusName(TriangulationStatus status) {
   return "unknown";
 }
 
-LossFunctionType LossFunctionTypeFromName(const std::string& name) {
-  std::string lower = name;
-  std::transform(lower.begin(), lower.end(), lower.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (lower == "trivial") return LossFunctionType::kTrivial;
-  if (lower == "huber") return LossFunctionType::kHuber;
-  if (lower == "cauchy") return LossFunctionType::kCauchy;
-  if (lower == "soft_l1") return LossFunctionType::kSoftL1;
-  throw Error("unknown loss function '" + name + "' (trivial, huber, cauchy, soft_l1)");
-}
-
 bool TriangulateDLT(const std::vector<Matrix3x4d>& cam_from_world,
                     const std::vector<Eigen::Vector2d>& normalized, Eigen::Vector3d* xyz) {
   const size_t n = cam_from_world.size();
@@ -286,8 +246,9 @@ double MaxTriangulationAngleDeg(const std::vector<Eigen::Vector3d>& centers,
 
 double RefinePoint(const std::vector<TriangulationView>& views, int num_iterations,
                    LossFunctionType loss, double loss_scale_px, Eigen::Vector3d* xyz) {
+  const std::unique_ptr<ceres::LossFunction> robust = MakeLossFunction(loss, loss_scale_px);
   Eigen::Vector3d X = *xyz;
-  double cost = RobustCost(views, loss, loss_scale_px, X);
+  double cost = RobustCost(views, robust.get(), X);
   double lambda = 1e-4;
   for (int iteration = 0; iteration < num_iterations && std::isfinite(cost); ++iteration) {
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
@@ -297,7 +258,9 @@ double RefinePoint(const std::vector<TriangulationView>& views, int num_iteratio
       Eigen::Matrix<double, 2, 3> J;
       if (!ProjectToPixel(view, X, &pixel, &J)) return std::sqrt(cost / views.size());
       const Eigen::Vector2d r = pixel - view.pixel;
-      const double w = RhoDerivative(loss, loss_scale_px, r.squaredNorm());
+      double rho[3];
+      EvaluateLoss(robust.get(), r.squaredNorm(), rho);
+      const double w = rho[1];  // IRLS weight
       H += w * J.transpose() * J;
       g += w * J.transpose() * r;
     }
@@ -308,7 +271,7 @@ double RefinePoint(const std::vector<TriangulationView>& views, int num_iteratio
       const Eigen::Vector3d step = damped.ldlt().solve(-g);
       if (!step.allFinite()) break;
       const Eigen::Vector3d candidate = X + step;
-      const double candidate_cost = RobustCost(views, loss, loss_scale_px, candidate);
+      const double candidate_cost = RobustCost(views, robust.get(), candidate);
       if (candidate_cost < cost) {
         const bool converged = cost - candidate_cost < 1e-10 * cost;
         X = candidate;

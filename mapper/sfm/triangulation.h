@@ -12,6 +12,7 @@
 
 #include "colmap_ext/camera_models.h"
 #include "colmap_ext/model.h"
+#include "mapper/sfm/loss_function.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {
@@ -75,11 +76,6 @@ double MaxTriangulationAngleDeg(const std::vector<Eigen::Vector3d>& centers,
 TriangulationStatus TriangulatePoint(const std::vector<TriangulationView>& views,
                                      const TriangulationOptions& options,
                                      TriangulatedPoint* point);
-
-// Robust losses on the pixel reprojection error (point refinement, BA).
-enum class LossFunctionType { kTrivial, kHuber, kCauchy, kSoftL1 };
-// "trivial", "huber", "cauchy", "soft_l1" (case-insensitive); deepaat::Error otherwise.
-LossFunctionType LossFunctionTypeFromName(const std::string& name);
 
 // Levenberg-damped Gauss-Newton on one point's pixel reprojection error,
 // cameras fixed, with IRLS weights for the robust loss. Keeps *xyz if no

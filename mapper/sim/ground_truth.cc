@@ -1,36 +1,24 @@
 #include "mapper/sim/ground_truth.h"
 
 #include <algorithm>
-#include <numeric>
+
+#include "mapper/scene/union_find.h"
 
 namespace deepaat::sim {
-namespace {
-
-uint32_t FindRoot(std::vector<uint32_t>* parent, uint32_t x) {
-  while ((*parent)[x] != x) {
-    (*parent)[x] = (*parent)[(*parent)[x]];
-    x = (*parent)[x];
-  }
-  return x;
-}
-
-}  // namespace
 
 void LabelKeypoints(SimulatedSurvey* survey) {
   std::vector<uint32_t> offsets(survey->images.size() + 1, 0);
   for (size_t i = 0; i < survey->images.size(); ++i) {
     offsets[i + 1] = offsets[i] + static_cast<uint32_t>(survey->images[i].keypoints.size());
   }
-  std::vector<uint32_t> parent(offsets.back());
-  std::iota(parent.begin(), parent.end(), 0u);
+  UnionFind tracks(offsets.back());
   std::vector<bool> matched(offsets.back(), false);
   for (const SimulatedPair& pair : survey->pairs) {
     for (Eigen::Index r = 0; r < pair.verified.rows(); ++r) {
       const uint32_t a = offsets[pair.image_index1] + pair.verified(r, 0);
       const uint32_t b = offsets[pair.image_index2] + pair.verified(r, 1);
       matched[a] = matched[b] = true;
-      const uint32_t ra = FindRoot(&parent, a), rb = FindRoot(&parent, b);
-      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+      tracks.Union(a, b);
     }
   }
   // (root, point) of every matched point keypoint; the most frequent point
@@ -41,7 +29,7 @@ void LabelKeypoints(SimulatedSurvey* survey) {
     for (size_t k = 0; k < keypoints.size(); ++k) {
       const uint32_t id = offsets[i] + static_cast<uint32_t>(k);
       if (!matched[id] || keypoints[k].kind != KeypointKind::kPoint) continue;
-      root_points.push_back((static_cast<uint64_t>(FindRoot(&parent, id)) << 32) |
+      root_points.push_back((static_cast<uint64_t>(tracks.Find(id)) << 32) |
                             keypoints[k].point_index);
     }
   }
@@ -74,7 +62,7 @@ void LabelKeypoints(SimulatedSurvey* survey) {
       if (!matched[id]) continue;
       const SimKeypoint& keypoint = image.keypoints[k];
       const bool inlier = keypoint.kind == KeypointKind::kPoint &&
-                          keypoint.point_index == track_point[FindRoot(&parent, id)];
+                          keypoint.point_index == track_point[tracks.Find(id)];
       image.labels[k] = inlier ? KeypointLabel::kInlier : KeypointLabel::kOutlier;
       ++survey->stats.num_labelled;
       if (!inlier) ++survey->stats.num_labelled_outliers;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <utility>
 #include <vector>
 
@@ -91,6 +92,23 @@ TEST(TriangulationTest, RefinementConvergesQuadraticallyThroughStrongDistortion)
   const double error = RefinePoint(views, 4, LossFunctionType::kTrivial, 1.0, &estimate);
   EXPECT_LT((estimate - X).norm(), 1e-6);
   EXPECT_LT(error, 1e-6);
+}
+
+TEST(TriangulationTest, RobustRefinementDownweightsAnOutlierObservation) {
+  // Six nadir views, one observation 40 px off: under Cauchy at 1 px the
+  // refined point stays near the five that agree; plain squares drag it.
+  const Camera camera = TestCamera();
+  const Eigen::Vector3d X(5.0, -3.0, 1.0);
+  std::vector<TriangulationView> views;
+  for (int i = 0; i < 6; ++i) {
+    views.push_back(View(camera, NadirPose(Eigen::Vector3d(-20.0 + 8.0 * i, 3.0 * (i % 2), 80.0)), X));
+  }
+  views[2].pixel += Eigen::Vector2d(40.0, -25.0);
+  Eigen::Vector3d robust = X + Eigen::Vector3d(0.5, 0.5, -0.5), plain = robust;
+  RefinePoint(views, 20, LossFunctionType::kCauchy, 1.0, &robust);
+  RefinePoint(views, 20, LossFunctionType::kTrivial, 1.0, &plain);
+  EXPECT_LT((robust - X).norm(), 0.05);
+  EXPECT_GT((plain - X).norm(), 5.0 * (robust - X).norm());
 }
 
 TEST(TriangulationTest, TriangulationAngle) {
@@ -229,10 +247,27 @@ TEST(TriangulationTest, RetriangulateSceneRecoversDroppedObservations) {
   EXPECT_EQ(stats.num_points, model.points3D.size());
 }
 
-TEST(TriangulationTest, LossNames) {
+TEST(LossFunction, NamesAndCeresLossesWithTheScaleInPixels) {
   EXPECT_EQ(LossFunctionTypeFromName("Cauchy"), LossFunctionType::kCauchy);
   EXPECT_EQ(LossFunctionTypeFromName("soft_l1"), LossFunctionType::kSoftL1);
   EXPECT_THROW(LossFunctionTypeFromName("tukey"), std::exception);
+  double rho[3];
+  EXPECT_EQ(MakeLossFunction(LossFunctionType::kTrivial, 2.0), nullptr);
+  EvaluateLoss(nullptr, 9.0, rho);
+  EXPECT_EQ(rho[0], 9.0);
+  EXPECT_EQ(rho[1], 1.0);
+  // Huber at 2 px: squares up to 2 px, linear beyond (rho = 2 c r - c^2).
+  const auto huber = MakeLossFunction(LossFunctionType::kHuber, 2.0);
+  EvaluateLoss(huber.get(), 3.0, rho);
+  EXPECT_DOUBLE_EQ(rho[0], 3.0);
+  EvaluateLoss(huber.get(), 9.0, rho);
+  EXPECT_DOUBLE_EQ(rho[0], 2.0 * 2.0 * 3.0 - 4.0);
+  EXPECT_DOUBLE_EQ(rho[1], 2.0 / 3.0);  // the IRLS weight of a 3 px residual
+  // Cauchy at 2 px: rho = c^2 log(1 + s / c^2).
+  const auto cauchy = MakeLossFunction(LossFunctionType::kCauchy, 2.0);
+  EvaluateLoss(cauchy.get(), 12.0, rho);
+  EXPECT_DOUBLE_EQ(rho[0], 4.0 * std::log(4.0));
+  EXPECT_DOUBLE_EQ(rho[1], 0.25);
 }
 
 }  // namespace
