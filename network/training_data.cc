@@ -41,8 +41,16 @@ ReferenceInScene FromEnuOrigin(const EnuFrame& reference, const EnuFrame& scene)
 }
 
 // Real block: similarity (Umeyama) from reference centres to GPS ENU.
-ReferenceInScene FromGpsAlignment(const std::vector<Eigen::Vector3d>& reference_centers,
-                                  const std::vector<Eigen::Vector3d>& gps, const std::string& dir) {
+ReferenceInScene FromGpsAlignment(const Scene& scene,
+                                  const std::vector<const ModelImage*>& reference_of,
+                                  const std::string& dir) {
+  std::vector<Eigen::Vector3d> reference_centers, gps;
+  for (size_t i = 0; i < scene.images.size(); ++i) {
+    if (reference_of[i] != nullptr && scene.images[i].has_gps) {
+      reference_centers.push_back(reference_of[i]->ProjectionCenter());
+      gps.push_back(scene.images[i].gps_enu);
+    }
+  }
   if (reference_centers.size() < 3) {
     throw Error(dir + ": fewer than 3 reference images with GPS, cannot align to GPS");
   }
@@ -70,6 +78,55 @@ bool Reprojects(const SparseModel& model, const ModelImage& image, const Eigen::
          (projected - keypoint).norm() <= max_error;
 }
 
+// The reference point most of a track's keypoints belong to (ties: the
+// smaller id; kInvalidPoint3DId if none); `point_ids` gets each
+// observation's reference point.
+uint64_t MajorityReferencePoint(const std::vector<TrackObservation>& observations,
+                                const std::vector<const ModelImage*>& reference_of,
+                                std::vector<uint64_t>* point_ids) {
+  point_ids->assign(observations.size(), kInvalidPoint3DId);
+  std::unordered_map<uint64_t, int> votes;
+  for (size_t k = 0; k < observations.size(); ++k) {
+    const ModelImage* image = reference_of[observations[k].image_index];
+    if (image == nullptr || observations[k].point2D_idx >= image->points2D.size()) continue;
+    (*point_ids)[k] = image->points2D[observations[k].point2D_idx].point3D_id;
+    if ((*point_ids)[k] != kInvalidPoint3DId) ++votes[(*point_ids)[k]];
+  }
+  uint64_t majority = kInvalidPoint3DId;
+  int best = 0;
+  for (const auto& [id, count] : votes) {
+    if (count > best || (count == best && id < majority)) {
+      best = count;
+      majority = id;
+    }
+  }
+  return majority;
+}
+
+// Labels of one track's observations (1: inlier): an observation is an
+// inlier if its keypoint belongs to the track's majority reference point,
+// or reprojects from that point within max_error. A track without one
+// stays all 0.
+void LabelTrack(const Scene& scene, const SparseModel& reference,
+                const std::vector<const ModelImage*>& reference_of,
+                const std::vector<TrackObservation>& observations, double max_error,
+                uint8_t* labels) {
+  std::vector<uint64_t> point_ids;
+  const uint64_t majority = MajorityReferencePoint(observations, reference_of, &point_ids);
+  if (majority == kInvalidPoint3DId) return;
+  const ModelPoint3D* point = reference.FindPoint3D(majority);
+  for (size_t k = 0; k < observations.size(); ++k) {
+    bool inlier = point_ids[k] == majority;
+    const ModelImage* image = reference_of[observations[k].image_index];
+    if (!inlier && point != nullptr && image != nullptr) {
+      const SceneImage& scene_image = scene.images[observations[k].image_index];
+      inlier = Reprojects(reference, *image, point->xyz,
+                          scene_image.keypoints[observations[k].point2D_idx], max_error);
+    }
+    labels[k] = inlier ? 1 : 0;
+  }
+}
+
 }  // namespace
 
 TrainingBlock::TrainingBlock(const std::string& dir, const TrainingBlockOptions& options)
@@ -90,19 +147,14 @@ TrainingBlock::TrainingBlock(const std::string& dir, const TrainingBlockOptions&
 
   // Images in both, and the frame change of the reference.
   std::vector<const ModelImage*> reference_of(scene_.images.size(), nullptr);
-  std::vector<Eigen::Vector3d> reference_centers, gps;
   for (size_t i = 0; i < scene_.images.size(); ++i) {
     reference_of[i] = reference.FindImageByName(scene_.images[i].name);
-    if (reference_of[i] != nullptr && scene_.images[i].has_gps) {
-      reference_centers.push_back(reference_of[i]->ProjectionCenter());
-      gps.push_back(scene_.images[i].gps_enu);
-    }
   }
   const std::string origin_path = reference_dir + "/origin.txt";
   simulated_ = std::filesystem::exists(origin_path);
   const ReferenceInScene frame =
       simulated_ ? FromEnuOrigin(EnuFrame::Read(origin_path), scene_.enu_frame)
-                 : FromGpsAlignment(reference_centers, gps, dir);
+                 : FromGpsAlignment(scene_, reference_of, dir);
   rotations_.assign(scene_.images.size(), Eigen::Matrix3d::Identity());
   centers_.assign(scene_.images.size(), Eigen::Vector3d::Zero());
   for (size_t i = 0; i < scene_.images.size(); ++i) {
@@ -113,46 +165,14 @@ TrainingBlock::TrainingBlock(const std::string& dir, const TrainingBlockOptions&
   }
   if (candidates_.size() < 3) throw Error(dir + ": fewer than 3 images in both database and reference");
 
-  // Labels: an observation is an inlier if its keypoint belongs to the
-  // reference point most of the track's keypoints belong to, or reprojects
-  // from that point within max_reprojection_error.
   track_offsets_.resize(scene_.tracks.size() + 1, 0);
   for (size_t t = 0; t < scene_.tracks.size(); ++t) {
     track_offsets_[t + 1] = track_offsets_[t] + scene_.tracks[t].observations.size();
   }
   labels_.assign(track_offsets_.back(), 0);
-  std::vector<uint64_t> point_ids;
   for (size_t t = 0; t < scene_.tracks.size(); ++t) {
-    const std::vector<TrackObservation>& observations = scene_.tracks[t].observations;
-    point_ids.assign(observations.size(), kInvalidPoint3DId);
-    std::unordered_map<uint64_t, int> votes;
-    for (size_t k = 0; k < observations.size(); ++k) {
-      const ModelImage* image = reference_of[observations[k].image_index];
-      if (image == nullptr || observations[k].point2D_idx >= image->points2D.size()) continue;
-      point_ids[k] = image->points2D[observations[k].point2D_idx].point3D_id;
-      if (point_ids[k] != kInvalidPoint3DId) ++votes[point_ids[k]];
-    }
-    uint64_t majority = kInvalidPoint3DId;
-    int best = 0;
-    for (const auto& [id, count] : votes) {
-      if (count > best || (count == best && id < majority)) {
-        best = count;
-        majority = id;
-      }
-    }
-    if (majority == kInvalidPoint3DId) continue;
-    const ModelPoint3D* point = reference.FindPoint3D(majority);
-    for (size_t k = 0; k < observations.size(); ++k) {
-      bool inlier = point_ids[k] == majority;
-      const ModelImage* image = reference_of[observations[k].image_index];
-      if (!inlier && point != nullptr && image != nullptr) {
-        const SceneImage& scene_image = scene_.images[observations[k].image_index];
-        inlier = Reprojects(reference, *image, point->xyz,
-                            scene_image.keypoints[observations[k].point2D_idx],
-                            options.max_reprojection_error);
-      }
-      labels_[track_offsets_[t] + k] = inlier ? 1 : 0;
-    }
+    LabelTrack(scene_, reference, reference_of, scene_.tracks[t].observations,
+               options.max_reprojection_error, &labels_[track_offsets_[t]]);
   }
 
   gps_index_ = std::make_unique<GpsIndex>();

@@ -26,7 +26,7 @@ export OMP_WAIT_POLICY=PASSIVE
 VARIANTS="
 GPS only (nadir, flight yaw, no outlier rejection)|--DeepAAT.pose_init gps
 GPS + averaged pair rotations|--DeepAAT.pose_init gps_rotavg
-network, its rotations trusted|--DeepAAT.pose_init network --DeepAAT.max_rotation_disagreement 0
+network, its rotations trusted|--DeepAAT.pose_init network --DeepAAT.skip_rotation_guard 1
 network, no outlier rejection|--DeepAAT.pose_init network --DeepAAT.inlier_threshold 0
 network, outlier decisions held to the end|--DeepAAT.pose_init network --DeepAAT.readmit_outliers 0
 network, rotation guard 5 deg|--DeepAAT.pose_init network --DeepAAT.max_rotation_disagreement 5

@@ -57,7 +57,7 @@ std::unordered_map<uint32_t, bool> RotationsSupported(const ImageCheckOptions& o
                                                       const Scene& scene,
                                                       const SparseModel& model) {
   std::unordered_map<uint32_t, bool> supported;
-  if (options.max_pair_rotation_disagreement_deg <= 0) return supported;
+  if (!options.PairRotationCheckOn()) return supported;
   std::vector<uint32_t> images;  // scene indices of the model's images
   std::vector<Eigen::Matrix3d> rotations;
   for (size_t i = 0; i < scene.images.size(); ++i) {

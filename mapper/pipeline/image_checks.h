@@ -26,10 +26,16 @@ struct ImageCheckOptions {
   double max_mean_reproj_error_px = 2.0;  // over the image's observations
   // Rotation of an image against its strongest verified pairs (their
   // essential matrices or homographies): it fails when most of them, and
-  // at least two, disagree by more than this (<= 0: off). Matcher
-  // geometries through the prior focal length agree with correct poses to
-  // about a degree on the shared sets.
+  // at least two, disagree by more than this. Matcher geometries through
+  // the prior focal length agree with correct poses to about a degree on
+  // the shared sets.
   double max_pair_rotation_disagreement_deg = 5.0;
+  // No pair rotation check. A threshold <= 0 still means the same
+  // (deprecated spelling).
+  bool skip_pair_rotation_check = false;
+  bool PairRotationCheckOn() const {
+    return !skip_pair_rotation_check && max_pair_rotation_disagreement_deg > 0;
+  }
   RelativePoseOptions pairs;  // which pairs, and how their poses are estimated
   int num_threads = -1;
 };

@@ -39,7 +39,7 @@ double MedianPointError(const SparseModel& model) {
 
 SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& initial,
                                        const InitialReconstructionOptions& options,
-                                       const GpsPriors* gps, bool run_coarse_adjustment,
+                                       const GpsPriors* gps,
                                        InitialReconstructionSummary* summary) {
   auto start = std::chrono::steady_clock::now();
   SparseModel model = TriangulateScene(scene, initial.poses, &initial.keep, options.triangulation,
@@ -49,7 +49,7 @@ SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& i
   std::printf("  initial triangulation: %zu points, %zu observations, median error %.2f px\n",
               summary->triangulation.num_points, summary->triangulation.num_observations,
               summary->initial_median_error_px);
-  if (!run_coarse_adjustment) return model;
+  if (!options.CoarseAdjustmentOn()) return model;
 
   for (int round = 0; round < options.max_coarse_rounds; ++round) {
     if (summary->final_median_error_px <= options.target_median_error_px) break;

@@ -19,6 +19,10 @@ struct InitialReconstructionOptions {
   TriangulationOptions triangulation;          // lenient thresholds
   BundleAdjustmentOptions bundle_adjustment;   // loss scale set per round
   int max_coarse_rounds = 4;
+  // Only the triangulation: the global refinement starts from it. A round
+  // count <= 0 still means the same (deprecated spelling).
+  bool skip_coarse_adjustment = false;
+  bool CoarseAdjustmentOn() const { return !skip_coarse_adjustment && max_coarse_rounds > 0; }
   // Coarse rounds stop once the median point error is below this, or when
   // a round improved it by less than min_relative_improvement (outlier
   // observations keep the median of per-point means above the noise).
@@ -42,11 +46,10 @@ struct InitialReconstructionSummary {
 // triangulation stores them for the poses it used).
 double MedianPointError(const SparseModel& model);
 
-// gps may be nullptr (no prior in the coarse rounds). If
-// run_coarse_adjustment is false, only the triangulation is done.
+// gps may be nullptr (no prior in the coarse rounds).
 SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& initial,
                                        const InitialReconstructionOptions& options,
-                                       const GpsPriors* gps, bool run_coarse_adjustment,
+                                       const GpsPriors* gps,
                                        InitialReconstructionSummary* summary);
 
 }  // namespace deepaat

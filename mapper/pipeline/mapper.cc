@@ -286,8 +286,10 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
   const bool adjust = options_.mode == MapperMode::kMapper;
   Log(adjust ? "Triangulation and coarse bundle adjustment" : "Triangulation (no BA)");
   InitialReconstructionSummary initial_summary;
-  SparseModel model = BuildInitialReconstruction(scene, initial, options_.initial, gps_prior,
-                                                 adjust, &initial_summary);
+  InitialReconstructionOptions initial_options = options_.initial;
+  initial_options.skip_coarse_adjustment |= !adjust;  // predict: the network's raw result
+  SparseModel model = BuildInitialReconstruction(scene, initial, initial_options, gps_prior,
+                                                 &initial_summary);
   time.triangulation_s += initial_summary.triangulation_time_s;
   time.ba_s += initial_summary.adjustment_time_s;
   report->adjustments = initial_summary.coarse_adjustments;

@@ -35,7 +35,7 @@ std::string NetworkPoseInitializer::Describe() const {
 }
 
 void NetworkPoseInitializer::Prepare(const Scene& scene) {
-  if (options_.max_rotation_disagreement_deg > 0) image_tracks_ = BuildImageTrackIndex(scene);
+  if (options_.RotationGuardOn()) image_tracks_ = BuildImageTrackIndex(scene);
 }
 
 ClusterInitialization NetworkPoseInitializer::InitializeCluster(
@@ -45,7 +45,7 @@ ClusterInitialization NetworkPoseInitializer::InitializeCluster(
   if (input.NumObservations() == 0) return result;  // no shared track: images stay uninitialised
   RotationAveragingOptions averaging = options_.rotation_averaging;
   averaging.relative_pose.num_threads = num_threads;
-  const bool guard = options_.max_rotation_disagreement_deg > 0;
+  const bool guard = options_.RotationGuardOn();
   const std::vector<RelativePose> edges =
       guard ? EstimateClusterRelativePoses(scene, image_tracks_, input.image_indices,
                                            averaging.relative_pose)

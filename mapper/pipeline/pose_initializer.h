@@ -32,10 +32,16 @@ struct PoseInitOptions {
   // rotations of its image's pairs (RotationsSupportedByPairs); an image
   // whose pairs mostly, and at least twice, disagree by more than this takes
   // the averaged pair rotation carried into the network's frame
-  // (AlignToFrameOf; <= 0: no check). The guard is for gross failures:
-  // below ~10 deg the pair rotations of weak images are no better than the
-  // network's, and swapping a few of them in hurts (docs/benchmarks.md).
+  // (AlignToFrameOf). The guard is for gross failures: below ~10 deg the
+  // pair rotations of weak images are no better than the network's, and
+  // swapping a few of them in hurts (docs/benchmarks.md).
   double max_rotation_disagreement_deg = 10.0;
+  // Trust the network's rotations. A threshold <= 0 still means the same
+  // (deprecated spelling).
+  bool skip_rotation_guard = false;
+  bool RotationGuardOn() const {
+    return !skip_rotation_guard && max_rotation_disagreement_deg > 0;
+  }
 };
 
 // What one cluster's initialisation produced; InitializePoses merges it.

@@ -165,22 +165,26 @@ GpsEnu ConvertGpsToEnu(const std::vector<DatabaseImage>& images, const std::stri
   return gps;
 }
 
-Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
-  Scene scene;
-  scene.cameras = database.ReadAllCameras();
-  std::unordered_map<uint32_t, size_t> camera_index;
-  for (size_t i = 0; i < scene.cameras.size(); ++i) {
-    scene.cameras[i].Validate();
-    camera_index[scene.cameras[i].camera_id] = i;
-  }
+namespace {
 
-  const std::vector<DatabaseImage> db_images = SelectImages(database, options);
-  std::unordered_map<uint32_t, uint32_t> image_index;
-  scene.images.resize(db_images.size());
-  std::vector<size_t> num_keypoints(db_images.size());
+// The cameras, validated; returns each camera id's index.
+std::unordered_map<uint32_t, size_t> ReadCameras(const Database& database, Scene* scene) {
+  scene->cameras = database.ReadAllCameras();
+  std::unordered_map<uint32_t, size_t> camera_index;
+  for (size_t i = 0; i < scene->cameras.size(); ++i) {
+    scene->cameras[i].Validate();
+    camera_index[scene->cameras[i].camera_id] = i;
+  }
+  return camera_index;
+}
+
+// The selected images with their keypoints, in the order given.
+void ReadImages(const Database& database, const std::vector<DatabaseImage>& db_images,
+                const std::unordered_map<uint32_t, size_t>& camera_index, Scene* scene) {
+  scene->images.resize(db_images.size());
   for (size_t i = 0; i < db_images.size(); ++i) {
     const DatabaseImage& db_image = db_images[i];
-    SceneImage& image = scene.images[i];
+    SceneImage& image = scene->images[i];
     image.image_id = db_image.image_id;
     image.name = db_image.name;
     image.camera_id = db_image.camera_id;
@@ -197,9 +201,12 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
     for (Eigen::Index k = 0; k < keypoints.rows(); ++k) {
       image.keypoints[static_cast<size_t>(k)] = Eigen::Vector2d(keypoints(k, 0), keypoints(k, 1));
     }
-    num_keypoints[i] = image.keypoints.size();
-    image_index[db_image.image_id] = static_cast<uint32_t>(i);
   }
+}
+
+// The images' GPS priors in the scene's ENU frame (and their covariances).
+void AttachGps(const Database& database, const std::vector<DatabaseImage>& db_images,
+               const SceneLoaderOptions& options, Scene* scene) {
   GpsEnu gps = ConvertGpsToEnu(db_images, database.path());
   if (gps.num_missing > 0 && options.require_gps) {
     throw Error(database.path() + ": " + std::to_string(gps.num_missing) + " of " +
@@ -209,8 +216,8 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
                 "read by colmap feature_extractor into images.prior_tx/ty/tz) or pose_priors "
                 "rows");
   }
-  scene.enu_frame = gps.frame;
-  for (SceneImage& image : scene.images) {
+  scene->enu_frame = gps.frame;
+  for (SceneImage& image : scene->images) {
     const auto it = gps.positions.find(image.image_id);
     if (it == gps.positions.end()) continue;
     image.has_gps = true;
@@ -220,8 +227,13 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
     if (image.has_gps_covariance) image.gps_covariance = covariance->second;
   }
   LogCovariances(gps);
-  LogRigs(database);
+}
 
+// The verified pairs between selected images with enough inliers; returns
+// their inlier matches in the same order.
+std::vector<FeatureMatches> ReadPairs(const Database& database, const SceneLoaderOptions& options,
+                                      const std::unordered_map<uint32_t, uint32_t>& image_index,
+                                      Scene* scene) {
   std::vector<FeatureMatches> pair_matches;
   for (TwoViewGeometry& geometry : database.ReadTwoViewGeometries()) {
     if (geometry.inlier_matches.rows() < options.min_num_matches) continue;
@@ -235,9 +247,28 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
     pair.config = geometry.config;
     pair.E = geometry.E;
     pair.H = geometry.H;
-    scene.image_pairs.push_back(pair);
+    scene->image_pairs.push_back(pair);
     pair_matches.push_back(std::move(geometry.inlier_matches));
   }
+  return pair_matches;
+}
+
+}  // namespace
+
+Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
+  Scene scene;
+  const std::unordered_map<uint32_t, size_t> camera_index = ReadCameras(database, &scene);
+  const std::vector<DatabaseImage> db_images = SelectImages(database, options);
+  ReadImages(database, db_images, camera_index, &scene);
+  AttachGps(database, db_images, options, &scene);
+  LogRigs(database);
+  std::unordered_map<uint32_t, uint32_t> image_index;
+  std::vector<size_t> num_keypoints;
+  for (size_t i = 0; i < scene.images.size(); ++i) {
+    image_index[scene.images[i].image_id] = static_cast<uint32_t>(i);
+    num_keypoints.push_back(scene.images[i].keypoints.size());
+  }
+  std::vector<FeatureMatches> pair_matches = ReadPairs(database, options, image_index, &scene);
 
   TrackBuilderOptions track_options;
   track_options.min_num_matches = options.min_num_matches;

@@ -72,6 +72,187 @@ class ComponentSplitter {
   std::vector<std::vector<uint32_t>> members_;
 };
 
+// Every keypoint of every image as one node id: the image's offset plus
+// the keypoint's index.
+class KeypointNodes {
+ public:
+  explicit KeypointNodes(const std::vector<size_t>& num_keypoints_per_image)
+      : num_keypoints_(num_keypoints_per_image), offsets_(num_keypoints_per_image.size() + 1, 0) {
+    for (size_t i = 0; i < num_keypoints_.size(); ++i) {
+      offsets_[i + 1] = offsets_[i] + num_keypoints_[i];
+    }
+    if (offsets_.back() >= std::numeric_limits<uint32_t>::max()) {
+      throw Error("BuildTracks: " + std::to_string(offsets_.back()) +
+                  " keypoints in total exceed the 2^32 limit of the track builder");
+    }
+  }
+  size_t size() const { return offsets_.back(); }
+  // `pair` names the match in the error for a keypoint that does not exist.
+  uint32_t Node(uint32_t image, uint32_t keypoint, size_t pair) const {
+    if (image >= num_keypoints_.size() || keypoint >= num_keypoints_[image]) {
+      throw Error("BuildTracks: match of pair " + std::to_string(pair) + " names keypoint " +
+                  std::to_string(keypoint) + " of image index " + std::to_string(image) +
+                  ", which does not exist");
+    }
+    return static_cast<uint32_t>(offsets_[image] + keypoint);
+  }
+  uint32_t ImageOf(uint32_t node) const {
+    return static_cast<uint32_t>(
+        std::upper_bound(offsets_.begin(), offsets_.end(), static_cast<uint64_t>(node)) -
+        offsets_.begin() - 1);
+  }
+  TrackObservation Observation(uint32_t node) const {
+    const uint32_t image = ImageOf(node);
+    return {image, static_cast<uint32_t>(node - offsets_[image])};
+  }
+
+ private:
+  const std::vector<size_t>& num_keypoints_;
+  std::vector<uint64_t> offsets_;
+};
+
+// The inlier matches of the usable pairs (enough matches, two images), as
+// edges between keypoint nodes.
+struct MatchEdges {
+  const std::vector<ImagePair>& pairs;
+  const std::vector<FeatureMatches>& pair_matches;
+  const KeypointNodes& nodes;
+  int min_num_matches;
+
+  // f(strength, node1, node2) for every match, pair by pair.
+  template <typename F>
+  void ForEach(F f) const {
+    for (size_t p = 0; p < pairs.size(); ++p) {
+      if (pair_matches[p].rows() < min_num_matches ||
+          pairs[p].image_index1 == pairs[p].image_index2) {
+        continue;
+      }
+      const uint32_t strength = static_cast<uint32_t>(pair_matches[p].rows());
+      for (int r = 0; r < pair_matches[p].rows(); ++r) {
+        f(strength, nodes.Node(pairs[p].image_index1, pair_matches[p](r, 0), p),
+          nodes.Node(pairs[p].image_index2, pair_matches[p](r, 1), p));
+      }
+    }
+  }
+};
+
+// Joins the nodes of every match; returns the matched nodes as (root, node)
+// sorted, so that each component's nodes are adjacent and sorted by image.
+// A flag per node, not a sorted list of matched nodes, which would sort two
+// entries per match.
+std::vector<std::pair<uint32_t, uint32_t>> JoinMatchedNodes(const MatchEdges& edges,
+                                                            UnionFind* union_find) {
+  std::vector<uint8_t> is_matched(edges.nodes.size(), 0);
+  edges.ForEach([&](uint32_t, uint32_t a, uint32_t b) {
+    union_find->Union(a, b);
+    is_matched[a] = is_matched[b] = 1;
+  });
+  std::vector<std::pair<uint32_t, uint32_t>> by_root;
+  for (size_t node = 0; node < is_matched.size(); ++node) {
+    if (is_matched[node]) by_root.push_back({0, static_cast<uint32_t>(node)});
+  }
+  for (auto& entry : by_root) entry.first = union_find->Find(entry.second);
+  std::sort(by_root.begin(), by_root.end());
+  return by_root;
+}
+
+// Turns node sets into tracks (observations by image), dropping the short.
+class TrackEmitter {
+ public:
+  TrackEmitter(const KeypointNodes& nodes, int min_track_length, TrackBuilderStats* stats)
+      : nodes_(nodes), min_length_(std::max(2, min_track_length)), stats_(stats) {}
+  void Emit(const std::vector<uint32_t>& set) {
+    if (static_cast<int>(set.size()) < min_length_) {
+      stats_->num_dropped_observations += set.size();
+      return;
+    }
+    Track track;
+    track.observations.reserve(set.size());
+    for (uint32_t node : set) track.observations.push_back(nodes_.Observation(node));
+    std::sort(track.observations.begin(), track.observations.end(),
+              [](const TrackObservation& a, const TrackObservation& b) {
+                return a.image_index < b.image_index;
+              });
+    tracks_.push_back(std::move(track));
+  }
+  std::vector<Track> TakeTracks() { return std::move(tracks_); }
+
+ private:
+  const KeypointNodes& nodes_;
+  int min_length_;
+  TrackBuilderStats* stats_;
+  std::vector<Track> tracks_;
+};
+
+// Emits every component without two keypoints of one image; returns the
+// roots of the others.
+std::vector<uint32_t> EmitConsistentComponents(
+    const KeypointNodes& nodes, const std::vector<std::pair<uint32_t, uint32_t>>& by_root,
+    TrackEmitter* emitter) {
+  std::vector<uint32_t> conflicting_roots;
+  std::vector<uint32_t> component;
+  for (size_t begin = 0; begin < by_root.size();) {
+    size_t end = begin;
+    component.clear();
+    bool conflict = false;
+    uint32_t last_image = std::numeric_limits<uint32_t>::max();
+    while (end < by_root.size() && by_root[end].first == by_root[begin].first) {
+      const uint32_t image = nodes.ImageOf(by_root[end].second);
+      conflict |= image == last_image;  // nodes sorted => same image adjacent
+      last_image = image;
+      component.push_back(by_root[end].second);
+      ++end;
+    }
+    if (conflict) {
+      conflicting_roots.push_back(by_root[begin].first);
+    } else {
+      emitter->Emit(component);
+    }
+    begin = end;
+  }
+  return conflicting_roots;
+}
+
+// Splits the conflicting components (usually a small fraction) into
+// consistent tracks, gathering each one's edges (component by root: a
+// lookup per match).
+void SplitConflictingComponents(const MatchEdges& match_edges, UnionFind* union_find,
+                                const std::vector<std::pair<uint32_t, uint32_t>>& by_root,
+                                const std::vector<uint32_t>& conflicting_roots,
+                                TrackEmitter* emitter) {
+  std::unordered_map<uint32_t, int> component_by_root;
+  for (size_t c = 0; c < conflicting_roots.size(); ++c) {
+    component_by_root[conflicting_roots[c]] = static_cast<int>(c);
+  }
+  auto component_of = [&](uint32_t root) {
+    const auto it = component_by_root.find(root);
+    return it == component_by_root.end() ? -1 : it->second;
+  };
+  std::vector<std::vector<Edge>> edges(conflicting_roots.size());
+  match_edges.ForEach([&](uint32_t strength, uint32_t a, uint32_t b) {
+    const int c = component_of(union_find->Find(a));
+    if (c >= 0) edges[c].push_back({strength, a, b});
+  });
+  std::vector<std::vector<uint32_t>> component_nodes(conflicting_roots.size());
+  for (const auto& entry : by_root) {
+    const int c = component_of(entry.first);
+    if (c >= 0) component_nodes[c].push_back(entry.second);
+  }
+  ComponentSplitter splitter;
+  std::vector<std::vector<uint32_t>> sets;
+  std::vector<uint32_t> images;
+  for (size_t c = 0; c < conflicting_roots.size(); ++c) {
+    images.clear();
+    for (uint32_t node : component_nodes[c]) images.push_back(match_edges.nodes.ImageOf(node));
+    sets.clear();
+    splitter.Split(component_nodes[c], images, &edges[c], &sets);
+    for (auto& set : sets) {
+      std::sort(set.begin(), set.end());
+      emitter->Emit(set);
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<Track> BuildTracks(const std::vector<size_t>& num_keypoints_per_image,
@@ -82,150 +263,22 @@ std::vector<Track> BuildTracks(const std::vector<size_t>& num_keypoints_per_imag
     throw Error("BuildTracks: " + std::to_string(pairs.size()) + " pairs but " +
                 std::to_string(pair_matches.size()) + " match lists");
   }
-  const size_t num_images = num_keypoints_per_image.size();
-  std::vector<uint64_t> offsets(num_images + 1, 0);
-  for (size_t i = 0; i < num_images; ++i) {
-    offsets[i + 1] = offsets[i] + num_keypoints_per_image[i];
-  }
-  if (offsets.back() >= std::numeric_limits<uint32_t>::max()) {
-    throw Error("BuildTracks: " + std::to_string(offsets.back()) +
-                " keypoints in total exceed the 2^32 limit of the track builder");
-  }
-  const size_t num_nodes = offsets.back();
-
-  auto usable = [&](size_t p) {
-    return pair_matches[p].rows() >= options.min_num_matches &&
-           pairs[p].image_index1 != pairs[p].image_index2;
-  };
-  auto node_of = [&](size_t p, int row, int col) {
-    const uint32_t image = col == 0 ? pairs[p].image_index1 : pairs[p].image_index2;
-    const uint32_t keypoint = pair_matches[p](row, col);
-    if (image >= num_images || keypoint >= num_keypoints_per_image[image]) {
-      throw Error("BuildTracks: match of pair " + std::to_string(p) + " names keypoint " +
-                  std::to_string(keypoint) + " of image index " + std::to_string(image) +
-                  ", which does not exist");
-    }
-    return static_cast<uint32_t>(offsets[image] + keypoint);
-  };
-
-  // 1. Union of all inlier matches of the usable pairs; collect matched nodes.
-  // (A flag per node, not a sorted list of matched nodes: sorting two
-  // entries per match cost testerarm's 1.2 M matches 0.1 s.)
-  UnionFind union_find(num_nodes);
-  std::vector<uint8_t> is_matched(num_nodes, 0);
-  for (size_t p = 0; p < pairs.size(); ++p) {
-    if (!usable(p)) continue;
-    for (int r = 0; r < pair_matches[p].rows(); ++r) {
-      const uint32_t a = node_of(p, r, 0), b = node_of(p, r, 1);
-      union_find.Union(a, b);
-      is_matched[a] = is_matched[b] = 1;
-    }
-  }
-  std::vector<uint32_t> matched_nodes;
-  for (size_t node = 0; node < num_nodes; ++node) {
-    if (is_matched[node]) matched_nodes.push_back(static_cast<uint32_t>(node));
-  }
-  std::vector<uint8_t>().swap(is_matched);
-
-  auto image_of = [&](uint32_t node) {
-    return static_cast<uint32_t>(
-        std::upper_bound(offsets.begin(), offsets.end(), static_cast<uint64_t>(node)) -
-        offsets.begin() - 1);
-  };
-
-  // 2. Group nodes by root: (root, node) sorted, nodes stay sorted by image.
-  std::vector<std::pair<uint32_t, uint32_t>> by_root(matched_nodes.size());
-  for (size_t i = 0; i < matched_nodes.size(); ++i) {
-    by_root[i] = {union_find.Find(matched_nodes[i]), matched_nodes[i]};
-  }
-  std::vector<uint32_t>().swap(matched_nodes);
-  std::sort(by_root.begin(), by_root.end());
+  const KeypointNodes nodes(num_keypoints_per_image);
+  const MatchEdges edges{pairs, pair_matches, nodes, options.min_num_matches};
+  UnionFind union_find(nodes.size());
+  const std::vector<std::pair<uint32_t, uint32_t>> by_root = JoinMatchedNodes(edges, &union_find);
 
   TrackBuilderStats local_stats;
-  std::vector<Track> tracks;
-  std::vector<uint32_t> conflicting_roots;
-  auto emit = [&](const std::vector<uint32_t>& nodes) {
-    if (static_cast<int>(nodes.size()) < std::max(2, options.min_track_length)) {
-      local_stats.num_dropped_observations += nodes.size();
-      return;
-    }
-    Track track;
-    track.observations.reserve(nodes.size());
-    for (uint32_t node : nodes) {
-      const uint32_t image = image_of(node);
-      track.observations.push_back({image, static_cast<uint32_t>(node - offsets[image])});
-    }
-    std::sort(track.observations.begin(), track.observations.end(),
-              [](const TrackObservation& a, const TrackObservation& b) {
-                return a.image_index < b.image_index;
-              });
-    tracks.push_back(std::move(track));
-  };
-
-  std::vector<uint32_t> nodes;
-  for (size_t begin = 0; begin < by_root.size();) {
-    size_t end = begin;
-    nodes.clear();
-    bool conflict = false;
-    uint32_t last_image = std::numeric_limits<uint32_t>::max();
-    while (end < by_root.size() && by_root[end].first == by_root[begin].first) {
-      const uint32_t image = image_of(by_root[end].second);
-      conflict |= image == last_image;  // nodes sorted => same image adjacent
-      last_image = image;
-      nodes.push_back(by_root[end].second);
-      ++end;
-    }
-    if (conflict) {
-      conflicting_roots.push_back(by_root[begin].first);
-    } else {
-      emit(nodes);
-    }
-    begin = end;
-  }
+  TrackEmitter emitter(nodes, options.min_track_length, &local_stats);
+  const std::vector<uint32_t> conflicting_roots =
+      EmitConsistentComponents(nodes, by_root, &emitter);
   local_stats.num_conflicting_tracks = conflicting_roots.size();
-
-  // 3. Split the conflicting components (usually a small fraction).
   if (!conflicting_roots.empty()) {
-    // Gather each one's edges (component by root: a lookup per match).
-    std::vector<std::vector<Edge>> edges(conflicting_roots.size());
-    std::vector<std::vector<uint32_t>> component_nodes(conflicting_roots.size());
-    std::unordered_map<uint32_t, int> component_by_root;
-    for (size_t c = 0; c < conflicting_roots.size(); ++c) {
-      component_by_root[conflicting_roots[c]] = static_cast<int>(c);
-    }
-    auto component_of = [&](uint32_t root) {
-      const auto it = component_by_root.find(root);
-      return it == component_by_root.end() ? -1 : it->second;
-    };
-    for (size_t p = 0; p < pairs.size(); ++p) {
-      if (!usable(p)) continue;
-      const uint32_t strength = static_cast<uint32_t>(pair_matches[p].rows());
-      for (int r = 0; r < pair_matches[p].rows(); ++r) {
-        const uint32_t a = node_of(p, r, 0), b = node_of(p, r, 1);
-        const int c = component_of(union_find.Find(a));
-        if (c >= 0) edges[c].push_back({strength, a, b});
-      }
-    }
-    for (const auto& entry : by_root) {
-      const int c = component_of(entry.first);
-      if (c >= 0) component_nodes[c].push_back(entry.second);
-    }
-    ComponentSplitter splitter;
-    std::vector<std::vector<uint32_t>> sets;
-    std::vector<uint32_t> images;
-    for (size_t c = 0; c < conflicting_roots.size(); ++c) {
-      images.clear();
-      for (uint32_t node : component_nodes[c]) images.push_back(image_of(node));
-      sets.clear();
-      splitter.Split(component_nodes[c], images, &edges[c], &sets);
-      for (auto& set : sets) {
-        std::sort(set.begin(), set.end());
-        emit(set);
-      }
-    }
+    SplitConflictingComponents(edges, &union_find, by_root, conflicting_roots, &emitter);
   }
 
   // Deterministic order: by first observation.
+  std::vector<Track> tracks = emitter.TakeTracks();
   std::sort(tracks.begin(), tracks.end(), [](const Track& a, const Track& b) {
     const TrackObservation& x = a.observations.front();
     const TrackObservation& y = b.observations.front();

@@ -1,5 +1,6 @@
 add_library(deepaat_sfm
   bundle_adjustment.cc
+  bundle_adjustment_subset.cc
   global_refinement.cc
   loss_function.cc
   observation_filters.cc

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "colmap_ext/error.h"
+#include "mapper/sfm/bundle_adjustment_subset.h"
 #include "mapper/sfm/parallel.h"
 #include "mapper/sfm/reprojection_cost.h"
 
@@ -134,91 +135,6 @@ void PointViews(const SparseModel& model, const ModelPoint3D& point,
   }
 }
 
-// One observation in the joint problem.
-struct ProblemObservation {
-  uint32_t point, image, point2D_idx;
-};
-
-// The observations of the joint problem. Points go long tracks first; a
-// point is taken while one of its observations falls in a grid cell of its
-// image that is still below its quota, and enters with those observations
-// plus others spread along the track, at most max_observations_per_point
-// (the Schur complement costs the square of that per point). Points not
-// taken, or taken with part of their track, are flagged in `refine_alone`:
-// they are refined afterwards with all observations and cameras fixed.
-std::vector<ProblemObservation> SelectProblemObservations(
-    const BundleAdjustmentOptions& options, const SparseModel& model,
-    const std::unordered_map<uint32_t, size_t>& image_position,
-    std::vector<uint8_t>* refine_alone) {
-  const bool all_points = options.max_points_per_image <= 0;
-  const size_t cap = options.max_observations_per_point > 1
-                         ? static_cast<size_t>(options.max_observations_per_point)
-                         : std::numeric_limits<size_t>::max();
-  const int grid = std::max(1, options.subset_grid_size);
-  const int per_cell =
-      std::max(1, (options.max_points_per_image + grid * grid - 1) / (grid * grid));
-  std::vector<int> cell_count(all_points ? 0 : model.images.size() * grid * grid, 0);
-
-  std::vector<size_t> order(model.points3D.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    const size_t la = model.points3D[a].track.size(), lb = model.points3D[b].track.size();
-    if (la != lb) return la > lb;
-    return model.points3D[a].error < model.points3D[b].error;
-  });
-  refine_alone->assign(model.points3D.size(), 0);
-  std::vector<ProblemObservation> observations;
-  std::vector<int> cells;
-  std::vector<uint8_t> use;
-  for (size_t p : order) {
-    const std::vector<TrackElement>& track = model.points3D[p].track;
-    const size_t n = track.size();
-    if (n < 2) continue;
-    use.assign(n, 0);
-    size_t num_used = 0;
-    if (!all_points) {
-      cells.resize(n);
-      for (size_t k = 0; k < n; ++k) {
-        const size_t i = image_position.at(track[k].image_id);
-        const ModelImage& image = model.images[i];
-        const Camera* camera = model.FindCamera(image.camera_id);
-        const Eigen::Vector2d& xy = image.points2D[track[k].point2D_idx].xy;
-        const int cx = std::clamp(
-            static_cast<int>(xy.x() * grid / std::max<double>(1, camera->width)), 0, grid - 1);
-        const int cy = std::clamp(
-            static_cast<int>(xy.y() * grid / std::max<double>(1, camera->height)), 0, grid - 1);
-        cells[k] = static_cast<int>(i) * grid * grid + cy * grid + cx;
-        if (cell_count[cells[k]] < per_cell && num_used < cap) {
-          use[k] = 1;
-          ++num_used;
-        }
-      }
-      if (num_used == 0) {
-        (*refine_alone)[p] = 1;
-        continue;
-      }
-    }
-    // Fill up to the cap with observations spread along the track.
-    const size_t target = std::min(n, std::max<size_t>(cap, 2));
-    for (size_t j = 0; j < target && num_used < target; ++j) {
-      const size_t k = target == n ? j : j * (n - 1) / (target - 1);
-      if (!use[k]) {
-        use[k] = 1;
-        ++num_used;
-      }
-    }
-    for (size_t k = 0; k < n; ++k) {
-      if (!use[k]) continue;
-      if (!all_points) ++cell_count[cells[k]];
-      observations.push_back({static_cast<uint32_t>(p),
-                              static_cast<uint32_t>(image_position.at(track[k].image_id)),
-                              track[k].point2D_idx});
-    }
-    (*refine_alone)[p] = num_used < n;
-  }
-  return observations;
-}
-
 void ResolveLinearSolver(const BundleAdjustmentOptions& options, size_t num_images,
                          ceres::Solver::Options* solver_options, std::string* name) {
   const bool have_sparse =
@@ -258,7 +174,189 @@ double ProblemMedianError(const SparseModel& model,
   return *middle;
 }
 
-// Removes points failing `drop` and unlinks their observations.
+// One adjustment's Ceres problem over a model: poses in Ceres' blocks
+// (copied back by CopyPosesToModel), points and intrinsics in place. The
+// losses outlive the problem, which does not own them.
+struct AdjustmentProblem {
+  AdjustmentProblem(const BundleAdjustmentOptions& options, SparseModel* model);
+  void CopyPosesToModel() const;
+
+  SparseModel* model;
+  std::unordered_map<uint32_t, size_t> image_position, camera_position;
+  std::vector<PoseBlock> poses;  // per model image
+  std::vector<size_t> used_images;  // model image positions with a residual
+  std::vector<char> camera_used;
+  std::unique_ptr<ceres::LossFunction> loss;
+  std::vector<std::unique_ptr<ceres::LossFunction>> gps_losses;
+  ceres::Problem problem;
+  std::shared_ptr<ceres::ParameterBlockOrdering> ordering =
+      std::make_shared<ceres::ParameterBlockOrdering>();
+};
+
+ceres::Problem::Options ProblemOptions() {
+  ceres::Problem::Options options;
+  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  return options;
+}
+
+AdjustmentProblem::AdjustmentProblem(const BundleAdjustmentOptions& options, SparseModel* model)
+    : model(model),
+      poses(model->images.size()),
+      camera_used(model->cameras.size(), 0),
+      loss(MakeLossFunction(options.loss_function, options.loss_scale_px)),
+      problem(ProblemOptions()) {
+  for (size_t i = 0; i < model->images.size(); ++i) {
+    const ModelImage& image = model->images[i];
+    image_position[image.image_id] = i;
+    const Eigen::Vector4d q = image.qvec.normalized();
+    poses[i] = {q(0), q(1), q(2), q(3), image.tvec(0), image.tvec(1), image.tvec(2)};
+  }
+  for (size_t c = 0; c < model->cameras.size(); ++c) {
+    camera_position[model->cameras[c].camera_id] = c;
+  }
+}
+
+void AdjustmentProblem::CopyPosesToModel() const {
+  for (size_t i = 0; i < model->images.size(); ++i) {
+    const PoseBlock& pose = poses[i];
+    model->images[i].qvec = Eigen::Vector4d(pose[0], pose[1], pose[2], pose[3]).normalized();
+    model->images[i].tvec = Eigen::Vector3d(pose[4], pose[5], pose[6]);
+  }
+}
+
+// Points are eliminated first (Schur group 0), poses and cameras after.
+void AddReprojectionResiduals(const std::vector<ProblemObservation>& observations,
+                              AdjustmentProblem* adjustment, BundleAdjustmentSummary* summary) {
+  SparseModel& model = *adjustment->model;
+  std::vector<char> image_used(model.images.size(), 0), point_used(model.points3D.size(), 0);
+  for (const ProblemObservation& obs : observations) {
+    ModelImage& image = model.images[obs.image];
+    const size_t c = adjustment->camera_position.at(image.camera_id);
+    Camera& camera = model.cameras[c];
+    double* xyz = model.points3D[obs.point].xyz.data();
+    adjustment->problem.AddResidualBlock(
+        MakeReprojectionCost(camera.model, image.points2D[obs.point2D_idx].xy),
+        adjustment->loss.get(), adjustment->poses[obs.image].data(), xyz, camera.params.data());
+    image_used[obs.image] = 1;
+    adjustment->camera_used[c] = 1;
+    if (!point_used[obs.point]) adjustment->ordering->AddElementToGroup(xyz, 0);
+    point_used[obs.point] = 1;
+  }
+  summary->num_residuals = observations.size();
+  for (char used : point_used) summary->num_points += used;
+  for (size_t i = 0; i < model.images.size(); ++i) {
+    if (image_used[i]) adjustment->used_images.push_back(i);
+  }
+  summary->num_images = adjustment->used_images.size();
+}
+
+// A prior per adjusted image with a GPS position: its own covariance if the
+// database gave one, else the isotropic sigma.
+void AddGpsPriorResiduals(const BundleAdjustmentOptions& options, const GpsPriors& gps,
+                          AdjustmentProblem* adjustment) {
+  for (size_t i : adjustment->used_images) {
+    const auto it = gps.find(adjustment->model->images[i].image_id);
+    if (it == gps.end()) continue;
+    ceres::LossFunction* gps_loss =
+        options.gps_loss_scale > 0 ? new ceres::HuberLoss(options.gps_loss_scale) : nullptr;
+    if (gps_loss != nullptr) adjustment->gps_losses.emplace_back(gps_loss);
+    const auto weight = gps.sqrt_information.find(it->first);
+    const Eigen::Matrix3d sqrt_information =
+        weight != gps.sqrt_information.end()
+            ? weight->second
+            : Eigen::Matrix3d(Eigen::Matrix3d::Identity() / options.gps_sigma_m);
+    adjustment->problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<GpsPriorCost, 3, kPoseSize>(
+            new GpsPriorCost(it->second, sqrt_information)),
+        gps_loss, adjustment->poses[i].data());
+  }
+}
+
+// Without a prior the gauge (7 dof) stays free: LM's damping handles the
+// rank deficiency, as COLMAP's bundle_adjuster does. Holding one image's
+// pose instead would, under a robust loss, leave a badly placed held image
+// as an "outlier" while the rest converges around it.
+void ParameterizePoses(const BundleAdjustmentOptions& options, AdjustmentProblem* adjustment) {
+  using PoseManifold =
+      ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<3>>;
+  for (size_t i : adjustment->used_images) {
+    double* pose = adjustment->poses[i].data();
+    adjustment->ordering->AddElementToGroup(pose, 1);
+    if (options.refine_poses) {
+      adjustment->problem.SetManifold(pose, new PoseManifold());
+    } else {
+      adjustment->problem.SetParameterBlockConstant(pose);
+    }
+  }
+}
+
+// Intrinsics shared per camera; principal point (and whatever is not
+// refined) held by a subset manifold.
+void ParameterizeCameras(const BundleAdjustmentOptions& options, AdjustmentProblem* adjustment) {
+  for (size_t c = 0; c < adjustment->model->cameras.size(); ++c) {
+    if (!adjustment->camera_used[c]) continue;
+    Camera& camera = adjustment->model->cameras[c];
+    adjustment->ordering->AddElementToGroup(camera.params.data(), 1);
+    std::vector<int> constant;
+    if (!options.refine_focal_length) {
+      for (int idx : camera.FocalLengthIdxs()) constant.push_back(idx);
+    }
+    if (!options.refine_principal_point) {
+      for (int idx : camera.PrincipalPointIdxs()) constant.push_back(idx);
+    }
+    if (!options.refine_extra_params) {
+      for (int idx : camera.ExtraParamsIdxs()) constant.push_back(idx);
+    }
+    if (constant.size() == camera.params.size()) {
+      adjustment->problem.SetParameterBlockConstant(camera.params.data());
+    } else if (!constant.empty()) {
+      adjustment->problem.SetManifold(
+          camera.params.data(),
+          new ceres::SubsetManifold(static_cast<int>(camera.params.size()), constant));
+    }
+  }
+}
+
+ceres::Solver::Options MakeSolverOptions(const BundleAdjustmentOptions& options,
+                                         BundleAdjustmentSummary* summary) {
+  ceres::Solver::Options solver_options;
+  ResolveLinearSolver(options, summary->num_images, &solver_options, &summary->linear_solver);
+  solver_options.num_threads = solver_options.linear_solver_type == ceres::DENSE_SCHUR
+                                   ? std::max(1, options.dense_solver_threads)
+                                   : ResolveNumThreads(options.num_threads);
+  const bool dogleg = options.trust_region == TrustRegionStrategy::kDogleg &&
+                      solver_options.linear_solver_type != ceres::ITERATIVE_SCHUR;
+  solver_options.trust_region_strategy_type =
+      dogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
+  summary->trust_region = dogleg ? "dogleg" : "LM";
+  solver_options.max_num_iterations = options.max_num_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.minimizer_progress_to_stdout = options.print_progress;
+  solver_options.logging_type =
+      options.print_progress ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  return solver_options;
+}
+
+void SolveProblem(const BundleAdjustmentOptions& options, AdjustmentProblem* adjustment,
+                  BundleAdjustmentSummary* summary) {
+  ceres::Solver::Options solver_options = MakeSolverOptions(options, summary);
+  solver_options.linear_solver_ordering = adjustment->ordering;
+  RmsToleranceCallback rms_callback(summary->num_residuals, options.rms_tolerance_px);
+  // Progress first: Ceres calls no callback after one that terminates.
+  ProgressCallback progress_callback(summary->num_residuals, options.progress_interval_s);
+  if (options.progress_interval_s > 0) solver_options.callbacks.push_back(&progress_callback);
+  if (options.rms_tolerance_px > 0) solver_options.callbacks.push_back(&rms_callback);
+  ceres::Solver::Summary ceres_summary;
+  ceres::Solve(solver_options, &adjustment->problem, &ceres_summary);
+  summary->success = ceres_summary.IsSolutionUsable();
+  summary->message = ceres_summary.message;
+  summary->initial_cost = ceres_summary.initial_cost;
+  summary->final_cost = ceres_summary.final_cost;
+  summary->num_iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
+}
+
 }  // namespace
 
 TrustRegionStrategy TrustRegionStrategyFromName(const std::string& name) {
@@ -309,154 +407,21 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
                       " images, " + std::to_string(model->points3D.size()) + " points)";
     return summary;
   }
-  std::unordered_map<uint32_t, size_t> image_position;
-  for (size_t i = 0; i < model->images.size(); ++i) {
-    image_position[model->images[i].image_id] = i;
-  }
-  std::unordered_map<uint32_t, size_t> camera_position;
-  for (size_t c = 0; c < model->cameras.size(); ++c) {
-    camera_position[model->cameras[c].camera_id] = c;
-  }
-  std::vector<PoseBlock> poses(model->images.size());
-  for (size_t i = 0; i < model->images.size(); ++i) {
-    const ModelImage& image = model->images[i];
-    const Eigen::Vector4d q = image.qvec.normalized();
-    poses[i] = {q(0), q(1), q(2), q(3), image.tvec(0), image.tvec(1), image.tvec(2)};
-  }
-
+  AdjustmentProblem adjustment(options, model);
   std::vector<uint8_t> refine_alone;
   const std::vector<ProblemObservation> observations =
-      SelectProblemObservations(options, *model, image_position, &refine_alone);
-
-  // Losses outlive the problem, which does not own them.
-  const std::unique_ptr<ceres::LossFunction> loss =
-      MakeLossFunction(options.loss_function, options.loss_scale_px);
-  std::vector<std::unique_ptr<ceres::LossFunction>> gps_losses;
-  ceres::Problem::Options problem_options;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  std::vector<char> image_used(model->images.size(), 0), camera_used(model->cameras.size(), 0);
-  std::vector<char> point_used(model->points3D.size(), 0);
-  for (const ProblemObservation& obs : observations) {
-    ModelImage& image = model->images[obs.image];
-    const size_t c = camera_position.at(image.camera_id);
-    Camera& camera = model->cameras[c];
-    double* xyz = model->points3D[obs.point].xyz.data();
-    problem.AddResidualBlock(
-        MakeReprojectionCost(camera.model, image.points2D[obs.point2D_idx].xy), loss.get(),
-        poses[obs.image].data(), xyz, camera.params.data());
-    image_used[obs.image] = 1;
-    camera_used[c] = 1;
-    if (!point_used[obs.point]) ordering->AddElementToGroup(xyz, 0);
-    point_used[obs.point] = 1;
-  }
-  summary.num_residuals = observations.size();
-  for (char used : point_used) summary.num_points += used;
+      SelectProblemObservations(options, *model, adjustment.image_position, &refine_alone);
+  AddReprojectionResiduals(observations, &adjustment, &summary);
   if (options.refine_other_points) {
     for (uint8_t alone : refine_alone) summary.num_other_points += alone;
   }
-
-  std::vector<size_t> used_images;
-  for (size_t i = 0; i < model->images.size(); ++i) {
-    if (image_used[i]) used_images.push_back(i);
-  }
-  summary.num_images = used_images.size();
-  if (gps != nullptr && options.refine_poses) {
-    for (size_t i : used_images) {
-      const auto it = gps->find(model->images[i].image_id);
-      if (it == gps->end()) continue;
-      ceres::LossFunction* gps_loss =
-          options.gps_loss_scale > 0 ? new ceres::HuberLoss(options.gps_loss_scale) : nullptr;
-      if (gps_loss != nullptr) gps_losses.emplace_back(gps_loss);
-      const auto weight = gps->sqrt_information.find(it->first);
-      const Eigen::Matrix3d sqrt_information =
-          weight != gps->sqrt_information.end()
-              ? weight->second
-              : Eigen::Matrix3d(Eigen::Matrix3d::Identity() / options.gps_sigma_m);
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GpsPriorCost, 3, kPoseSize>(
-                                   new GpsPriorCost(it->second, sqrt_information)),
-                               gps_loss, poses[i].data());
-    }
-  }
-  // Without a prior the gauge (7 dof) stays free: LM's damping handles the
-  // rank deficiency, as COLMAP's bundle_adjuster does. Holding one
-  // image's pose instead would, under a robust loss, leave a badly placed
-  // held image as an "outlier" while the rest converges around it.
-  using PoseManifold =
-      ceres::ProductManifold<ceres::QuaternionManifold, ceres::EuclideanManifold<3>>;
-  for (size_t i : used_images) {
-    double* pose = poses[i].data();
-    ordering->AddElementToGroup(pose, 1);
-    if (options.refine_poses) {
-      problem.SetManifold(pose, new PoseManifold());
-    } else {
-      problem.SetParameterBlockConstant(pose);
-    }
-  }
-
-  // Intrinsics shared per camera; principal point (and whatever is not
-  // refined) held by a subset manifold.
-  for (size_t c = 0; c < model->cameras.size(); ++c) {
-    if (!camera_used[c]) continue;
-    Camera& camera = model->cameras[c];
-    ordering->AddElementToGroup(camera.params.data(), 1);
-    std::vector<int> constant;
-    if (!options.refine_focal_length) {
-      for (int idx : camera.FocalLengthIdxs()) constant.push_back(idx);
-    }
-    if (!options.refine_principal_point) {
-      for (int idx : camera.PrincipalPointIdxs()) constant.push_back(idx);
-    }
-    if (!options.refine_extra_params) {
-      for (int idx : camera.ExtraParamsIdxs()) constant.push_back(idx);
-    }
-    if (constant.size() == camera.params.size()) {
-      problem.SetParameterBlockConstant(camera.params.data());
-    } else if (!constant.empty()) {
-      problem.SetManifold(camera.params.data(),
-                          new ceres::SubsetManifold(static_cast<int>(camera.params.size()),
-                                                    constant));
-    }
-  }
-
-  ceres::Solver::Options solver_options;
-  ResolveLinearSolver(options, summary.num_images, &solver_options, &summary.linear_solver);
-  solver_options.linear_solver_ordering = ordering;
-  solver_options.num_threads = solver_options.linear_solver_type == ceres::DENSE_SCHUR
-                                   ? std::max(1, options.dense_solver_threads)
-                                   : ResolveNumThreads(options.num_threads);
-  const bool dogleg = options.trust_region == TrustRegionStrategy::kDogleg &&
-                      solver_options.linear_solver_type != ceres::ITERATIVE_SCHUR;
-  solver_options.trust_region_strategy_type =
-      dogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
-  summary.trust_region = dogleg ? "dogleg" : "LM";
-  solver_options.max_num_iterations = options.max_num_iterations;
-  solver_options.function_tolerance = options.function_tolerance;
-  solver_options.gradient_tolerance = options.gradient_tolerance;
-  solver_options.parameter_tolerance = options.parameter_tolerance;
-  solver_options.minimizer_progress_to_stdout = options.print_progress;
-  solver_options.logging_type =
-      options.print_progress ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
-  RmsToleranceCallback rms_callback(summary.num_residuals, options.rms_tolerance_px);
-  // Progress first: Ceres calls no callback after one that terminates.
-  ProgressCallback progress_callback(summary.num_residuals, options.progress_interval_s);
-  if (options.progress_interval_s > 0) solver_options.callbacks.push_back(&progress_callback);
-  if (options.rms_tolerance_px > 0) solver_options.callbacks.push_back(&rms_callback);
+  if (gps != nullptr && options.refine_poses) AddGpsPriorResiduals(options, *gps, &adjustment);
+  ParameterizePoses(options, &adjustment);
+  ParameterizeCameras(options, &adjustment);
 
   summary.initial_median_error_px = ProblemMedianError(*model, observations);
-  ceres::Solver::Summary ceres_summary;
-  ceres::Solve(solver_options, &problem, &ceres_summary);
-  summary.success = ceres_summary.IsSolutionUsable();
-  summary.message = ceres_summary.message;
-  summary.initial_cost = ceres_summary.initial_cost;
-  summary.final_cost = ceres_summary.final_cost;
-  summary.num_iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
-  for (size_t i = 0; i < model->images.size(); ++i) {
-    const PoseBlock& pose = poses[i];
-    model->images[i].qvec = Eigen::Vector4d(pose[0], pose[1], pose[2], pose[3]).normalized();
-    model->images[i].tvec = Eigen::Vector3d(pose[4], pose[5], pose[6]);
-  }
+  SolveProblem(options, &adjustment, &summary);
+  adjustment.CopyPosesToModel();
   summary.final_median_error_px = ProblemMedianError(*model, observations);
 
   if (options.refine_other_points && summary.num_other_points > 0) {
@@ -471,4 +436,5 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
   summary.time_s = Seconds(start);
   return summary;
 }
+
 }  // namespace deepaat

@@ -34,6 +34,79 @@ double Median(std::vector<double> values) {
   return values[mid];
 }
 
+// Trials for `confidence` that a 3-point sample is all inliers at this
+// inlier ratio (RANSAC's adaptive stop), counted from trial + 1.
+size_t AdaptiveNumTrials(size_t num_trials, size_t trial, double inlier_ratio,
+                         double confidence) {
+  const double p_good = inlier_ratio * inlier_ratio * inlier_ratio;
+  if (p_good >= 1.0) return trial + 1;
+  if (!(p_good > 0.0)) return num_trials;
+  const double needed = std::log(1.0 - confidence) / std::log(1.0 - p_good);
+  return std::min(num_trials, static_cast<size_t>(std::ceil(needed)) + trial + 1);
+}
+
+// The best minimal-sample fit. A fixed threshold scores by inlier count
+// (RANSAC); without one, by the median residual (least median of squares,
+// < 50% outliers). False if no sample gave a similarity.
+bool SampleBestSim3(const std::vector<Eigen::Vector3d>& src,
+                    const std::vector<Eigen::Vector3d>& dst, const RobustSim3Options& options,
+                    Sim3* best) {
+  const size_t n = src.size();
+  const bool fixed_threshold = options.max_error > 0.0;
+  std::mt19937_64 rng(options.seed);
+  std::uniform_int_distribution<size_t> pick(0, n - 1);
+  std::vector<double> residuals;
+  bool found = false;
+  double best_score = std::numeric_limits<double>::infinity();
+  size_t num_trials = static_cast<size_t>(std::max(1, options.max_num_trials));
+  for (size_t trial = 0; trial < num_trials; ++trial) {
+    std::vector<size_t> sample = {pick(rng), pick(rng), pick(rng)};
+    if (sample[0] == sample[1] || sample[0] == sample[2] || sample[1] == sample[2]) continue;
+    Sim3 candidate;
+    if (!EstimateOn(src, dst, sample, &candidate)) continue;
+    Residuals(src, dst, candidate, &residuals);
+    double score;
+    if (fixed_threshold) {
+      const size_t inliers = static_cast<size_t>(std::count_if(
+          residuals.begin(), residuals.end(), [&](double r) { return r <= options.max_error; }));
+      score = -static_cast<double>(inliers);
+      if (score < best_score) {
+        num_trials = AdaptiveNumTrials(num_trials, trial, static_cast<double>(inliers) / n,
+                                       options.confidence);
+      }
+    } else {
+      score = Median(residuals);
+    }
+    if (score < best_score) {
+      best_score = score;
+      *best = candidate;
+      found = true;
+    }
+  }
+  return found;
+}
+
+// Local optimisation: refits on the pairs within `threshold` until the set
+// is stable; returns the final inliers (indices).
+std::vector<size_t> RefitOnInliers(const std::vector<Eigen::Vector3d>& src,
+                                   const std::vector<Eigen::Vector3d>& dst, double threshold,
+                                   std::vector<double>* residuals, Sim3* best) {
+  std::vector<size_t> inliers;
+  for (int iteration = 0; iteration < 10; ++iteration) {
+    std::vector<size_t> next;
+    for (size_t i = 0; i < src.size(); ++i) {
+      if ((*residuals)[i] <= threshold) next.push_back(i);
+    }
+    if (next == inliers) break;
+    Sim3 refit;
+    if (!EstimateOn(src, dst, next, &refit)) break;
+    inliers = std::move(next);
+    *best = refit;
+    Residuals(src, dst, *best, residuals);
+  }
+  return inliers;
+}
+
 }  // namespace
 
 bool EstimateSim3(const std::vector<Eigen::Vector3d>& src,
@@ -57,67 +130,15 @@ bool EstimateSim3Robust(const std::vector<Eigen::Vector3d>& src,
   for (const Eigen::Vector3d& x : dst) spread = std::max(spread, (x - mean).norm());
   const double floor = 1e-9 * std::max(spread, 1e-12);
 
-  // Sampling: a fixed threshold scores by inlier count (RANSAC); without
-  // one, by the median residual (least median of squares, < 50% outliers).
-  const bool fixed_threshold = options.max_error > 0.0;
-  std::mt19937_64 rng(options.seed);
-  std::uniform_int_distribution<size_t> pick(0, n - 1);
-  std::vector<double> residuals;
   Sim3 best;
-  bool found = false;
-  double best_score = std::numeric_limits<double>::infinity();
-  size_t num_trials = static_cast<size_t>(std::max(1, options.max_num_trials));
-  for (size_t trial = 0; trial < num_trials; ++trial) {
-    std::vector<size_t> sample = {pick(rng), pick(rng), pick(rng)};
-    if (sample[0] == sample[1] || sample[0] == sample[2] || sample[1] == sample[2]) continue;
-    Sim3 candidate;
-    if (!EstimateOn(src, dst, sample, &candidate)) continue;
-    Residuals(src, dst, candidate, &residuals);
-    double score;
-    if (fixed_threshold) {
-      const size_t inliers = static_cast<size_t>(std::count_if(
-          residuals.begin(), residuals.end(), [&](double r) { return r <= options.max_error; }));
-      score = -static_cast<double>(inliers);
-      if (score < best_score) {
-        // Adaptive stop: trials for `confidence` at this inlier ratio.
-        const double ratio = static_cast<double>(inliers) / n;
-        const double p_good = ratio * ratio * ratio;
-        if (p_good > 0.0 && p_good < 1.0) {
-          const double needed = std::log(1.0 - options.confidence) / std::log(1.0 - p_good);
-          num_trials = std::min(num_trials, static_cast<size_t>(std::ceil(needed)) + trial + 1);
-        } else if (p_good >= 1.0) {
-          num_trials = trial + 1;
-        }
-      }
-    } else {
-      score = Median(residuals);
-    }
-    if (score < best_score) {
-      best_score = score;
-      best = candidate;
-      found = true;
-    }
-  }
-  if (!found) return false;
-
+  if (!SampleBestSim3(src, dst, options, &best)) return false;
+  std::vector<double> residuals;
   Residuals(src, dst, best, &residuals);
   const double threshold =
-      fixed_threshold ? options.max_error
-                      : std::max(floor, 3.0 * 1.4826 * (1.0 + 5.0 / (n - 2.0)) * Median(residuals));
-  // Local optimisation: refit on the inliers until the set is stable.
-  std::vector<size_t> inliers;
-  for (int iteration = 0; iteration < 10; ++iteration) {
-    std::vector<size_t> next;
-    for (size_t i = 0; i < n; ++i) {
-      if (residuals[i] <= threshold) next.push_back(i);
-    }
-    if (next == inliers) break;
-    Sim3 refit;
-    if (!EstimateOn(src, dst, next, &refit)) break;
-    inliers = std::move(next);
-    best = refit;
-    Residuals(src, dst, best, &residuals);
-  }
+      options.max_error > 0.0
+          ? options.max_error
+          : std::max(floor, 3.0 * 1.4826 * (1.0 + 5.0 / (n - 2.0)) * Median(residuals));
+  const std::vector<size_t> inliers = RefitOnInliers(src, dst, threshold, &residuals, &best);
   if (inliers.size() < 3) return false;
   result->sim3 = best;
   result->threshold = threshold;

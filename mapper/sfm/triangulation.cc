@@ -167,6 +167,62 @@ TriangulationStats StoreResults(const Scene& scene, const std::vector<TrackResul
   return stats;
 }
 
+// DLT (+ refinement) on the active views; while some view reprojects
+// beyond max_reproj_error_px, the worst is dropped (options.robust, down to
+// min_obs) and the point triangulated again.
+TriangulationStatus TriangulateWithinError(const std::vector<TriangulationView>& views,
+                                           const TriangulationOptions& options, size_t min_obs,
+                                           std::vector<int>* active_indices, Eigen::Vector3d* xyz,
+                                           double* mean_error_px) {
+  std::vector<int>& active = *active_indices;
+  Eigen::Vector3d& X = *xyz;
+  std::vector<Eigen::Vector2d> all_normalized(views.size());
+  for (size_t i = 0; i < views.size(); ++i) {
+    all_normalized[i] = views[i].camera->ImageToCam(views[i].pixel);
+  }
+  const double max_sq_error = options.max_reproj_error_px * options.max_reproj_error_px;
+
+  std::vector<Matrix3x4d> poses;
+  std::vector<Eigen::Vector2d> normalized;
+  std::vector<TriangulationView> active_views;
+  while (true) {
+    poses.clear();
+    normalized.clear();
+    active_views.clear();
+    for (int i : active) {
+      poses.push_back(views[i].cam_from_world);
+      normalized.push_back(all_normalized[i]);
+      active_views.push_back(views[i]);
+    }
+    if (!TriangulateDLT(poses, normalized, &X)) return TriangulationStatus::kDegenerate;
+    if (options.num_refinement_iterations > 0) {
+      RefinePoint(active_views, options.num_refinement_iterations, LossFunctionType::kTrivial,
+                  1.0, &X);
+    }
+    size_t worst = 0;
+    double worst_error = -1.0, sum = 0.0;
+    bool any_behind = false;
+    for (size_t a = 0; a < active.size(); ++a) {
+      const double s = SquaredError(views[active[a]], X);
+      any_behind |= !std::isfinite(s);
+      if (s > worst_error) {
+        worst_error = s;
+        worst = a;
+      }
+      sum += std::sqrt(s);
+    }
+    if (worst_error <= max_sq_error) {
+      *mean_error_px = sum / active.size();
+      return TriangulationStatus::kSuccess;
+    }
+    if (!options.robust || active.size() <= min_obs) {
+      return any_behind ? TriangulationStatus::kNegativeDepth
+                        : TriangulationStatus::kLargeReprojError;
+    }
+    active.erase(active.begin() + static_cast<long>(worst));
+  }
+}
+
 }  // namespace
 
 const char* TriangulationStatusName(TriangulationStatus status) {
@@ -298,53 +354,11 @@ TriangulationStatus TriangulatePoint(const std::vector<TriangulationView>& views
   if (views.size() < min_obs) return TriangulationStatus::kTooFewObservations;
   std::vector<int> active(views.size());
   for (size_t i = 0; i < views.size(); ++i) active[i] = static_cast<int>(i);
-  std::vector<Eigen::Vector2d> all_normalized(views.size());
-  for (size_t i = 0; i < views.size(); ++i) {
-    all_normalized[i] = views[i].camera->ImageToCam(views[i].pixel);
-  }
-  const double max_sq_error = options.max_reproj_error_px * options.max_reproj_error_px;
-
-  std::vector<Matrix3x4d> poses;
-  std::vector<Eigen::Vector2d> normalized;
-  std::vector<TriangulationView> active_views;
   Eigen::Vector3d X;
   double mean_error = 0.0;
-  while (true) {
-    poses.clear();
-    normalized.clear();
-    active_views.clear();
-    for (int i : active) {
-      poses.push_back(views[i].cam_from_world);
-      normalized.push_back(all_normalized[i]);
-      active_views.push_back(views[i]);
-    }
-    if (!TriangulateDLT(poses, normalized, &X)) return TriangulationStatus::kDegenerate;
-    if (options.num_refinement_iterations > 0) {
-      RefinePoint(active_views, options.num_refinement_iterations, LossFunctionType::kTrivial,
-                  1.0, &X);
-    }
-    size_t worst = 0;
-    double worst_error = -1.0, sum = 0.0;
-    bool any_behind = false;
-    for (size_t a = 0; a < active.size(); ++a) {
-      const double s = SquaredError(views[active[a]], X);
-      any_behind |= !std::isfinite(s);
-      if (s > worst_error) {
-        worst_error = s;
-        worst = a;
-      }
-      sum += std::sqrt(s);
-    }
-    if (worst_error <= max_sq_error) {
-      mean_error = sum / active.size();
-      break;
-    }
-    if (!options.robust || active.size() <= min_obs) {
-      return any_behind ? TriangulationStatus::kNegativeDepth
-                        : TriangulationStatus::kLargeReprojError;
-    }
-    active.erase(active.begin() + static_cast<long>(worst));
-  }
+  const TriangulationStatus status =
+      TriangulateWithinError(views, options, min_obs, &active, &X, &mean_error);
+  if (status != TriangulationStatus::kSuccess) return status;
 
   std::vector<Eigen::Vector3d> centers;
   for (int i : active) {

@@ -1,6 +1,7 @@
 deepaat_add_test(pipeline_unit_test
-  SOURCES clustering_test.cc pipeline_stages_test.cc gps_outliers_test.cc ../sfm/synthetic_scene.cc
-  LIBS deepaat_pipeline)
+  SOURCES clustering_test.cc pipeline_stages_test.cc gps_outliers_test.cc mapper_flags_test.cc
+          ../sfm/synthetic_scene.cc
+  LIBS deepaat_pipeline deepaat_mapper_flags)
 # End-to-end tests run the `deepaat` binary (and the real `colmap`).
 deepaat_add_test(pipeline_mapper_test
   SOURCES mapper_integration_test.cc mapper_bad_input_test.cc real_data_test.cc

@@ -265,7 +265,7 @@ TEST_F(MapperIntegration, PredictGivesUnadjustedModel) {
   }
   MapperOptions options = Options(PoseInitType::kNetwork, false);
   options.mode = MapperMode::kPredict;
-  options.pose_init.max_rotation_disagreement_deg = 0.0;  // as `deepaat predict`
+  options.pose_init.skip_rotation_guard = true;  // as `deepaat predict`
   const MapperResult result = Solve(options);
   EXPECT_TRUE(result.report.adjustments.empty());
   EXPECT_EQ(result.report.timings.ba_s, 0.0);
