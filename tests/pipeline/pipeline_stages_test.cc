@@ -24,6 +24,7 @@
 #include "colmap_ext/pose.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/image_checks.h"
+#include "mapper/pipeline/initial_reconstruction.h"
 #include "mapper/pipeline/model_output.h"
 #include "mapper/pipeline/point_colors.h"
 #include "mapper/pipeline/pose_initializer.h"
@@ -459,6 +460,35 @@ TEST(PoseInitialisation, GpsRotationAveragingGivesTheSameClustersOnOneOrTwoThrea
     // And they are the truth's rotations, up to the pairs' accuracy.
     EXPECT_LT(RotationAngleDeg(one.poses[i].R, synthetic.poses[i].R), 2.0) << i;
   }
+}
+
+TEST(InitialReconstruction, CoarseRoundsRunUnlessSkippedEitherWay) {
+  // Initial poses a few pixels off: the median error is above the target,
+  // so coarse rounds run, unless the stage is skipped (flag or the
+  // deprecated zero round count).
+  const test::SyntheticScene synthetic = SmallBlock(10.0);
+  InitialPoses initial;
+  initial.poses = synthetic.poses;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  for (ImagePose& pose : initial.poses) pose.t += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  for (const Track& track : synthetic.scene.tracks) {
+    initial.keep.emplace_back(track.observations.size(), 1);
+  }
+  auto coarse_rounds = [&](const InitialReconstructionOptions& options) {
+    InitialReconstructionSummary summary;
+    BuildInitialReconstruction(synthetic.scene, initial, options, nullptr, &summary);
+    EXPECT_GT(summary.initial_median_error_px, options.target_median_error_px);
+    return summary.coarse_adjustments.size();
+  };
+  InitialReconstructionOptions options;
+  EXPECT_GE(coarse_rounds(options), 1u);
+  InitialReconstructionOptions skipped;
+  skipped.skip_coarse_adjustment = true;
+  EXPECT_EQ(coarse_rounds(skipped), 0u);
+  InitialReconstructionOptions zero_rounds;
+  zero_rounds.max_coarse_rounds = 0;
+  EXPECT_EQ(coarse_rounds(zero_rounds), 0u);
 }
 
 TEST(ImageChecks, RemovingAnImageDropsPointsLeftWithOneView) {
