@@ -1,6 +1,8 @@
 add_library(deepaat_sfm
   bundle_adjustment.cc
+  bundle_adjustment_subset.cc
   global_refinement.cc
+  loss_function.cc
   observation_filters.cc
   evaluation.cc
   similarity_alignment.cc
