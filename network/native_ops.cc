@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 
 #include "colmap_ext/error.h"
 #include "mapper/sfm/parallel.h"
@@ -82,46 +81,62 @@ void ApplyDense(const Rows& x, const Dense& layer, float alpha, bool add_bias, i
   });
 }
 
-ChannelStats ComputeChannelStats(const Rows& x, int num_threads) {
-  const int64_t d = x.cols;
-  std::vector<double> sum(d, 0.0), sum_squares(d, 0.0);
-  std::mutex merge;
-  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
-    std::vector<double> local_sum(d, 0.0), local_squares(d, 0.0);
-    for (size_t r = begin; r < end; ++r) {
-      const float* row = x.Row(r);
-      for (int64_t c = 0; c < d; ++c) {
-        local_sum[c] += row[c];
-        local_squares[c] += static_cast<double>(row[c]) * row[c];
-      }
+ChannelStats ComputeChannelStats(const Rows& x, int num_chunks) {
+  // libtorch 1.13's batch_norm (training mode, [N, C] input) reduces in
+  // this order: the rows in num_chunks contiguous chunks of ceil(N /
+  // num_chunks), float sums per chunk (of x, then of (x - mean)^2), the
+  // chunk sums added in double. Its float rounding of a mean, magnified by
+  // 1/std where a channel's mean is large against its spread, moved the
+  // shipped network's logits by 1e-4; double sums here did not remove that.
+  const int64_t n = x.rows, d = x.cols;
+  const int64_t chunks = std::max<int64_t>(1, std::min<int64_t>(num_chunks, n));
+  const int64_t chunk_rows = (n + chunks - 1) / std::max<int64_t>(1, chunks);
+  std::vector<float> partial(chunks * d);
+  auto reduce = [&](auto&& accumulate) {
+    std::fill(partial.begin(), partial.end(), 0.0f);
+    ParallelForEach(chunks, num_chunks, [&](size_t chunk) {
+      float* sums = &partial[chunk * d];
+      const int64_t end = std::min(n, (static_cast<int64_t>(chunk) + 1) * chunk_rows);
+      for (int64_t r = chunk * chunk_rows; r < end; ++r) accumulate(x.Row(r), sums);
+    });
+    std::vector<double> total(d, 0.0);
+    for (int64_t chunk = 0; chunk < chunks; ++chunk) {
+      for (int64_t c = 0; c < d; ++c) total[c] += partial[chunk * d + c];
     }
-    std::lock_guard<std::mutex> lock(merge);
-    for (int64_t c = 0; c < d; ++c) {
-      sum[c] += local_sum[c];
-      sum_squares[c] += local_squares[c];
-    }
-  });
+    return total;
+  };
   ChannelStats stats;
   stats.mean.resize(d);
   stats.inv_std.resize(d);
-  const double n = std::max<int64_t>(1, x.rows);
+  const std::vector<double> sums = reduce([d](const float* row, float* sums) {
+    for (int64_t c = 0; c < d; ++c) sums[c] += row[c];
+  });
+  for (int64_t c = 0; c < d; ++c) stats.mean[c] = static_cast<float>(sums[c] / std::max<int64_t>(1, n));
+  const float* mean = stats.mean.data();
+  const std::vector<double> squares = reduce([d, mean](const float* row, float* sums) {
+    for (int64_t c = 0; c < d; ++c) {
+      const float deviation = row[c] - mean[c];
+      sums[c] += deviation * deviation;
+    }
+  });
   for (int64_t c = 0; c < d; ++c) {
-    stats.mean[c] = sum[c] / n;
-    const double variance = std::max(0.0, sum_squares[c] / n - stats.mean[c] * stats.mean[c]);
-    stats.inv_std[c] = 1.0 / std::sqrt(variance + 1e-5);
+    const float variance = static_cast<float>(squares[c]) / static_cast<float>(std::max<int64_t>(1, n));
+    stats.inv_std[c] = static_cast<float>(1.0 / std::sqrt(static_cast<double>(variance) + 1e-5));
   }
   return stats;
 }
 
 void Standardize(const Rows& x, const ChannelStats& stats, bool relu, int num_threads) {
+  // libtorch's x * alpha + beta, alpha = 1 / std, beta = -mean / std.
   const int64_t d = x.cols;
-  std::vector<float> mean(stats.mean.begin(), stats.mean.end());
-  std::vector<float> inv_std(stats.inv_std.begin(), stats.inv_std.end());
+  std::vector<float> beta(d);
+  for (int64_t c = 0; c < d; ++c) beta[c] = -(stats.mean[c] * stats.inv_std[c]);
+  const float* alpha = stats.inv_std.data();
   ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
     for (size_t r = begin; r < end; ++r) {
       float* row = x.Row(r);
       for (int64_t c = 0; c < d; ++c) {
-        const float value = (row[c] - mean[c]) * inv_std[c];
+        const float value = row[c] * alpha[c] + beta[c];
         row[c] = relu ? std::max(value, 0.0f) : value;
       }
     }

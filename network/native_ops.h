@@ -72,13 +72,13 @@ void ApplyDense(const Rows& x, const Dense& layer, float alpha, bool add_bias, i
                 const Rows& out, const RowBlockFn& epilogue = nullptr);
 
 // Per-column mean and 1 / sqrt(biased variance + eps) over all rows
-// (libtorch's batch_norm in training mode, without affine), accumulated in
-// double.
+// (libtorch's batch_norm in training mode, without affine), reduced in
+// libtorch's order over num_chunks chunks of rows (its thread count).
 struct ChannelStats {
-  std::vector<double> mean, inv_std;
+  std::vector<float> mean, inv_std;
 };
-ChannelStats ComputeChannelStats(const Rows& x, int num_threads);
-// x = (x - mean) * inv_std, then max(x, 0) if relu.
+ChannelStats ComputeChannelStats(const Rows& x, int num_chunks);
+// x = (x - mean) * inv_std as libtorch rounds it, then max(x, 0) if relu.
 void Standardize(const Rows& x, const ChannelStats& stats, bool relu, int num_threads);
 
 void Relu(const Rows& x, int num_threads);

@@ -11,7 +11,9 @@
 #include <cmath>
 
 #include "colmap_ext/error.h"
+#include "network/cpu_threads.h"
 #include "network/inference.h"
+#include "network/model.h"
 #include "network/native_network.h"
 #include "network/tensors.h"
 #include "network/training.h"
@@ -30,34 +32,40 @@ double AngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return std::acos(std::clamp(((a * b.transpose()).trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
 }
 
-// Both forward passes of the weights at `path` on `input` agree.
-// check_logits false: the logits' difference is printed, not bounded (the
-// shipped weights: 0.8-1.35e-4 measured, above the 1e-4 goal; libtorch's
-// own run-to-run and 1-ulp-input differences there are 1-3e-5); the inlier
-// decisions that flip are bounded instead (<= 0.1 %).
+std::vector<float> ToVector(const torch::Tensor& tensor) {
+  const torch::Tensor values = tensor.contiguous();
+  return std::vector<float>(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
+}
+
+// Both forward passes of the weights at `path` on `input` agree: logits
+// within 1e-4, rotations within 0.01 deg, centres within 1 mm, both on
+// num_threads threads (libtorch's batch-norm sums depend on its count).
 void ExpectEquivalent(const std::string& path, const ClusterInput& input, const std::string& what,
-                      bool check_logits = true) {
+                      int num_threads = 1) {
   SCOPED_TRACE(what);
   WeightsMetadata metadata;
   DeepAATModel reference = LoadWeights(path, &metadata);
-  torch::Tensor logits;
+  ModelOutput expected_output;
   {
+    SetCpuThreads(num_threads);
     c10::InferenceMode guard;
-    logits = reference->forward(ToModelInput(input, metadata.descriptor_scale)).logits.contiguous();
+    expected_output = reference->forward(ToModelInput(input, metadata.descriptor_scale));
   }
+  const std::vector<float> expected_logits = ToVector(expected_output.logits);
   const NativeNetwork native(NetworkOptions{}, path);
-  const NativeOutput output = native.Forward(input, 2);
-  ASSERT_EQ(output.logits.size(), static_cast<size_t>(logits.numel()));
+  const NativeOutput output = native.Forward(input, num_threads);
+  ASSERT_EQ(output.logits.size(), expected_logits.size());
   double max_logit = 0;
   size_t flipped = 0;
   for (size_t i = 0; i < output.logits.size(); ++i) {
-    const float reference_logit = logits[i].item<float>();
-    max_logit = std::max<double>(max_logit, std::abs(output.logits[i] - reference_logit));
-    flipped += (output.logits[i] > 0) != (reference_logit > 0);
+    max_logit = std::max<double>(max_logit, std::abs(output.logits[i] - expected_logits[i]));
+    flipped += (output.logits[i] > 0) != (expected_logits[i] > 0);
   }
 
-  const ClusterPrediction expected = Network(NetworkOptions{}, path).Predict(input, 2);
-  const ClusterPrediction actual = native.Predict(input, 2);
+  const ClusterPrediction expected = MakeClusterPrediction(
+      input, NetworkOptions{}, ToVector(torch::sigmoid(expected_output.logits)),
+      ToVector(expected_output.quats), ToVector(expected_output.offsets));
+  const ClusterPrediction actual = native.Predict(input, num_threads);
   double max_rotation = 0, max_centre = 0;
   for (size_t m = 0; m < input.NumCameras(); ++m) {
     max_rotation = std::max(max_rotation, AngleDeg(actual.rotations[m], expected.rotations[m]));
@@ -67,10 +75,7 @@ void ExpectEquivalent(const std::string& path, const ClusterInput& input, const 
               "%.2e deg, centre %.2e m\n",
               what.c_str(), input.NumObservations(), max_logit, flipped, max_rotation,
               max_centre);
-  if (check_logits) {
-    EXPECT_LE(max_logit, kMaxLogitDifference);
-  }
-  EXPECT_LE(flipped, input.NumObservations() / 1000);
+  EXPECT_LE(max_logit, kMaxLogitDifference);
   EXPECT_LE(max_rotation, kMaxRotationDeg);
   EXPECT_LE(max_centre, kMaxCentreM);
 }
@@ -119,6 +124,7 @@ TEST_F(NativeNetworkTest, RandomWeightsOfEveryWidthAndDepth) {
       SaveWeights(DeepAATModel(options), WeightsMetadata(), path);
       ExpectEquivalent(path, synthetic, "synthetic " + options.Describe());
       ExpectEquivalent(path, simulated, "simulated " + options.Describe());
+      if (real_ != nullptr) ExpectEquivalent(path, Cluster(*real_), "brighton_beach " + options.Describe());
     }
   }
 }
@@ -142,12 +148,13 @@ TEST_F(NativeNetworkTest, EveryArchitectureSwitch) {
 }
 
 TEST_F(NativeNetworkTest, ShippedWeights) {
-  ExpectEquivalent(DefaultWeightsPath(), Cluster(*simulated_), "shipped, simulated survey",
-                   false);
+  // Two threads: the chunked reductions (one thread is the other tests').
+  ExpectEquivalent(DefaultWeightsPath(), Cluster(*simulated_), "shipped, simulated survey", 2);
   ExpectEquivalent(DefaultWeightsPath(), test::SyntheticSample(30, 3000, 5, 11).input,
-                   "shipped, synthetic", false);
+                   "shipped, synthetic", 2);
   if (real_ == nullptr) GTEST_SKIP() << "shared brighton_beach not found";
-  ExpectEquivalent(DefaultWeightsPath(), Cluster(*real_), "shipped, brighton_beach", false);
+  ExpectEquivalent(DefaultWeightsPath(), Cluster(*real_), "shipped, brighton_beach", 2);
+  ExpectEquivalent(DefaultWeightsPath(), Cluster(*real_), "shipped, brighton_beach, 1 thread");
 }
 
 TEST(NativeNetworkTables, ParameterShapesAreLibtorchs) {
