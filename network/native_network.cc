@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 
 #include "colmap_ext/error.h"
 #include "mapper/sfm/parallel.h"
@@ -33,6 +34,7 @@ struct ResidualBlock {
 }  // namespace native
 
 using native::PeLayer;
+using Layers = NativeNetwork::Layers;
 using native::ResidualBlock;
 
 struct NativeNetwork::Layers {
@@ -63,29 +65,65 @@ void PositionalEncoding(const float* x, int columns, int64_t levels, float* out)
   }
 }
 
-// Everything one forward pass works in, sized once for the cluster.
+}  // namespace
+
+// The large matrices of a pass, kept between passes (NativeNetwork's pool).
+struct NativeNetwork::Buffers {
+  native::Buffer x, y;                       // [nnz, max channels]
+  native::Buffer point_means, camera_means;  // [N | M, max channels]
+};
+
+// The buffers of the passes: a pass borrows a set (or makes one) and gives
+// it back for the next; the last pass running frees them all, so they live
+// while passes run (pose initialisation), not through the BA after it.
+class NativeNetwork::BufferPool {
+ public:
+  std::unique_ptr<Buffers> Acquire() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++active_;
+    if (idle_.empty()) return std::make_unique<Buffers>();
+    std::unique_ptr<Buffers> buffers = std::move(idle_.back());
+    idle_.pop_back();
+    return buffers;
+  }
+  void Release(std::unique_ptr<Buffers> buffers) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (--active_ == 0) {
+      idle_.clear();
+    } else {
+      idle_.push_back(std::move(buffers));
+    }
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Buffers>> idle_;
+  int active_ = 0;
+};
+
+namespace {
+
+// Everything one forward pass works in: views of reused buffers, two
+// [nnz x channels] matrices (the layers run in place where they can).
 struct Workspace {
   const ModelOptions& options;
   const Segments cameras, points;
   const int num_threads;
-  Matrix x, y, z;                        // [nnz, max channels]
-  Matrix point_means, camera_means;      // [N | M, max channels]
-  Matrix point_terms, camera_terms;      // [N | M, width]
+  Rows x, y;                         // [nnz, max channels]
+  Rows point_means, camera_means;    // [N | M, max channels]
 
-  Workspace(const ModelOptions& model, const ClusterInput& input, int threads)
+  Workspace(const ModelOptions& model, const ClusterInput& input, int threads,
+            NativeNetwork::Buffers& buffers)
       : options(model),
         cameras(RowSegments(input, /*by_camera=*/true), input.NumCameras()),
         points(RowSegments(input, /*by_camera=*/false), input.NumPoints()),
         num_threads(threads) {
     const int64_t n = input.NumObservations();
     const int64_t channels = std::max(model.InputChannels(), model.width);
-    x = Matrix(n, channels);
-    y = Matrix(n, channels);
-    z = Matrix(n, channels);
-    point_means = Matrix(input.NumPoints(), channels);
-    camera_means = Matrix(input.NumCameras(), channels);
-    point_terms = Matrix(input.NumPoints(), model.width);
-    camera_terms = Matrix(input.NumCameras(), model.width);
+    x = buffers.x.Shape(n, channels);
+    y = buffers.y.Shape(n, channels);
+    point_means = buffers.point_means.Shape(input.NumPoints(), channels);
+    camera_means = buffers.camera_means.Shape(input.NumCameras(), channels);
   }
 
   static std::vector<uint32_t> RowSegments(const ClusterInput& input, bool by_camera) {
@@ -96,16 +134,19 @@ struct Workspace {
     return segment;
   }
 
-  // Observation-wise: out[i] = (out[i] + per_point[point of i] +
-  // per_camera[camera of i] + global) / 4, for rows [begin, end).
-  void CombineTerms(const Rows& out, const Rows& per_point, const Rows& per_camera,
-                    const std::vector<float>& global, int64_t begin, int64_t end) const {
+  // Observation-wise: out[i] = (a[i] + per_point[point of i] +
+  // per_camera[camera of i] + global) / 4 for rows i in [begin, end), a
+  // holding those rows' A x.
+  void CombineTerms(const Rows& a, int64_t begin, int64_t end, const Rows& per_point,
+                    const Rows& per_camera, const std::vector<float>& global,
+                    const Rows& out) const {
     for (int64_t r = begin; r < end; ++r) {
+      const float* term = a.Row(r - begin);
       float* to = out.Row(r);
       const float* camera = per_camera.Row(cameras.index[r]);
       const float* point = per_point.Row(points.index[r]);
       for (int64_t c = 0; c < out.cols; ++c) {
-        to[c] = (to[c] + point[c] + camera[c] + global[c]) * 0.25f;
+        to[c] = (term[c] + point[c] + camera[c] + global[c]) * 0.25f;
       }
     }
   }
@@ -136,8 +177,10 @@ struct Workspace {
       }
     }
     // Without GPS the camera term stays zero.
-    const Rows camera_embed = camera_terms.Columns(0, e);
-    std::fill(camera_terms.values.begin(), camera_terms.values.end(), 0.0f);
+    const Rows camera_embed = camera_means.Columns(0, e);
+    for (int64_t j = 0; j < camera_embed.rows; ++j) {
+      std::fill_n(camera_embed.Row(j), e, 0.0f);
+    }
     if (options.use_gps) {
       Matrix encoded(gps.rows, 3 * pe);
       for (int64_t j = 0; j < gps.rows; ++j) {
@@ -210,25 +253,28 @@ struct Workspace {
   // The four terms are rounded and summed in libtorch's order,
   // ((A x + a) + (B p + b) + (C c + c') + (D g + d)) / 4 (the norm after
   // the layer magnifies rounding where a channel's offset is large against
-  // its spread).
+  // its spread). out may be in itself: the means are taken first, and each
+  // block of rows is written after its A x is.
   void PermutationEquivariantLayer(const Rows& in, const PeLayer& layer, const Rows& out) {
     const Rows point_mean = point_means.Columns(0, in.cols);
     const Rows camera_mean = camera_means.Columns(0, in.cols);
     native::SegmentMean(in, points, num_threads, point_mean);
     native::SegmentMean(in, cameras, num_threads, camera_mean);
-    // The means are taken before the maps (exact: they are affine).
-    const Rows point_term = point_terms.Columns(0, out.cols);
-    const Rows camera_term = camera_terms.Columns(0, out.cols);
-    native::ApplyDense(point_mean, layer.b, 1.0f, true, num_threads, point_term);
-    native::ApplyDense(camera_mean, layer.c, 1.0f, true, num_threads, camera_term);
     const std::vector<double> global = GlobalMean(camera_mean);
+    // The means are taken before the maps (exact: they are affine); each
+    // map's output replaces its means.
+    const Rows point_term = point_means.Columns(0, out.cols);
+    const Rows camera_term = camera_means.Columns(0, out.cols);
+    native::ApplyDenseInPlace(point_mean, layer.b, num_threads, point_term);
+    native::ApplyDenseInPlace(camera_mean, layer.c, num_threads, camera_term);
     std::vector<float> global_row(global.begin(), global.end()), global_term(out.cols);
     native::ApplyDense(Rows{global_row.data(), 1, in.cols, in.cols}, layer.d, 1.0f, true, 1,
                        Rows{global_term.data(), 1, out.cols, out.cols});
-    native::ApplyDense(in, layer.a, 1.0f, true, num_threads, out,
-                       [&](int64_t begin, int64_t end) {
-                         CombineTerms(out, point_term, camera_term, global_term, begin, end);
-                       });
+    native::ApplyDenseBlocks(in, layer.a, num_threads,
+                             [&](int64_t begin, int64_t end, const Rows& block) {
+                               CombineTerms(block, begin, end, point_term, camera_term,
+                                            global_term, out);
+                             });
   }
 
   void Normalize(const Rows& rows, bool relu) const {
@@ -236,25 +282,26 @@ struct Workspace {
   }
 
   // PEL -> Norm -> ReLU -> PEL -> Norm, + skip (identity, or Linear + Norm),
-  // -> ReLU; x (in channels) -> x (width channels).
+  // -> ReLU; x (in channels) -> x (width channels), y the scratch.
   void Residual(const ResidualBlock& block, int64_t in_channels) {
     const int64_t w = options.width;
     const Rows in = x.Columns(0, in_channels);
     const Rows h = y.Columns(0, w);
-    const Rows out = z.Columns(0, w);
     PermutationEquivariantLayer(in, block.pel1, h);
     Normalize(h, /*relu=*/true);
-    PermutationEquivariantLayer(h, block.pel2, out);
-    Normalize(out, /*relu=*/false);
+    PermutationEquivariantLayer(h, block.pel2, h);
+    Normalize(h, /*relu=*/false);
     if (block.has_skip) {
-      native::ApplyDense(in, block.skip, 1.0f, true, num_threads, h);
-      Normalize(h, /*relu=*/false);
-      native::Add(out, h, num_threads);
+      // The skip's output replaces its input (x holds max channels).
+      const Rows skip = x.Columns(0, w);
+      native::ApplyDenseInPlace(in, block.skip, num_threads, skip);
+      Normalize(skip, /*relu=*/false);
+      native::Add(h, skip, num_threads);
     } else {
-      native::Add(out, in, num_threads);
+      native::Add(h, in, num_threads);
     }
-    native::Relu(out, num_threads);
-    std::swap(x, z);
+    native::Relu(h, num_threads);
+    std::swap(x, y);
   }
 
   // [rows - mean of its point's rows, rows - mean of its camera's rows],
@@ -328,64 +375,83 @@ NativeNetwork::NativeNetwork(const NetworkOptions& options, const WeightsFile& w
     *layer = native::TakeDense(weights, name);
   }
   layers_ = std::move(layers);
+  pool_ = std::make_unique<BufferPool>();
 }
 
 NativeNetwork::~NativeNetwork() = default;
 
 std::string NativeNetwork::Describe() const { return architecture_.Describe(); }
 
-NativeOutput NativeNetwork::Forward(const ClusterInput& input, int num_threads) const {
-  UseSingleThreadedBlas();  // the threads are ours: one sgemm per row block each
-  const ModelOptions& options = architecture_;
-  const Layers& layers = *layers_;
+namespace {
+
+// Outlier head: Proj -> CN -> ReLU -> Proj -> CN -> ReLU -> Proj on the
+// features in x (overwritten).
+std::vector<float> OutlierLogits(const Layers& layers, int64_t width, Workspace& work) {
+  const int64_t h = width / 2;
+  const Rows head = work.y.Columns(0, h), normalized = work.x.Columns(0, 2 * h);
+  native::ApplyDense(work.x.Columns(0, width), layers.head1, 1.0f, true, work.num_threads, head);
+  work.ContextNormRelu(head, normalized);
+  native::ApplyDense(normalized, layers.head2, 1.0f, true, work.num_threads, head);
+  work.ContextNormRelu(head, normalized);
+  std::vector<float> logits(work.x.rows);
+  native::ApplyDense(normalized, layers.head3, 1.0f, true, work.num_threads,
+                     Rows{logits.data(), work.x.rows, 1, 1});
+  return logits;
+}
+
+// Pose decoder on the camera means of the features (`pooled`, [M, w]).
+void DecodePoses(const Layers& layers, const ModelOptions& options, Matrix& pooled,
+                 const Matrix& camera_geometry, Matrix& gps, NativeOutput* output) {
   const int64_t w = options.width, h = w / 2, geometry = options.GeometryChannels();
-  Workspace work(options, input, num_threads);
-  Matrix gps = NormalizedGps(input);
-
-  work.Embed(input, layers.embed_des, layers.embed_gps, descriptor_scale_, gps);
-  Matrix camera_geometry;  // [M, 6]: the camera mean of the view-geometry channels
-  if (geometry > 0) camera_geometry = work.ViewGeometry(input, gps);
-  int64_t in = options.InputChannels();
-  for (const ResidualBlock& block : layers.blocks) {
-    work.Residual(block, in);
-    in = w;
-  }
-  const Rows features = work.x.Columns(0, w);
-
-  NativeOutput output;
-  // Outlier head: Proj -> CN -> ReLU -> Proj -> CN -> ReLU -> Proj.
-  const Rows head = work.y.Columns(0, h), normalized = work.z.Columns(0, 2 * h);
-  native::ApplyDense(features, layers.head1, 1.0f, true, num_threads, head);
-  work.ContextNormRelu(head, normalized);
-  native::ApplyDense(normalized, layers.head2, 1.0f, true, num_threads, head);
-  work.ContextNormRelu(head, normalized);
-  output.logits.resize(input.NumObservations());
-  native::ApplyDense(normalized, layers.head3, 1.0f, true, num_threads,
-                     Rows{output.logits.data(), static_cast<int64_t>(input.NumObservations()), 1, 1});
-
-  // Pose decoder on the camera means of the features.
-  const int64_t m = input.NumCameras();
+  const int64_t m = pooled.rows;
   Matrix rotation_in(m, w + geometry), position_in(m, w + h);
-  native::SegmentMean(features, work.cameras, num_threads, rotation_in.Columns(0, w));
   for (int64_t j = 0; j < m; ++j) {
-    std::copy_n(rotation_in.View().Row(j), w, position_in.View().Row(j));
-    if (geometry > 0) std::copy_n(camera_geometry.View().Row(j), geometry, rotation_in.View().Row(j) + w);
+    std::copy_n(pooled.Row(j), w, rotation_in.Row(j));
+    std::copy_n(pooled.Row(j), w, position_in.Row(j));
+    if (geometry > 0) std::copy_n(camera_geometry.values.data() + j * geometry, geometry, rotation_in.Row(j) + w);
   }
-  output.quats = Mlp(rotation_in, layers.rot1, layers.rot2).values;
+  output->quats = Mlp(rotation_in, layers.rot1, layers.rot2).values;
   for (int64_t j = 0; j < m; ++j) {
-    float* q = &output.quats[4 * j];
+    float* q = &output->quats[4 * j];
     const float norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     for (int c = 0; c < 4; ++c) q[c] /= std::max(norm, 1e-12f);
   }
   native::ApplyDense(gps.View(), layers.pos_gps, 1.0f, true, 1, position_in.Columns(w, h));
   // Mean-free offsets: images fix the cluster's shape, not where it sits.
-  output.offsets = Mlp(position_in, layers.pos1, layers.pos2).values;
+  output->offsets = Mlp(position_in, layers.pos1, layers.pos2).values;
   for (int c = 0; c < 3; ++c) {
     double mean = 0;
-    for (int64_t j = 0; j < m; ++j) mean += output.offsets[3 * j + c];
+    for (int64_t j = 0; j < m; ++j) mean += output->offsets[3 * j + c];
     mean /= std::max<int64_t>(1, m);
-    for (int64_t j = 0; j < m; ++j) output.offsets[3 * j + c] -= static_cast<float>(mean);
+    for (int64_t j = 0; j < m; ++j) output->offsets[3 * j + c] -= static_cast<float>(mean);
   }
+}
+
+}  // namespace
+
+NativeOutput NativeNetwork::Forward(const ClusterInput& input, int num_threads) const {
+  UseSingleThreadedBlas();  // the threads are ours: one sgemm per row block each
+  const ModelOptions& options = architecture_;
+  const Layers& layers = *layers_;
+  std::unique_ptr<Buffers> buffers = pool_->Acquire();
+  NativeOutput output;
+  {
+    Workspace work(options, input, num_threads, *buffers);
+    Matrix gps = NormalizedGps(input);
+    work.Embed(input, layers.embed_des, layers.embed_gps, descriptor_scale_, gps);
+    Matrix camera_geometry;  // [M, 6]: the camera mean of the view-geometry channels
+    if (options.GeometryChannels() > 0) camera_geometry = work.ViewGeometry(input, gps);
+    int64_t in = options.InputChannels();
+    for (const ResidualBlock& block : layers.blocks) {
+      work.Residual(block, in);
+      in = options.width;
+    }
+    Matrix pooled(input.NumCameras(), options.width);
+    native::SegmentMean(work.x.Columns(0, options.width), work.cameras, num_threads, pooled.View());
+    output.logits = OutlierLogits(layers, options.width, work);
+    DecodePoses(layers, options, pooled, camera_geometry, gps, &output);
+  }
+  pool_->Release(std::move(buffers));
   return output;
 }
 

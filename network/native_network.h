@@ -35,12 +35,16 @@ class NativeNetwork : public PoseNetwork {
   // The forward pass alone. Concurrent calls are safe.
   NativeOutput Forward(const ClusterInput& input, int num_threads) const;
 
- private:
   struct Layers;
+  struct Buffers;
+
+ private:
+  class BufferPool;
   NetworkOptions options_;
   ModelOptions architecture_;
   float descriptor_scale_ = 1.0f / 128;
   std::unique_ptr<const Layers> layers_;
+  std::unique_ptr<BufferPool> pool_;
 };
 
 }  // namespace deepaat

@@ -81,6 +81,36 @@ void ApplyDense(const Rows& x, const Dense& layer, float alpha, bool add_bias, i
   });
 }
 
+Rows Buffer::Shape(int64_t rows, int64_t cols) {
+  if (rows * cols > capacity_) {
+    values_.reset();  // the old storage goes before the new one is touched
+    values_.reset(new float[rows * cols]);
+    capacity_ = rows * cols;
+  }
+  return {values_.get(), rows, cols, cols};
+}
+
+void ApplyDenseBlocks(const Rows& x, const Dense& layer, int num_threads,
+                      const RowBlockConsumer& consume) {
+  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
+    std::vector<float> scratch(std::min<int64_t>(kRowBlock, end - begin) * layer.out);
+    for (int64_t first = begin; first < static_cast<int64_t>(end); first += kRowBlock) {
+      const int64_t rows = std::min<int64_t>(kRowBlock, end - first);
+      const Rows block{scratch.data(), rows, layer.out, layer.out};
+      ApplyDense(Rows{x.Row(first), rows, x.cols, x.stride}, layer, 1.0f, true, 1, block);
+      consume(first, first + rows, block);
+    }
+  });
+}
+
+void ApplyDenseInPlace(const Rows& x, const Dense& layer, int num_threads, const Rows& out) {
+  ApplyDenseBlocks(x, layer, num_threads, [&](int64_t first, int64_t end, const Rows& block) {
+    for (int64_t r = first; r < end; ++r) {
+      std::copy_n(block.Row(r - first), block.cols, out.Row(r));
+    }
+  });
+}
+
 ChannelStats ComputeChannelStats(const Rows& x, int num_chunks) {
   // libtorch 1.13's batch_norm (training mode, [N, C] input) reduces in
   // this order: the rows in num_chunks contiguous chunks of ceil(N /

@@ -6,6 +6,7 @@
 // nothing per row.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,19 @@ struct Matrix {
   Rows View() { return {values.data(), rows, cols, cols}; }
   float* Row(int64_t r) { return values.data() + r * cols; }
   Rows Columns(int64_t begin, int64_t count) { return View().Columns(begin, count); }
+};
+
+// Storage for a reused matrix: not zero-filled (every op writes what the
+// next one reads), grown but never shrunk, so a reused workspace is sized
+// once for the largest cluster it has seen.
+class Buffer {
+ public:
+  // A rows x cols view (stride cols) of the storage, grown if needed.
+  Rows Shape(int64_t rows, int64_t cols);
+
+ private:
+  std::unique_ptr<float[]> values_;
+  int64_t capacity_ = 0;
 };
 
 // Linear(in, out) of libtorch: y = x W^T + b, W [out, in] row-major.
@@ -70,6 +84,15 @@ using RowBlockFn = std::function<void(int64_t, int64_t)>;
 // threads; epilogue (if set) runs on each block right after it is written.
 void ApplyDense(const Rows& x, const Dense& layer, float alpha, bool add_bias, int num_threads,
                 const Rows& out, const RowBlockFn& epilogue = nullptr);
+
+// consume(first_row, end_row, block) with block = x W^T + b of those rows,
+// in row blocks on num_threads threads. The block is scratch, so consume
+// may write the rows of x it came from (an in-place layer).
+using RowBlockConsumer = std::function<void(int64_t, int64_t, const Rows&)>;
+void ApplyDenseBlocks(const Rows& x, const Dense& layer, int num_threads,
+                      const RowBlockConsumer& consume);
+// out = x W^T + b where out may be x itself (out.cols <= x.stride).
+void ApplyDenseInPlace(const Rows& x, const Dense& layer, int num_threads, const Rows& out);
 
 // Per-column mean and 1 / sqrt(biased variance + eps) over all rows
 // (libtorch's batch_norm in training mode, without affine), reduced in
