@@ -20,8 +20,10 @@ target_link_libraries(deepaat_network_api
 if(NOT DEEPAAT_WITH_TORCH)
   return()
 endif()
-target_compile_definitions(deepaat_network_api PRIVATE
-  DEEPAAT_TORCH_MODULE_PATH="$<TARGET_FILE:deepaat_torch>")
+# On the one file that loads the module: the others compile alike with and
+# without libtorch (the torch-free build test takes them from the cache).
+set_source_files_properties(torch_module.cc PROPERTIES
+  COMPILE_DEFINITIONS DEEPAAT_TORCH_MODULE_PATH="$<TARGET_FILE:deepaat_torch>")
 
 # libtorch half: the libtorch model, its training, the version-2 reader;
 # tests and tools link it directly.
