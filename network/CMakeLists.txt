@@ -7,6 +7,7 @@ add_library(deepaat_network_api
   native_network.cc
   native_ops.cc
   pose_network.cc
+  rotation_representation.cc
   torch_module.cc
   weights_file.cc
 )
@@ -32,6 +33,7 @@ add_library(deepaat_network
   sparse.cc
   inference.cc
   model.cc
+  rotation_tensors.cc
   tensors.cc
   weights.cc
 )

@@ -21,24 +21,30 @@ std::string ModelOptions::Describe() const {
   std::ostringstream out;
   out << "width=" << width << " depth=" << depth << " pe_levels=" << pe_levels
       << " embed_width=" << embed_width << " use_gps=" << use_gps
-      << " use_descriptors=" << use_descriptors << " use_view_geometry=" << use_view_geometry;
+      << " use_descriptors=" << use_descriptors << " use_view_geometry=" << use_view_geometry
+      << " rotation_output=" << RotationOutputName(rotation_output);
   return out.str();
 }
 
 bool ModelOptions::operator==(const ModelOptions& other) const {
   return width == other.width && depth == other.depth && pe_levels == other.pe_levels &&
          embed_width == other.embed_width && use_gps == other.use_gps &&
-         use_descriptors == other.use_descriptors && use_view_geometry == other.use_view_geometry;
+         use_descriptors == other.use_descriptors && use_view_geometry == other.use_view_geometry &&
+         rotation_output == other.rotation_output;
 }
 
 nlohmann::json ToJson(const ModelOptions& options) {
-  return {{"width", options.width},
+  nlohmann::json json = {{"width", options.width},
           {"depth", options.depth},
           {"pe_levels", options.pe_levels},
           {"embed_width", options.embed_width},
           {"use_gps", options.use_gps},
           {"use_descriptors", options.use_descriptors},
           {"use_view_geometry", options.use_view_geometry}};
+  if (options.rotation_output != RotationOutput::kQuaternion) {
+    json["rotation_output"] = RotationOutputName(options.rotation_output);
+  }
+  return json;
 }
 
 ModelOptions ModelOptionsFromJson(const nlohmann::json& json, const std::string& source) {
@@ -46,11 +52,12 @@ ModelOptions ModelOptionsFromJson(const nlohmann::json& json, const std::string&
   ModelOptions options;
   const std::set<std::string> known = {"width",   "depth",           "pe_levels",
                                        "embed_width", "use_gps", "use_descriptors",
-                                       "use_view_geometry"};
+                                       "use_view_geometry", "rotation_output"};
   for (const auto& item : json.items()) {
     if (known.count(item.key()) == 0) {
       throw Error(source + ": unsupported architecture option '" + item.key() +
-                  "' (this build knows " + ToJson(options).dump() + ")");
+                  "' (this build knows " + ToJson(options).dump() +
+                  " and rotation_output)");
     }
   }
   auto integer = [&](const char* key) {
@@ -72,6 +79,13 @@ ModelOptions ModelOptionsFromJson(const nlohmann::json& json, const std::string&
   options.use_gps = boolean("use_gps");
   options.use_descriptors = boolean("use_descriptors");
   options.use_view_geometry = boolean("use_view_geometry");
+  if (json.contains("rotation_output")) {
+    if (!json["rotation_output"].is_string()) {
+      throw Error(source + ": architecture option 'rotation_output' is not a string");
+    }
+    options.rotation_output =
+        RotationOutputFromName(json["rotation_output"].get<std::string>(), source);
+  }
   if (options.width < 2 || options.width > 4096 || options.depth < 1 ||
       options.depth > 64 || options.pe_levels < 0 || options.pe_levels > 16 ||
       options.embed_width < 1 || options.embed_width > 4096) {
@@ -103,7 +117,7 @@ std::vector<ParameterShape> ParameterShapes(const ModelOptions& options) {
   AddLinear("head2", 2 * h, h, &shapes);
   AddLinear("head3", 2 * h, 1, &shapes);
   AddLinear("rot1", w + geometry, w, &shapes);
-  AddLinear("rot2", w, 4, &shapes);
+  AddLinear("rot2", w, RotationOutputSize(options.rotation_output), &shapes);
   AddLinear("pos_gps", 3, h, &shapes);
   AddLinear("pos1", w + h, w, &shapes);
   AddLinear("pos2", w, 3, &shapes);

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "network/rotation_representation.h"
+
 namespace deepaat {
 
 struct ModelOptions {
@@ -21,6 +23,10 @@ struct ModelOptions {
   // View-geometry features (deviation, docs/network.md): K^-1 coordinates
   // times the GPS direction from the camera towards its track's mean GPS.
   bool use_view_geometry = true;
+  // The pose decoder's rotation (rotation_representation.h). JSON key
+  // "rotation_output", written only when not the quaternion, so files from
+  // before the option (which lack it) read as what they are.
+  RotationOutput rotation_output = RotationOutput::kQuaternion;
 
   std::string Describe() const;
   bool operator==(const ModelOptions& other) const;

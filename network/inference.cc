@@ -31,12 +31,16 @@ ClusterPrediction Network::Predict(const ClusterInput& input, int num_threads) c
   const ModelOutput output = impl_->model->forward(model_input);
 
   const torch::Tensor scores = torch::sigmoid(output.logits).contiguous();
-  const torch::Tensor quats = output.quats.contiguous();
+  const RotationOutput kind = impl_->model->options().rotation_output;
+  const torch::Tensor rotations =
+      (kind == RotationOutput::kSixD ? output.six_d : output.quats).contiguous();
   const torch::Tensor offsets = output.offsets.contiguous();
   return MakeClusterPrediction(
       input, options_,
       std::vector<float>(scores.data_ptr<float>(), scores.data_ptr<float>() + scores.numel()),
-      std::vector<float>(quats.data_ptr<float>(), quats.data_ptr<float>() + quats.numel()),
+      kind,
+      std::vector<float>(rotations.data_ptr<float>(),
+                         rotations.data_ptr<float>() + rotations.numel()),
       std::vector<float>(offsets.data_ptr<float>(), offsets.data_ptr<float>() + offsets.numel()));
 }
 

@@ -78,7 +78,8 @@ DeepAATModelImpl::DeepAATModelImpl(const ModelOptions& options) : options_(optio
   head2_ = register_module("head2", torch::nn::Linear(2 * h, h));
   head3_ = register_module("head3", torch::nn::Linear(2 * h, 1));
   rot1_ = register_module("rot1", torch::nn::Linear(w + geometry, w));
-  rot2_ = register_module("rot2", torch::nn::Linear(w, 4));
+  rot2_ = register_module("rot2",
+                          torch::nn::Linear(w, RotationOutputSize(options.rotation_output)));
   pos_gps_ = register_module("pos_gps", torch::nn::Linear(3, h));
   pos1_ = register_module("pos1", torch::nn::Linear(w + h, w));
   pos2_ = register_module("pos2", torch::nn::Linear(w, 3));
@@ -123,8 +124,13 @@ ModelOutput DeepAATModelImpl::forward(const ModelInput& input) {
   // The rotation head also sees the camera's mean view geometry directly.
   const torch::Tensor rotation_in =
       geometry.defined() ? torch::cat({pooled, s.cameras.Mean(geometry)}, 1) : pooled;
-  output.quats = torch::nn::functional::normalize(
-      rot2_(rot1_(rotation_in).relu_()), torch::nn::functional::NormalizeFuncOptions().dim(1));
+  const torch::Tensor rotation = rot2_(rot1_(rotation_in).relu_());
+  if (options_.rotation_output == RotationOutput::kSixD) {
+    output.six_d = rotation;
+  } else {
+    output.quats = torch::nn::functional::normalize(
+        rotation, torch::nn::functional::NormalizeFuncOptions().dim(1));
+  }
   // Images fix the cluster's shape, not where it sits: a block-wide GPS bias
   // is unobservable, so the offsets are mean-free and only reshape the GPS.
   output.offsets = pos2_(pos1_(torch::cat({pooled, pos_gps_(input.gps)}, 1)).relu_());

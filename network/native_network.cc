@@ -372,7 +372,10 @@ NativeOutput NativeNetwork::Forward(const ClusterInput& input, int num_threads) 
     if (geometry > 0) std::copy_n(camera_geometry.View().Row(j), geometry, rotation_in.View().Row(j) + w);
   }
   output.quats = Mlp(rotation_in, layers.rot1, layers.rot2).values;
-  for (int64_t j = 0; j < m; ++j) {
+  // Hook of the 6-D rotation head (rotation_representation.h): its raw
+  // values are the output; Gram-Schmidt happens in MakeClusterPrediction.
+  if (options.rotation_output == RotationOutput::kSixD) output.six_d.swap(output.quats);
+  for (size_t j = 0; j < output.quats.size() / 4; ++j) {
     float* q = &output.quats[4 * j];
     const float norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     for (int c = 0; c < 4; ++c) q[c] /= std::max(norm, 1e-12f);
@@ -393,7 +396,9 @@ ClusterPrediction NativeNetwork::Predict(const ClusterInput& input, int num_thre
   const NativeOutput output = Forward(input, num_threads);
   std::vector<float> scores(output.logits.size());
   for (size_t i = 0; i < scores.size(); ++i) scores[i] = 1.0f / (1.0f + std::exp(-output.logits[i]));
-  return MakeClusterPrediction(input, options_, std::move(scores), output.quats, output.offsets);
+  const bool six_d = architecture_.rotation_output == RotationOutput::kSixD;
+  return MakeClusterPrediction(input, options_, std::move(scores), architecture_.rotation_output,
+                               six_d ? output.six_d : output.quats, output.offsets);
 }
 
 }  // namespace deepaat

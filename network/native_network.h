@@ -20,6 +20,7 @@ namespace deepaat {
 struct NativeOutput {
   std::vector<float> logits;   // [nnz]
   std::vector<float> quats;    // [M x 4] unit (w, x, y, z), sign as predicted
+  std::vector<float> six_d;    // [M x 6] instead, raw, for rotation_output 6d (issue 20)
   std::vector<float> offsets;  // [M x 3] normalised, mean-free
 };
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "network/cluster.h"
+#include "network/rotation_representation.h"
 
 namespace deepaat {
 
@@ -40,11 +41,13 @@ class PoseNetwork {
 };
 
 // The prediction from a forward pass's raw outputs (shared by both
-// forward passes): scores as given, quaternions [M x 4] renormalised with
-// w >= 0, centres = GPS + normalised offsets [M x 3] taken back to ENU.
+// forward passes): scores as given, rotations [M x RotationOutputSize]
+// through RotationFromNetworkOutput (qvecs with w >= 0), centres = GPS +
+// normalised offsets [M x 3] taken back to ENU.
 ClusterPrediction MakeClusterPrediction(const ClusterInput& input, const NetworkOptions& options,
                                         std::vector<float> inlier_scores,
-                                        const std::vector<float>& quats,
+                                        RotationOutput rotation_output,
+                                        const std::vector<float>& rotations,
                                         const std::vector<float>& offsets);
 
 // The weights shipped with the source tree (absolute path baked in at build

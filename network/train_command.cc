@@ -47,6 +47,10 @@ int RunTrainCommand(int argc, char** argv) {
                  "SIFT descriptor input (0: ablation without it)");
   app.add_option("--use_view_geometry", options.model.use_view_geometry,
                  "View-geometry input features (0: the paper's inputs only)");
+  std::string rotation_output = RotationOutputName(options.model.rotation_output);
+  app.add_option("--rotation_output", rotation_output,
+                 "Rotation head: quaternion, or 6d (two columns of R, Gram-Schmidt)")
+      ->check(CLI::IsMember({"quaternion", "6d"}));
   app.add_option("--outlier_weight", options.loss.outlier,
                  "Weight of the outlier BCE term (0: ablation without the outlier head)")
       ->check(CLI::NonNegativeNumber);
@@ -62,6 +66,7 @@ int RunTrainCommand(int argc, char** argv) {
   } catch (const CLI::ParseError& error) {
     return app.exit(error);
   }
+  options.model.rotation_output = RotationOutputFromName(rotation_output, "train");
   if (options.sample.min_images > options.sample.max_images) {
     throw Error("train: --min_images is larger than --max_images");
   }

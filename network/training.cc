@@ -9,19 +9,46 @@
 
 #include "colmap_ext/error.h"
 #include "network/cpu_threads.h"
+#include "network/rotation_tensors.h"
 #include "network/tensors.h"
 #include "network/weights.h"
 
 namespace deepaat {
+
+namespace {
+
+// Mean over cameras. Quaternion: |q - q*| with the closer sign of q*
+// (= 2 sin(theta/4)). 6-D: |R - R*|_F / (2 sqrt 2) (= sin(theta/2)), the
+// same slope at small angles, so the rotation weight means the same.
+torch::Tensor RotationLoss(const ModelOutput& output, const torch::Tensor& target_quats) {
+  if (output.six_d.defined()) {
+    const torch::Tensor difference =
+        SixDToMatrices(output.six_d) - QuaternionsToMatrices(target_quats);
+    return difference.flatten(1).norm(2, 1).mean() / (2.0 * std::sqrt(2.0));
+  }
+  const torch::Tensor minus = (output.quats - target_quats).norm(2, 1);
+  const torch::Tensor plus = (output.quats + target_quats).norm(2, 1);
+  return torch::minimum(minus, plus).mean();
+}
+
+// Per camera, the angle (degrees) between predicted and target rotation.
+torch::Tensor RotationErrorsDeg(const ModelOutput& output, const torch::Tensor& target_quats) {
+  if (output.six_d.defined()) {
+    return RotationAnglesDeg(SixDToMatrices(output.six_d.detach()),
+                             QuaternionsToMatrices(target_quats));
+  }
+  const torch::Tensor dots = (output.quats.detach() * target_quats).sum(1).abs().clamp_max(1.0);
+  return 2.0 * torch::acos(dots) * 180.0 / M_PI;
+}
+
+}  // namespace
 
 LossTerms ComputeLoss(const ModelOutput& output, const TrainingSample& sample,
                       const LossWeights& weights) {
   LossTerms terms;
   const torch::Tensor bce =
       torch::binary_cross_entropy_with_logits(output.logits, sample.labels);
-  const torch::Tensor minus = (output.quats - sample.target_quats).norm(2, 1);
-  const torch::Tensor plus = (output.quats + sample.target_quats).norm(2, 1);
-  const torch::Tensor rotation = torch::minimum(minus, plus).mean();
+  const torch::Tensor rotation = RotationLoss(output, sample.target_quats);
   // The block-wide part of the GPS error is unobservable (the offsets are
   // mean-free), so the target is mean-free too; the error is taken in metres
   // because normalised offsets of a few metres in a 300 m cluster are too
@@ -56,9 +83,7 @@ void Metrics::Add(const ModelOutput& output, const TrainingSample& sample, float
   fp += (predicted & ~truth).sum().item<double>();
   fn += (~predicted & truth).sum().item<double>();
   tn += (~predicted & ~truth).sum().item<double>();
-  const torch::Tensor dots =
-      (output.quats.detach() * sample.target_quats).sum(1).abs().clamp_max(1.0);
-  rotation_error_sum += (2.0 * torch::acos(dots)).sum().item<double>() * 180.0 / M_PI;
+  rotation_error_sum += RotationErrorsDeg(output, sample.target_quats).sum().item<double>();
   const std::vector<Eigen::Vector3d> centers = PredictedCenters(output, sample.input);
   for (size_t m = 0; m < centers.size(); ++m) {
     position_error_sum += (centers[m] - sample.target_centers[m]).norm();

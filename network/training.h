@@ -21,7 +21,7 @@ struct LossTerms {
 
 // outlier * BCE(logits, labels) + 0.9 mean |q - q*| + 0.1 mean |d - d*| (metres, target
 // made mean-free), the quaternion compared with whichever sign of the target
-// is closer.
+// is closer; a 6-D head's term is |R - R*|_F / (2 sqrt 2) instead.
 LossTerms ComputeLoss(const ModelOutput& output, const TrainingSample& sample,
                       const LossWeights& weights = LossWeights());
 

@@ -1,6 +1,8 @@
 # Torch-free: the weights file format.
 deepaat_add_test(network_weights_file_test SOURCES weights_file_test.cc
   LIBS deepaat_network_api OpenSSL::Crypto)
+deepaat_add_test(network_rotation_representation_test SOURCES rotation_representation_test.cc
+  LIBS deepaat_network_api)
 if(NOT DEEPAAT_WITH_TORCH)
   return()
 endif()

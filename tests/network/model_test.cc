@@ -8,6 +8,8 @@
 #include <random>
 
 #include "network/model.h"
+#include "network/rotation_representation.h"
+#include "network/rotation_tensors.h"
 #include "network/tensors.h"
 #include "network/training.h"
 #include "tests/network/synthetic.h"
@@ -203,10 +205,60 @@ TEST(NetworkModel, PositionOffsetsAreMeanFreeAndIgnoreACommonTargetShift) {
   EXPECT_GT(std::abs(ComputeLoss(output, sample).position - before), 1e-4);
 }
 
-TEST(NetworkModel, SmallModelOverfitsOneSample) {
+// The batched torch helpers of the 6-D head are the Eigen ones
+// (rotation_representation.h), and the 6-D loss is sin(theta / 2).
+TEST(NetworkModel, SixDHeadTensorsMatchTheEigenRepresentation) {
+  torch::manual_seed(5);
+  const torch::Tensor six_d = torch::randn({50, 6}, torch::kFloat64);
+  const torch::Tensor quats = torch::nn::functional::normalize(
+      torch::randn({50, 4}, torch::kFloat64), torch::nn::functional::NormalizeFuncOptions().dim(1));
+  const torch::Tensor from_six_d = SixDToMatrices(six_d);
+  const torch::Tensor from_quats = QuaternionsToMatrices(quats);
+  for (int64_t m = 0; m < 50; ++m) {
+    SixD values;
+    for (int k = 0; k < 6; ++k) values[k] = six_d[m][k].item<double>();
+    const Eigen::Matrix3d expected = RotationFromSixD(values);
+    const Eigen::Quaterniond q(quats[m][0].item<double>(), quats[m][1].item<double>(),
+                               quats[m][2].item<double>(), quats[m][3].item<double>());
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_NEAR(from_six_d[m][r][c].item<double>(), expected(r, c), 1e-12);
+        ASSERT_NEAR(from_quats[m][r][c].item<double>(), q.toRotationMatrix()(r, c), 1e-12);
+      }
+    }
+  }
+  EXPECT_LT(RotationAnglesDeg(from_quats, from_quats).max().item<double>(), 1e-4);
+
+  TrainingSample sample = test::SyntheticSample(6, 40, 3, 4);
+  ModelOutput output;
+  output.logits = torch::zeros({static_cast<int64_t>(sample.input.NumObservations())});
+  output.offsets = torch::zeros({6, 3});
+  // 6-D output = 2 x the target's columns (scale is free) -> no rotation loss.
+  const torch::Tensor target = QuaternionsToMatrices(sample.target_quats);
+  output.six_d = 2 * torch::cat({target.select(2, 0), target.select(2, 1)}, 1);
+  sample.target_offsets.zero_();
+  EXPECT_NEAR(ComputeLoss(output, sample).rotation, 0.0, 1e-6);
+  // Every camera 20 deg off about its optical axis: loss sin(10 deg).
+  const double angle = 20 * M_PI / 180;
+  const torch::Tensor turn = torch::tensor({{std::cos(angle), -std::sin(angle), 0.0},
+                                            {std::sin(angle), std::cos(angle), 0.0},
+                                            {0.0, 0.0, 1.0}}, torch::kFloat32);
+  const torch::Tensor turned = torch::matmul(turn, target);
+  output.six_d = torch::cat({turned.select(2, 0), turned.select(2, 1)}, 1);
+  EXPECT_NEAR(ComputeLoss(output, sample).rotation, std::sin(angle / 2), 1e-5);
+  Metrics metrics;
+  metrics.Add(output, sample);
+  EXPECT_NEAR(metrics.RotationErrorDeg(), 20.0, 1e-2);
+}
+
+class SmallModelOverfits : public ::testing::TestWithParam<RotationOutput> {};
+
+TEST_P(SmallModelOverfits, OneSample) {
   torch::manual_seed(2);
   const TrainingSample sample = test::SyntheticSample(8, 80, 4, 21);
-  DeepAATModel model(SmallModel());
+  ModelOptions options = SmallModel();
+  options.rotation_output = GetParam();
+  DeepAATModel model(options);
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(3e-3));
   const ModelInput input = ToModelInput(sample.input, 1.0 / 128);
   double first = 0, last = 0;
@@ -218,9 +270,13 @@ TEST(NetworkModel, SmallModelOverfitsOneSample) {
     loss.total.backward();
     optimizer.step();
   }
-  std::printf("overfit: loss %.4f -> %.4f (%.1fx)\n", first, last, first / last);
+  std::printf("overfit (%s): loss %.4f -> %.4f (%.1fx)\n",
+              RotationOutputName(GetParam()).c_str(), first, last, first / last);
   EXPECT_LT(last, first / 10.0);
 }
+
+INSTANTIATE_TEST_SUITE_P(RotationOutputs, SmallModelOverfits,
+                         ::testing::Values(RotationOutput::kQuaternion, RotationOutput::kSixD));
 
 }  // namespace
 }  // namespace deepaat

@@ -81,6 +81,24 @@ std::string EncodeEdited(const WeightsFile& weights, Edit edit) {
   return EncodeFile(header, payload);
 }
 
+// The tensors of `weights` under an `architecture` JSON the writer would
+// not write.
+std::string EncodeWithArchitecture(const WeightsFile& weights, const nlohmann::json& architecture) {
+  std::string payload;
+  nlohmann::json tensors = nlohmann::json::array();
+  for (const auto& [name, tensor] : weights.tensors) {
+    tensors.push_back({{"name", name}, {"shape", tensor.shape}, {"offset", payload.size()}});
+    payload.append(reinterpret_cast<const char*>(tensor.values.data()),
+                   tensor.values.size() * sizeof(float));
+  }
+  return EncodeFile({{"architecture", architecture},
+                     {"descriptor_scale", 1.0 / 128},
+                     {"train_step", 0},
+                     {"tensors", tensors},
+                     {"payload_bytes", payload.size()}},
+                    payload);
+}
+
 void WriteBytes(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary).write(bytes.data(), bytes.size());
 }
@@ -200,23 +218,36 @@ TEST(WeightsFile, TensorTableMustMatchTheArchitecture) {
 TEST(WeightsFile, UnknownArchitectureOptionIsNamed) {
   test::TempDir dir;
   const WeightsFile weights = RandomWeights(SmallArchitecture(), 5);
-  std::string payload;
-  nlohmann::json tensors = nlohmann::json::array();
-  for (const auto& [name, tensor] : weights.tensors) {
-    tensors.push_back({{"name", name}, {"shape", tensor.shape}, {"offset", payload.size()}});
-    payload.append(reinterpret_cast<const char*>(tensor.values.data()),
-                   tensor.values.size() * sizeof(float));
-  }
   nlohmann::json architecture = ToJson(weights.architecture);
   architecture["attention_heads"] = 4;
   const std::string path = dir / "future_architecture.weights";
-  WriteBytes(path, EncodeFile({{"architecture", architecture},
-                               {"descriptor_scale", 1.0 / 128},
-                               {"train_step", 0},
-                               {"tensors", tensors},
-                               {"payload_bytes", payload.size()}},
-                              payload));
+  WriteBytes(path, EncodeWithArchitecture(weights, architecture));
   ExpectRejected(path, "unsupported architecture option 'attention_heads'");
+}
+
+// The rotation head (rotation_output): 6d round-trips with its 6-output
+// rot2; files without the key (all files before the option) are the
+// quaternion head; an unknown value is a one-line error naming the file.
+TEST(WeightsFile, RotationOutputOption) {
+  test::TempDir dir;
+  ModelOptions six_d = SmallArchitecture();
+  six_d.rotation_output = RotationOutput::kSixD;
+  EXPECT_FALSE(ToJson(SmallArchitecture()).contains("rotation_output"));
+  EXPECT_EQ(ToJson(six_d)["rotation_output"], "6d");
+  const WeightsFile weights = RandomWeights(six_d, 7);
+  EXPECT_EQ(weights.Tensor("rot2.weight").shape, (std::vector<int64_t>{6, 16}));
+  WriteWeightsFile(weights, dir / "six_d.weights");
+  EXPECT_TRUE(ReadWeightsFile(dir / "six_d.weights").architecture == six_d);
+  EXPECT_FALSE(ReadWeightsFile(dir / "six_d.weights").architecture == SmallArchitecture());
+  WriteWeightsFile(RandomWeights(SmallArchitecture(), 8), dir / "quaternion.weights");
+  EXPECT_EQ(ReadWeightsFile(dir / "quaternion.weights").architecture.rotation_output,
+            RotationOutput::kQuaternion);
+
+  nlohmann::json architecture = ToJson(six_d);
+  architecture["rotation_output"] = "euler";
+  const std::string path = dir / "euler.weights";
+  WriteBytes(path, EncodeWithArchitecture(weights, architecture));
+  ExpectRejected(path, "unknown rotation_output 'euler'");
 }
 
 TEST(WeightsFile, WriterRefusesTensorsThatDoNotFit) {
