@@ -10,13 +10,53 @@
 
 namespace deepaat {
 
+namespace {
+
+double Median(std::vector<double> values) {
+  const size_t middle = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + middle, values.end());
+  if (values.size() % 2 == 1) return values[middle];
+  return 0.5 * (values[middle] + *std::max_element(values.begin(), values.begin() + middle));
+}
+
+// The positions that are not gross GPS outliers: at most
+// kMaxDistanceOverMedian times the median distance from the coordinate-wise
+// median. A uniformly covered cluster's farthest camera is at most 2x the
+// median distance (a single strip; 1.4-1.9x for discs and squares), so clean
+// clusters keep every position.
+constexpr double kMaxDistanceOverMedian = 2.5;
+
+std::vector<Eigen::Vector3d> WithoutGrossOutliers(const std::vector<Eigen::Vector3d>& gps_enu) {
+  if (gps_enu.size() < 5) return gps_enu;
+  Eigen::Vector3d median;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> coordinates;
+    for (const Eigen::Vector3d& x : gps_enu) coordinates.push_back(x[axis]);
+    median[axis] = Median(coordinates);
+  }
+  std::vector<double> distances;
+  for (const Eigen::Vector3d& x : gps_enu) distances.push_back((x - median).norm());
+  const double limit = kMaxDistanceOverMedian * Median(distances);
+  std::vector<Eigen::Vector3d> kept;
+  for (size_t i = 0; i < gps_enu.size(); ++i) {
+    if (distances[i] <= limit) kept.push_back(gps_enu[i]);
+  }
+  return kept;
+}
+
+}  // namespace
+
 GpsNormalization ComputeGpsNormalization(const std::vector<Eigen::Vector3d>& gps_enu) {
   GpsNormalization normalization;
   if (gps_enu.empty()) return normalization;
-  for (const Eigen::Vector3d& x : gps_enu) normalization.centre += x;
-  normalization.centre /= static_cast<double>(gps_enu.size());
+  // One wrong fix (an unsettled start, a multipath spike) would move the
+  // mean and, worse, set the max distance, squeezing every other camera of
+  // the cluster; it is left out of both (its own input is then > 1).
+  const std::vector<Eigen::Vector3d> kept = WithoutGrossOutliers(gps_enu);
+  for (const Eigen::Vector3d& x : kept) normalization.centre += x;
+  normalization.centre /= static_cast<double>(kept.size());
   double max_distance = 0.0;
-  for (const Eigen::Vector3d& x : gps_enu) {
+  for (const Eigen::Vector3d& x : kept) {
     max_distance = std::max(max_distance, (x - normalization.centre).norm());
   }
   normalization.scale = max_distance > 1e-9 ? max_distance : 1.0;

@@ -54,7 +54,10 @@ struct ClusterInput {
 };
 
 // GPS-only normalisation: centre = mean, scale = max distance to the centre
-// (1 if all positions coincide).
+// (1 if all positions coincide), both over the positions that are not gross
+// outliers (farther than 2.5x the median distance from the coordinate-wise
+// median; from 5 positions on), so one wrong fix does not drag them. On a
+// cluster without such a fix: the plain mean and max distance.
 GpsNormalization ComputeGpsNormalization(const std::vector<Eigen::Vector3d>& gps_enu);
 
 // Throws deepaat::Error if an image has no GPS, an index is out of range, or

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 
 #include "colmap_ext/model_io.h"
 #include "network/training_data.h"
@@ -44,6 +45,86 @@ TEST(NetworkGps, NormalizationIsMeanAndMaxDistance) {
   EXPECT_NEAR(g.scale, 3.0, 1e-12);
   EXPECT_NEAR(g.Normalize(gps[2]).norm(), 1.0, 1e-12);
   EXPECT_NEAR((g.Denormalize(g.Normalize(gps[1])) - gps[1]).norm(), 0.0, 1e-12);
+}
+
+// A survey grid: nx strips of ny images, spacing in metres, at 100 m.
+std::vector<Eigen::Vector3d> Grid(int nx, int ny, double spacing) {
+  std::vector<Eigen::Vector3d> gps;
+  for (int i = 0; i < nx; ++i) {
+    for (int j = 0; j < ny; ++j) gps.emplace_back(i * spacing, j * spacing, 100 + 0.3 * ((i + j) % 3));
+  }
+  return gps;
+}
+
+// The normalisation as it was before it left gross outliers out.
+GpsNormalization PlainMeanAndMaxDistance(const std::vector<Eigen::Vector3d>& gps) {
+  GpsNormalization g;
+  for (const Eigen::Vector3d& x : gps) g.centre += x;
+  g.centre /= static_cast<double>(gps.size());
+  g.scale = 0;
+  for (const Eigen::Vector3d& x : gps) g.scale = std::max(g.scale, (x - g.centre).norm());
+  return g;
+}
+
+TEST(NetworkGps, CleanClustersKeepTheMeanAndMaxDistance) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  std::vector<Eigen::Vector3d> disc;
+  while (disc.size() < 120) {
+    const Eigen::Vector2d p(uniform(rng), uniform(rng));
+    if (p.norm() <= 1) disc.emplace_back(150 * p.x(), 150 * p.y(), 3 * uniform(rng));
+  }
+  for (const auto& gps : {Grid(10, 10, 20), Grid(1, 40, 15), Grid(2, 60, 25), Grid(12, 3, 30), disc}) {
+    const GpsNormalization plain = PlainMeanAndMaxDistance(gps);
+    const GpsNormalization g = ComputeGpsNormalization(gps);
+    EXPECT_EQ(g.centre, plain.centre);
+    EXPECT_EQ(g.scale, plain.scale);
+  }
+}
+
+// One wrong fix (a multipath spike, 100-500 m) or an unsettled start (the
+// first 4 images 150 m off), each pointing away from the block: the plain
+// mean / max distance would squeeze the other cameras' inputs; the
+// normalisation leaves the wrong fixes out. A fix wrong by less, within
+// 2.5x the median distance, stays in (GPS alone cannot tell it from a
+// camera at the cluster's edge); its drag on the scale is bounded by that
+// (the start 100 m off: two of the four stay in, scale +51 %, plain +78 %).
+TEST(NetworkGps, NormalizationIsNotDraggedByAGpsOutlier) {
+  const std::vector<Eigen::Vector3d> clean = Grid(10, 10, 20);
+  const GpsNormalization reference = ComputeGpsNormalization(clean);
+  const Eigen::Vector3d away = (clean.front() - reference.centre).normalized();
+  for (const double spike : {100.0, 500.0}) {
+    std::vector<Eigen::Vector3d> gps = clean;
+    gps.front() += spike * away;
+    const GpsNormalization g = ComputeGpsNormalization(gps);
+    const GpsNormalization plain = PlainMeanAndMaxDistance(gps);
+    std::printf("spike %.0f m: scale %.1f m (clean %.1f, plain %.1f), centre moved %.2f m "
+                "(plain %.2f)\n", spike, g.scale, reference.scale, plain.scale,
+                (g.centre - reference.centre).norm(), (plain.centre - reference.centre).norm());
+    EXPECT_NEAR(g.scale, reference.scale, 0.02 * reference.scale);
+    EXPECT_LT((g.centre - reference.centre).norm(), 0.015 * reference.scale);
+    EXPECT_GT(plain.scale, 1.3 * reference.scale);  // what it guards against
+    for (size_t i = 1; i < gps.size(); ++i) {
+      ASSERT_LT((g.Normalize(gps[i]) - reference.Normalize(gps[i])).norm(), 0.03) << i;
+    }
+    EXPECT_GT(g.Normalize(gps.front()).norm(), 1.0);
+  }
+  for (const double offset : {100.0, 150.0}) {
+    std::vector<Eigen::Vector3d> gps = clean;
+    for (int i = 0; i < 4; ++i) gps[i] += offset * away;
+    const GpsNormalization g = ComputeGpsNormalization(gps);
+    const GpsNormalization plain = PlainMeanAndMaxDistance(gps);
+    std::printf("start %.0f m off: scale %.1f m (clean %.1f, plain %.1f)\n", offset, g.scale,
+                reference.scale, plain.scale);
+    if (offset == 150.0) {
+      EXPECT_NEAR(g.scale, reference.scale, 0.03 * reference.scale);
+      // Leaving out four corner cameras moves the mean by 4/96 of their
+      // ~110 m from it: 0.036 of the scale (the plain mean: 0.047).
+      EXPECT_LT((g.centre - reference.centre).norm(), 0.04 * reference.scale);
+    }
+    EXPECT_LE(g.scale, plain.scale);
+    EXPECT_LT(g.scale, 1.6 * reference.scale);  // 2.5x the median distance
+  }
 }
 
 TEST_F(NetworkDataTest, TargetsAreInTheSceneEnuFrameAndLabelsMatchTheSimulator) {
