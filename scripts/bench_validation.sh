@@ -13,7 +13,7 @@ set -euo pipefail
 source "$(dirname "$0")/lib/workflow.sh"
 USAGE="usage: scripts/bench_validation.sh [--weights W] [--build BUILD_DIR] CORPUS_DIR WORK_DIR"
 build=$WORKFLOW_ROOT/build
-weights=$WORKFLOW_ROOT/network/weights/deepaat_default.pt
+weights=$WORKFLOW_ROOT/network/weights/deepaat_default.weights
 while [ $# -gt 0 ]; do
   case $1 in
     -h|--help) echo "$USAGE"; exit 0 ;;

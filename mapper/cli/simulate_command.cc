@@ -7,6 +7,7 @@
 #include <string>
 
 #include "mapper/cli/commands.h"
+#include "mapper/sim/domain_randomization.h"
 #include "mapper/sim/survey.h"
 #include "mapper/sim/survey_writer.h"
 
@@ -61,6 +62,9 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--Flight.fixed_camera_heading", flight.fixed_camera_heading,
                  "0: the camera turns with the drone; 1: the gimbal holds the grid's heading "
                  "(return strips look backwards)")->capture_default_str();
+  app.add_option("--Flight.mixed_camera_heading", flight.mixed_camera_heading,
+                 "1: each strip draws one of the two (overrides --Flight.fixed_camera_heading)")
+      ->capture_default_str();
   app.add_option("--Flight.speed_m_s", flight.speed_m_s)->capture_default_str();
   app.add_option("--Flight.turn_time_s", flight.turn_time_s)->capture_default_str();
   app.add_option("--Flight.images_per_flight", flight.images_per_flight)->capture_default_str();
@@ -145,7 +149,36 @@ int RunSimulate(int argc, char** argv) {
                  "sensor width behind EXIF FocalLength (mm)")
       ->capture_default_str();
 
+  bool randomize = false;
+  sim::DomainRandomizationOptions ranges;
+  app.add_option("--Sim.randomize", randomize,
+                 "1: draw terrain, flight, camera, GPS, features and matching from --seed "
+                 "(domain randomisation, mapper/sim/domain_randomization.h; written to "
+                 "DIR/simulation.json); options given here that it draws are replaced")
+      ->capture_default_str();
+  app.add_option("--Sim.min_images", ranges.num_images.min,
+                 "with --Sim.randomize: fewest images (unless --num_images is given)")
+      ->capture_default_str();
+  app.add_option("--Sim.max_images", ranges.num_images.max, "with --Sim.randomize: most images")
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
+  if (randomize) {
+    const int num_images = options.num_images;
+    options = sim::RandomizeSimulation(options, ranges, options.seed);
+    if (app.count("--num_images") > 0) options.num_images = num_images;
+    write_options.write_options = true;
+    std::cout << "simulate: randomised (seed " << options.seed << "): " << options.num_images
+              << " images, heading " << sim::HeadingMode(options.flight) << " "
+              << options.flight.heading_deg << " deg, altitude " << options.flight.altitude_agl_m
+              << " m, focal " << options.camera.focal_length_px << " px ("
+              << options.camera.width << "x" << options.camera.height << "), oblique "
+              << options.flight.oblique_angle_deg << " deg, hills "
+              << options.terrain.hill_height_m << " m, GPS bias "
+              << options.gps.bias_horizontal_m << " m" << (options.gps.rtk ? " (RTK)" : "")
+              << ", " << options.features.num_keypoints << " keypoints, outliers "
+              << options.matching.outlier_ratio << std::endl;
+  }
   const sim::SimulatedSurvey survey = sim::SimulateSurvey(options);
   sim::WriteSurvey(survey, output_path, write_options);
   return 0;

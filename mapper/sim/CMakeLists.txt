@@ -4,6 +4,7 @@ pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
 
 add_library(deepaat_sim
   descriptors.cc
+  domain_randomization.cc
   drone_exif.cc
   flight_plan.cc
   flight_plan_plot.cc

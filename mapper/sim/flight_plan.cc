@@ -27,12 +27,17 @@ void PlanGrid(const SimulationOptions& options, const FlightGeometry& geometry, 
   for (int s = 0, count = 0; s < num_strips && count < num_images; ++s) {
     const double offset = (s - 0.5 * (num_strips - 1)) * geometry.strip_spacing_m;
     const bool reverse = s % 2 == 1;
+    const bool held_heading =
+        options.flight.mixed_camera_heading
+            ? (HashKey(options.seed, static_cast<uint64_t>(RngStream::kHeadingMode),
+                       static_cast<uint64_t>(first_strip + s)) & 1) != 0
+            : options.flight.fixed_camera_heading;
     for (int k = 0; k < per_strip && count < num_images; ++k, ++count) {
       const int position = reverse ? per_strip - 1 - k : k;
       PlannedImage image;
       image.xy = offset * across + (position - 0.5 * (per_strip - 1)) * geometry.base_m * along;
       image.forward = reverse ? -along : along;
-      image.image_up = options.flight.fixed_camera_heading ? along : image.forward;
+      image.image_up = held_heading ? along : image.forward;
       image.grid = grid;
       image.strip = first_strip + s;
       plan->push_back(image);

@@ -35,6 +35,8 @@ enum class RngStream : uint64_t {
   kClutterPrototype,
   kRender,
   kGpsOutliers,
+  kRandomization,
+  kHeadingMode,
 };
 
 inline std::mt19937_64 MakeRng(uint64_t seed, RngStream stream, uint64_t index = 0) {

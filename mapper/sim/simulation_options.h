@@ -53,6 +53,10 @@ struct FlightOptions {
   // strips the image top points backwards (as many DJI missions fly; the
   // oblique tilt then also keeps its direction over the ground).
   bool fixed_camera_heading = false;
+  // true: each strip draws whether the gimbal holds the heading or the
+  // camera turns with the drone (fixed_camera_heading is then ignored), so
+  // image top vs flight direction is no rule of the block.
+  bool mixed_camera_heading = false;
   double speed_m_s = 8.0;
   double turn_time_s = 15.0;
   // A new battery (new flight, new GPS bias) every this many images.

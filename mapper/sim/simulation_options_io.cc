@@ -13,14 +13,15 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(
     FlightOptions, altitude_agl_m, forward_overlap, side_overlap, heading_deg, num_strips,
     roll_pitch_jitter_deg, yaw_jitter_deg, position_jitter_m, altitude_jitter_m,
-    oblique_angle_deg, crossing_grid, fixed_camera_heading, speed_m_s, turn_time_s,
+    oblique_angle_deg, crossing_grid, fixed_camera_heading, mixed_camera_heading, speed_m_s, turn_time_s,
     images_per_flight)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CameraOptions, width, height, focal_length_px,
                                                 radial_k, principal_point_std_px,
                                                 prior_focal_error)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(
     GpsOptions, bias_horizontal_m, bias_vertical_m, noise_horizontal_m, noise_vertical_m,
-    correlation_time_s, rtk, rtk_horizontal_m, rtk_vertical_m, origin_latitude_deg,
+    correlation_time_s, rtk, rtk_horizontal_m, rtk_vertical_m, start_offset_images,
+    start_offset_m, spike_fraction, spike_m, origin_latitude_deg,
     origin_longitude_deg, origin_altitude_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(
     FeatureOptions, num_keypoints, clutter_fraction, detection_probability, keypoint_noise_px,

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <thread>
 #include <unistd.h>
@@ -13,6 +14,7 @@
 #include "mapper/sim/flight_plan_plot.h"
 #include "mapper/sim/ground_truth.h"
 #include "mapper/sim/rendered_survey_writer.h"
+#include "mapper/sim/simulation_options_io.h"
 
 namespace deepaat::sim {
 namespace fs = std::filesystem;
@@ -209,6 +211,11 @@ void WriteSurvey(const SimulatedSurvey& survey, const std::string& dir,
     WriteGps(survey, (temp / "gps.txt").string());
     WriteGpsOutliers(survey, (temp / "gps_outliers.txt").string());
     if (options.write_plot) WriteFlightPlanImage(survey, (temp / "flight_plan.png").string());
+    if (options.write_options && !survey.options.render.images) {
+      std::ofstream file(temp / "simulation.json");
+      file << SimulationOptionsToJson(survey.options);
+      if (!file) throw Error("cannot write " + (target / "simulation.json").string());
+    }
     if (fs::exists(target)) fs::remove(target);  // the empty folder
     fs::rename(temp, target);
   } catch (...) {

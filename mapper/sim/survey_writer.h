@@ -8,6 +8,7 @@
 //   DIR/gps_outliers.txt   image_name start|spike offset_e offset_n offset_u, per
 //                          image whose GPS was moved (GpsOptions); empty if none
 //   DIR/flight_plan.png    the flight over the terrain (optional)
+//   DIR/simulation.json    the options (optional; always for rendered surveys)
 // Everything is written to a sibling temp folder that is renamed to DIR at
 // the end, so an interrupted run leaves no half-written output.
 #include <string>
@@ -18,6 +19,8 @@ namespace deepaat::sim {
 
 struct WriteSurveyOptions {
   bool write_plot = true;
+  // DIR/simulation.json: what a randomised survey drew (`--Sim.randomize`).
+  bool write_options = false;
 };
 
 // Throws deepaat::Error if DIR exists and is not an empty folder.

@@ -2,6 +2,9 @@ find_package(OpenCV REQUIRED COMPONENTS core)
 deepaat_add_test(sim_test
   SOURCES survey_statistics_test.cc survey_writer_test.cc
   LIBS deepaat_sim colmap_ext deepaat_scene)
+deepaat_add_test(sim_randomization_test
+  SOURCES domain_randomization_test.cc
+  LIBS deepaat_sim colmap_ext)
 deepaat_add_test(sim_colmap_mapper_test
   SOURCES colmap_mapper_test.cc
   LIBS deepaat_sim deepaat_sfm colmap_ext)

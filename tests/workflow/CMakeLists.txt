@@ -18,3 +18,4 @@ deepaat_add_script_test(workflow_batch batch_test.sh
 deepaat_add_script_test(workflow_bench_vs_colmap bench_test.sh
                         FIXTURES_REQUIRED sample_workspace)
 deepaat_add_script_test(workflow_training_corpus corpus_test.sh SKIP_RETURN_CODE 77)
+deepaat_add_script_test(workflow_train_randomized train_randomized_test.sh)

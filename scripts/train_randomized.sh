@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Trains the network on domain-randomised simulated blocks (issue 20,
+# mapper/sim/domain_randomization.h) plus the real training blocks of a
+# corpus, validating on held-out randomised blocks; resumable.
+#   scripts/train_randomized.sh [--corpus CORPUS_DIR] [--resume] WORK_DIR [DEEPAAT_BINARY]
+# Environment (defaults): NUM_BLOCKS (40) training blocks of seeds 100001..,
+# NUM_VAL (4) validation blocks of seeds 200001.., MIN_BLOCK_IMAGES (80) /
+# MAX_BLOCK_IMAGES (300) per block,
+# NUM_STEPS (10000), ROTATION_OUTPUT (6d), WIDTH (64), MIN_IMAGES (30) /
+# MAX_IMAGES (400) per training cluster, MAX_TRACKS (6000) per cluster.
+# CORPUS_DIR/manifest.tsv (scripts/build_training_corpus.sh): its blocks of
+# role train and status ok are added; blocks of role val are never used.
+# Writes WORK_DIR/blocks/, WORK_DIR/train.log, WORK_DIR/best_on_validation.weights
+# and the checkpoint WORK_DIR/checkpoint.weights; never the shipped weights.
+set -euo pipefail
+source "$(dirname "$0")/lib/workflow.sh"
+USAGE="usage: scripts/train_randomized.sh [--corpus CORPUS_DIR] [--resume] WORK_DIR [DEEPAAT_BINARY]"
+corpus="" resume=""
+while [ $# -gt 0 ]; do
+  case $1 in
+    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --corpus) [ $# -ge 2 ] || usage_error "--corpus needs a value"; corpus=$2; shift 2 ;;
+    --resume) resume=--resume; shift ;;
+    -*) usage_error "unknown option $1" ;;
+    *) break ;;
+  esac
+done
+[ $# -ge 1 ] && [ $# -le 2 ] || usage_error "WORK_DIR is required"
+work=$1
+deepaat=${2:-$(find_deepaat)}
+[ -x "$deepaat" ] || die "$deepaat is not an executable"
+[ -z "$corpus" ] || [ -f "$corpus/manifest.tsv" ] || die "$corpus/manifest.tsv does not exist"
+# OpenMP threads must not spin-wait on a shared machine (docs/network.md).
+export OMP_WAIT_POLICY=PASSIVE
+mkdir -p "$work/blocks"
+
+# simulate NAME SEED: a randomised block, skipped if already there.
+simulate() {
+  local dir=$work/blocks/$1
+  [ -f "$dir/database.db" ] && return 0
+  rm -rf "$dir"
+  run_stage "simulate $1 (seed $2)" "$dir.log" nice -n 19 "$deepaat" simulate \
+    --output_path "$dir" --seed "$2" --Sim.randomize 1 --Sim.min_images "${MIN_BLOCK_IMAGES:-80}" \
+    --Sim.max_images "${MAX_BLOCK_IMAGES:-300}" \
+    --write_plot 0 --num_threads 2
+  grep -a '^simulate: randomised' "$dir.log" | sed 's/^/  /'
+}
+
+train=() val=()
+for ((i = 1; i <= ${NUM_BLOCKS:-40}; i++)); do
+  simulate "train$i" $((100000 + i)); train+=("$work/blocks/train$i")
+done
+for ((i = 1; i <= ${NUM_VAL:-4}; i++)); do
+  simulate "val$i" $((200000 + i)); val+=("$work/blocks/val$i")
+done
+if [ -n "$corpus" ]; then
+  while IFS=$'\t' read -r name role _ _ _ _ _ status; do
+    [ "$role" = train ] && [ "$status" = ok ] && train+=("$corpus/$name")
+  done < <(tail -n +2 "$corpus/manifest.tsv")
+fi
+echo "training on ${#train[@]} blocks, validating on ${#val[@]}"
+
+nice -n 19 "$deepaat" train --train "${train[@]}" --val "${val[@]}" \
+  --output_path "$work/best_on_validation.weights" --checkpoint "$work/checkpoint.weights" \
+  --num_steps "${NUM_STEPS:-10000}" --lr 1e-3 --lr_decay 0.9 --lr_decay_steps 800 \
+  --min_images "${MIN_IMAGES:-30}" --max_images "${MAX_IMAGES:-400}" \
+  --max_tracks_per_sample "${MAX_TRACKS:-6000}" --rotation_output "${ROTATION_OUTPUT:-6d}" \
+  --width "${WIDTH:-64}" --depth 3 --pe_levels 4 --val_every "${VAL_EVERY:-100}" \
+  --num_val_samples 8 --num_threads 2 --seed 1 $resume 2>&1 | tee -a "$work/train.log"

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# scripts/train_randomized.sh end to end, tiny: two domain-randomised blocks
+# of 30 images (their drawn options in simulation.json), a few steps of the
+# 6-D rotation head on clusters of 20-30 images, a resumed run, and the
+# weights it wrote run by `deepaat predict` (the native pass' 6-D hook).
+source "$(dirname "$0")/test_lib.sh"
+work=$WORK_DIR/train_randomized
+rm -rf "$work"
+mkdir -p "$WORK_DIR"
+log=$work.log
+export NUM_BLOCKS=1 NUM_VAL=1 MIN_BLOCK_IMAGES=30 MAX_BLOCK_IMAGES=30 MIN_IMAGES=20 MAX_IMAGES=30
+export MAX_TRACKS=1500 VAL_EVERY=2
+expect_exit 0 "$log" env NUM_STEPS=2 "$SOURCE_DIR/scripts/train_randomized.sh" "$work" "$DEEPAAT_BIN"
+check "a randomised block was simulated" test -f "$work/blocks/train1/database.db"
+check "its drawn options are recorded" json_true "$work/blocks/train1/simulation.json" '.num_images == 30 and .seed == 100001'
+check "the validation block has another seed" json_true "$work/blocks/val1/simulation.json" '.seed == 200001'
+check "the 6-D head was trained" contains "$work/train.log" "rotation_output=6d"
+check "a validation line" contains "$work/train.log" "^val step 2 "
+check "the weights say 6d" contains "$work/best_on_validation.weights" '"rotation_output":"6d"'
+expect_exit 0 "$log" env NUM_STEPS=4 "$SOURCE_DIR/scripts/train_randomized.sh" --resume "$work" "$DEEPAAT_BIN"
+check "the run resumed at step 2" contains "$log" "resumed from .* at step 2"
+check "and went on to step 4" contains "$log" "^step 4/4 "
+check "the blocks were not simulated again" not_contains "$log" "simulate train1"
+mkdir -p "$work/predict"
+expect_exit 0 "$log" "$DEEPAAT_BIN" predict --database_path "$work/blocks/val1/database.db" \
+  --output_path "$work/predict" --DeepAAT.weights_path "$work/checkpoint.weights"
+check "deepaat predict ran the 6-D weights" test -f "$work/predict/0/images.bin"
+finish
