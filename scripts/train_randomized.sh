@@ -4,7 +4,7 @@
 # corpus, validating on held-out randomised blocks; resumable.
 #   scripts/train_randomized.sh [--corpus CORPUS_DIR] [--resume] WORK_DIR [DEEPAAT_BINARY]
 # Environment (defaults): NUM_BLOCKS (40) training blocks of seeds 100001..,
-# NUM_VAL (4) validation blocks of seeds 200001.., MIN_BLOCK_IMAGES (80) /
+# NUM_VAL (4; 0 = none) validation blocks of seeds 200001.., MIN_BLOCK_IMAGES (80) /
 # MAX_BLOCK_IMAGES (300) per block,
 # NUM_STEPS (10000), ROTATION_OUTPUT (6d), WIDTH (64), MIN_IMAGES (30) /
 # MAX_IMAGES (400) per training cluster, MAX_TRACKS (6000) per cluster.
@@ -60,7 +60,9 @@ if [ -n "$corpus" ]; then
 fi
 echo "training on ${#train[@]} blocks, validating on ${#val[@]}"
 
-nice -n 19 "$deepaat" train --train "${train[@]}" --val "${val[@]}" \
+val_flags=()
+[ ${#val[@]} -eq 0 ] || val_flags=(--val "${val[@]}")
+nice -n 19 "$deepaat" train --train "${train[@]}" "${val_flags[@]}" \
   --output_path "$work/best_on_validation.weights" --checkpoint "$work/checkpoint.weights" \
   --num_steps "${NUM_STEPS:-10000}" --lr 1e-3 --lr_decay 0.9 --lr_decay_steps 800 \
   --min_images "${MIN_IMAGES:-30}" --max_images "${MAX_IMAGES:-400}" \

@@ -276,7 +276,10 @@ TEST_P(SmallModelOverfits, OneSample) {
 }
 
 INSTANTIATE_TEST_SUITE_P(RotationOutputs, SmallModelOverfits,
-                         ::testing::Values(RotationOutput::kQuaternion, RotationOutput::kSixD));
+                         ::testing::Values(RotationOutput::kQuaternion, RotationOutput::kSixD),
+                         [](const auto& info) {
+                           return info.param == RotationOutput::kSixD ? "SixD" : "Quaternion";
+                         });
 
 }  // namespace
 }  // namespace deepaat

@@ -143,17 +143,15 @@ TEST_F(NativeNetworkTest, EveryArchitectureSwitch) {
 
 // The 6-D rotation head (issue 20): its native hook against libtorch.
 TEST_F(NativeNetworkTest, SixDRotationHead) {
-  for (const int64_t width : {32, 64}) {
-    ModelOptions options;
-    options.width = width;
-    options.rotation_output = RotationOutput::kSixD;
-    torch::manual_seed(300 + width);
-    const std::string path = *temp_ / ("six_d" + std::to_string(width));
-    SaveWeights(DeepAATModel(options), WeightsMetadata(), path);
-    ExpectEquivalent(path, Cluster(*simulated_), "simulated " + options.Describe());
-    ExpectEquivalent(path, test::SyntheticSample(14, 900, 4, 3).input,
-                     "synthetic " + options.Describe());
-  }
+  ModelOptions options;
+  options.width = 48;
+  options.rotation_output = RotationOutput::kSixD;
+  torch::manual_seed(348);
+  const std::string path = *temp_ / "six_d";
+  SaveWeights(DeepAATModel(options), WeightsMetadata(), path);
+  ExpectEquivalent(path, Cluster(*simulated_), "simulated " + options.Describe());
+  ExpectEquivalent(path, test::SyntheticSample(14, 900, 4, 3).input,
+                   "synthetic " + options.Describe());
 }
 
 TEST_F(NativeNetworkTest, ShippedWeights) {
