@@ -62,9 +62,12 @@ void ExpectEquivalent(const std::string& path, const ClusterInput& input, const 
     flipped += (output.logits[i] > 0) != (expected_logits[i] > 0);
   }
 
+  const RotationOutput rotation_output = reference->options().rotation_output;
   const ClusterPrediction expected = MakeClusterPrediction(
-      input, NetworkOptions{}, ToVector(torch::sigmoid(expected_output.logits)),
-      ToVector(expected_output.quats), ToVector(expected_output.offsets));
+      input, NetworkOptions{}, ToVector(torch::sigmoid(expected_output.logits)), rotation_output,
+      ToVector(rotation_output == RotationOutput::kSixD ? expected_output.six_d
+                                                        : expected_output.quats),
+      ToVector(expected_output.offsets));
   const ClusterPrediction actual = native.Predict(input, num_threads);
   double max_rotation = 0, max_centre = 0;
   for (size_t m = 0; m < input.NumCameras(); ++m) {
@@ -145,6 +148,19 @@ TEST_F(NativeNetworkTest, EveryArchitectureSwitch) {
     SaveWeights(DeepAATModel(options), WeightsMetadata{1.0 / 64, 0}, path);
     ExpectEquivalent(path, simulated, options.Describe());
   }
+}
+
+// The 6-D rotation head (issue 20): its native hook against libtorch.
+TEST_F(NativeNetworkTest, SixDRotationHead) {
+  ModelOptions options;
+  options.width = 48;
+  options.rotation_output = RotationOutput::kSixD;
+  torch::manual_seed(348);
+  const std::string path = *temp_ / "six_d";
+  SaveWeights(DeepAATModel(options), WeightsMetadata(), path);
+  ExpectEquivalent(path, Cluster(*simulated_), "simulated " + options.Describe());
+  ExpectEquivalent(path, test::SyntheticSample(14, 900, 4, 3).input,
+                   "synthetic " + options.Describe());
 }
 
 TEST_F(NativeNetworkTest, ShippedWeights) {

@@ -21,3 +21,4 @@ deepaat_add_script_test(workflow_training_corpus corpus_test.sh SKIP_RETURN_CODE
 # The -DDEEPAAT_WITH_TORCH=OFF configuration, built from the compiler cache.
 deepaat_add_script_test(workflow_notorch_build notorch_build_test.sh
                         FIXTURES_REQUIRED sample_workspace SKIP_RETURN_CODE 77 TIMEOUT 900)
+deepaat_add_script_test(workflow_train_randomized train_randomized_test.sh)
