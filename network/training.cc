@@ -165,6 +165,119 @@ void SaveCheckpoint(DeepAATModel model, torch::optim::Adam& optimizer, int step,
   std::ofstream(path + ".json") << nlohmann::json{{"step", step}, {"best_val_loss", best_val}}.dump();
 }
 
+// The checkpoint's model, which must have the requested architecture; sets
+// the step it was written at and its best validation loss.
+DeepAATModel LoadCheckpointModel(const TrainOptions& options, const std::string& checkpoint,
+                                 int* start_step, double* best_val) {
+  WeightsMetadata metadata;
+  DeepAATModel model = LoadWeights(checkpoint, &metadata);
+  if (!(model->options() == options.model)) {
+    throw Error(checkpoint + ": checkpoint architecture (" + model->options().Describe() +
+                ") differs from the requested one (" + options.model.Describe() + ")");
+  }
+  *start_step = static_cast<int>(metadata.train_step);
+  std::ifstream json_file(checkpoint + ".json");
+  if (json_file) *best_val = nlohmann::json::parse(json_file).value("best_val_loss", *best_val);
+  return model;
+}
+
+void LoadOptimizerState(const std::string& checkpoint, torch::optim::Adam* optimizer) {
+  try {
+    torch::load(*optimizer, checkpoint + ".adam");
+  } catch (const c10::Error&) {
+    throw Error(checkpoint + ".adam: missing or corrupt optimizer state");
+  }
+}
+
+void PrintModelSize(DeepAATModel model, const ModelOptions& options) {
+  int64_t num_parameters = 0;
+  for (const torch::Tensor& parameter : model->parameters()) num_parameters += parameter.numel();
+  std::printf("model: %s, %lld parameters\n", options.Describe().c_str(),
+              static_cast<long long>(num_parameters));
+}
+
+// Fixed for the whole run (own generator, no augmentation) so that
+// validation losses of different steps compare.
+std::vector<TrainingSample> DrawValidationSamples(
+    const TrainOptions& options, const std::vector<std::unique_ptr<TrainingBlock>>& val_blocks) {
+  std::vector<TrainingSample> val_samples;
+  std::mt19937_64 val_rng(options.seed ^ 0x9e3779b97f4a7c15ull);
+  SampleOptions val_options = options.sample;
+  val_options.augment = false;
+  for (int i = 0; i < options.num_val_samples && !val_blocks.empty(); ++i) {
+    val_samples.push_back(DrawSample(*val_blocks[i % val_blocks.size()], val_options, &val_rng));
+  }
+  return val_samples;
+}
+
+// Sets and returns the step's learning rate: lr * lr_decay^(step / lr_decay_steps).
+double SetLearningRate(const TrainOptions& options, int step, torch::optim::Adam* optimizer) {
+  const double lr =
+      options.lr * std::pow(options.lr_decay, static_cast<double>(step) / options.lr_decay_steps);
+  for (auto& group : optimizer->param_groups()) {
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  }
+  return lr;
+}
+
+// One optimiser step on a sample of a random training block; prints its
+// line and returns its total loss.
+double TrainStep(const TrainOptions& options, int step,
+                 const std::vector<std::unique_ptr<TrainingBlock>>& train_blocks,
+                 std::mt19937_64* rng, DeepAATModel model, torch::optim::Adam* optimizer) {
+  const auto start = std::chrono::steady_clock::now();
+  const double lr = SetLearningRate(options, step, optimizer);
+  const TrainingBlock& block =
+      *train_blocks[std::uniform_int_distribution<size_t>(0, train_blocks.size() - 1)(*rng)];
+  const TrainingSample sample = DrawSample(block, options.sample, rng);
+  const double sample_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  model->train();
+  const ModelOutput output = model->forward(SampleInput(sample, options.measurement_noise));
+  const LossTerms loss = ComputeLoss(output, sample, options.loss);
+  optimizer->zero_grad();
+  loss.total.backward();
+  optimizer->step();
+  Metrics metrics;
+  metrics.Add(output, sample);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("step %d/%d loss %.4f (bce %.4f rot %.4f pos %.4f) F1 %.3f (all-inlier %.3f) "
+              "rot %.2f deg pos %.2f m (gps %.2f m) M %zu nnz %zu lr %.2e %.2f s/step "
+              "(sample %.2f s)\n",
+              step + 1, options.num_steps, loss.total.item<double>(), loss.bce, loss.rotation,
+              loss.position, metrics.F1(), metrics.AllInlierF1(), metrics.RotationErrorDeg(),
+              metrics.PositionError(), metrics.GpsError(), sample.input.NumCameras(),
+              sample.input.NumObservations(), lr, seconds, sample_seconds);
+  std::fflush(stdout);
+  return loss.total.item<double>();
+}
+
+// Scores the model after `step` steps (validation loss, or the training
+// loss without a validation set), writes the weights if they are the best
+// so far, and the checkpoint.
+void ValidateAndSave(const TrainOptions& options, int step, double train_loss,
+                     const std::vector<TrainingSample>& val_samples, const std::string& checkpoint,
+                     DeepAATModel model, torch::optim::Adam* optimizer, double* best_val) {
+  double score = train_loss;
+  if (!val_samples.empty()) {
+    const Validation validation = Validate(model, val_samples, options.loss);
+    const Metrics& m = validation.metrics;
+    std::printf("val step %d loss %.4f acc %.4f pre %.4f rec %.4f F1 %.4f (all-inlier %.4f) "
+                "rot %.2f deg pos %.2f m (gps %.2f m)\n",
+                step, validation.loss, m.Accuracy(), m.Precision(), m.Recall(), m.F1(),
+                m.AllInlierF1(), m.RotationErrorDeg(), m.PositionError(), m.GpsError());
+    score = validation.loss;
+  }
+  if (val_samples.empty() || score < *best_val) {
+    *best_val = std::min(*best_val, score);
+    SaveWeights(model, WeightsMetadata{kDefaultDescriptorScale, step}, options.output_path);
+    std::printf("wrote %s (step %d)\n", options.output_path.c_str(), step);
+  }
+  SaveCheckpoint(model, *optimizer, step, *best_val, checkpoint);
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 void Train(const TrainOptions& options) {
@@ -181,92 +294,22 @@ void Train(const TrainOptions& options) {
   DeepAATModel model(options.model);
   int start_step = 0;
   double best_val = std::numeric_limits<double>::infinity();
-  if (options.resume) {
-    WeightsMetadata metadata;
-    model = LoadWeights(checkpoint, &metadata);
-    if (!(model->options() == options.model)) {
-      throw Error(checkpoint + ": checkpoint architecture (" + model->options().Describe() +
-                  ") differs from the requested one (" + options.model.Describe() + ")");
-    }
-    start_step = static_cast<int>(metadata.train_step);
-    std::ifstream json_file(checkpoint + ".json");
-    if (json_file) best_val = nlohmann::json::parse(json_file).value("best_val_loss", best_val);
-  }
+  if (options.resume) model = LoadCheckpointModel(options, checkpoint, &start_step, &best_val);
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(options.lr));
   if (options.resume) {
-    try {
-      torch::load(optimizer, checkpoint + ".adam");
-    } catch (const c10::Error&) {
-      throw Error(checkpoint + ".adam: missing or corrupt optimizer state");
-    }
+    LoadOptimizerState(checkpoint, &optimizer);
     std::printf("resumed from %s at step %d\n", checkpoint.c_str(), start_step);
   }
-  int64_t num_parameters = 0;
-  for (const torch::Tensor& parameter : model->parameters()) num_parameters += parameter.numel();
-  std::printf("model: %s, %lld parameters\n", options.model.Describe().c_str(),
-              static_cast<long long>(num_parameters));
-
-  std::vector<TrainingSample> val_samples;
-  {
-    std::mt19937_64 val_rng(options.seed ^ 0x9e3779b97f4a7c15ull);
-    SampleOptions val_options = options.sample;
-    val_options.augment = false;
-    for (int i = 0; i < options.num_val_samples && !val_blocks.empty(); ++i) {
-      val_samples.push_back(DrawSample(*val_blocks[i % val_blocks.size()], val_options, &val_rng));
-    }
-  }
+  PrintModelSize(model, options.model);
+  const std::vector<TrainingSample> val_samples = DrawValidationSamples(options, val_blocks);
 
   std::mt19937_64 rng(options.seed + static_cast<uint64_t>(start_step) * 7919);
   for (int step = start_step; step < options.num_steps; ++step) {
-    const auto start = std::chrono::steady_clock::now();
-    const double lr =
-        options.lr * std::pow(options.lr_decay, static_cast<double>(step) / options.lr_decay_steps);
-    for (auto& group : optimizer.param_groups()) {
-      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-    }
-    const TrainingBlock& block =
-        *train_blocks[std::uniform_int_distribution<size_t>(0, train_blocks.size() - 1)(rng)];
-    const TrainingSample sample = DrawSample(block, options.sample, &rng);
-    const double sample_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    model->train();
-    const ModelOutput output = model->forward(SampleInput(sample, options.measurement_noise));
-    const LossTerms loss = ComputeLoss(output, sample, options.loss);
-    optimizer.zero_grad();
-    loss.total.backward();
-    optimizer.step();
-    Metrics metrics;
-    metrics.Add(output, sample);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("step %d/%d loss %.4f (bce %.4f rot %.4f pos %.4f) F1 %.3f (all-inlier %.3f) "
-                "rot %.2f deg pos %.2f m (gps %.2f m) M %zu nnz %zu lr %.2e %.2f s/step "
-                "(sample %.2f s)\n",
-                step + 1, options.num_steps, loss.total.item<double>(), loss.bce, loss.rotation,
-                loss.position, metrics.F1(), metrics.AllInlierF1(), metrics.RotationErrorDeg(),
-                metrics.PositionError(), metrics.GpsError(), sample.input.NumCameras(),
-                sample.input.NumObservations(), lr, seconds, sample_seconds);
-    std::fflush(stdout);
-
+    const double train_loss = TrainStep(options, step, train_blocks, &rng, model, &optimizer);
     const bool last = step + 1 == options.num_steps;
     if ((step + 1) % options.val_every == 0 || last) {
-      double score = loss.total.item<double>();
-      if (!val_samples.empty()) {
-        const Validation validation = Validate(model, val_samples, options.loss);
-        const Metrics& m = validation.metrics;
-        std::printf("val step %d loss %.4f acc %.4f pre %.4f rec %.4f F1 %.4f (all-inlier %.4f) "
-                    "rot %.2f deg pos %.2f m (gps %.2f m)\n",
-                    step + 1, validation.loss, m.Accuracy(), m.Precision(), m.Recall(), m.F1(),
-                    m.AllInlierF1(), m.RotationErrorDeg(), m.PositionError(), m.GpsError());
-        score = validation.loss;
-      }
-      if (val_samples.empty() || score < best_val) {
-        best_val = std::min(best_val, score);
-        SaveWeights(model, WeightsMetadata{kDefaultDescriptorScale, step + 1}, options.output_path);
-        std::printf("wrote %s (step %d)\n", options.output_path.c_str(), step + 1);
-      }
-      SaveCheckpoint(model, optimizer, step + 1, best_val, checkpoint);
-      std::fflush(stdout);
+      ValidateAndSave(options, step + 1, train_loss, val_samples, checkpoint, model, &optimizer,
+                      &best_val);
     }
   }
 }

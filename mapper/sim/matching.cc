@@ -69,6 +69,18 @@ class PairMatcher {
   // epipolar line (within the verification threshold) but at a wrong depth.
   bool PlaceWrongMatch(uint32_t i, uint32_t k, uint32_t j, bool repeated_texture,
                        std::mt19937_64& rng, Eigen::Vector2d* position) const;
+  // Up to `num_wrong` wrong matches of pair (i, j), appended to `verified`.
+  void AddWrongMatches(uint32_t i, uint32_t j, const std::vector<uint32_t>& only_in_i,
+                       int num_wrong, std::mt19937_64& rng,
+                       std::vector<std::pair<uint32_t, uint32_t>>* verified, SimulatedPair* pair,
+                       WrongMatchCounts* counts);
+  // The keypoint a wrong match puts at `position` in image j for keypoint k
+  // of image i: its descriptor prototype, scale and orientation.
+  SimKeypoint LookAlike(uint32_t i, uint32_t k, uint32_t j, const Eigen::Vector2d& position,
+                        std::mt19937_64& rng) const;
+  std::vector<std::pair<uint32_t, uint32_t>> RejectedMatches(uint32_t i, uint32_t j,
+                                                             size_t num_verified,
+                                                             std::mt19937_64& rng);
 
   SimulatedSurvey& survey_;
   const MatchingOptions& options_;
@@ -165,6 +177,16 @@ bool PairMatcher::Label(uint32_t image, uint32_t keypoint) {
   return true;
 }
 
+// Unsorted: ShuffleKeypoints renumbers and sorts them.
+FeatureMatches ToMatrix(const std::vector<std::pair<uint32_t, uint32_t>>& rows) {
+  FeatureMatches matches(rows.size(), 2);
+  for (size_t r = 0; r < rows.size(); ++r) {
+    matches(r, 0) = rows[r].first;
+    matches(r, 1) = rows[r].second;
+  }
+  return matches;
+}
+
 PairMatcher::WrongMatchCounts PairMatcher::Match(uint32_t i, uint32_t j, uint64_t pair_index,
                                                  const std::function<int(size_t)>& num_wrong_for,
                                                  SimulatedPair* pair) {
@@ -176,18 +198,31 @@ PairMatcher::WrongMatchCounts PairMatcher::Match(uint32_t i, uint32_t j, uint64_
   pair->image_index2 = j;
   std::vector<uint32_t> only_in_i;
   std::vector<std::pair<uint32_t, uint32_t>> verified = TrueMatches(i, j, rng, &only_in_i);
-  std::vector<std::pair<uint32_t, uint32_t>> rejected;
   for (const auto& match : verified) {
     Use(i, match.first);
     Use(j, match.second);
   }
   pair->num_true = static_cast<uint32_t>(verified.size());
+  AddWrongMatches(i, j, only_in_i, num_wrong_for(verified.size()), rng, &verified, pair, &counts);
+  std::vector<std::pair<uint32_t, uint32_t>> rejected = RejectedMatches(i, j, verified.size(), rng);
 
-  // Wrong matches that pass the epipolar check: a keypoint of i whose true
-  // partner is missing in j is matched with a look-alike near its epipolar
-  // line. They exist only where true matches make the pair plausible.
-  const auto& keypoints_i = survey_.images[i].keypoints;
-  const int num_wrong = num_wrong_for(verified.size());
+  // Geometric verification fails on too few inliers: then nothing is verified.
+  if (static_cast<int>(verified.size()) < options_.min_num_inliers) {
+    rejected.insert(rejected.end(), verified.begin(), verified.end());
+    verified.clear();
+  }
+  pair->verified = ToMatrix(verified);
+  pair->rejected = ToMatrix(rejected);
+  return counts;
+}
+
+// Wrong matches that pass the epipolar check: a keypoint of i whose true
+// partner is missing in j is matched with a look-alike near its epipolar
+// line. They exist only where true matches make the pair plausible.
+void PairMatcher::AddWrongMatches(uint32_t i, uint32_t j, const std::vector<uint32_t>& only_in_i,
+                                  int num_wrong, std::mt19937_64& rng,
+                                  std::vector<std::pair<uint32_t, uint32_t>>* verified,
+                                  SimulatedPair* pair, WrongMatchCounts* counts) {
   // A few tries per wrong match: a source may have no room on its line.
   for (int attempt = 0; attempt < 3 * num_wrong && static_cast<int>(pair->num_wrong) < num_wrong;
        ++attempt) {
@@ -197,33 +232,43 @@ PairMatcher::WrongMatchCounts PairMatcher::Match(uint32_t i, uint32_t j, uint64_
     if (!PickUnused(i, from_clutter ? clutter_[i] : only_in_i, rng, &k)) continue;
     Eigen::Vector2d position;
     if (!PlaceWrongMatch(i, k, j, repeated, rng, &position)) continue;
-    const SimKeypoint& source = keypoints_i[k];
-    // Orientation: the source's image direction carried through the world.
-    const Eigen::Vector3d world_dir = survey_.images[i].pose.R.transpose() *
-                                      Eigen::Vector3d(std::cos(source.orientation),
-                                                      std::sin(source.orientation), 0.0);
-    const Eigen::Vector3d dir_j = survey_.images[j].pose.R * world_dir;
-    SimKeypoint look_alike;
-    look_alike.prototype_key = source.prototype_key;
-    look_alike.x = static_cast<float>(position.x());
-    look_alike.y = static_cast<float>(position.y());
-    look_alike.scale = static_cast<float>(source.scale * std::exp(Normal(rng, 0.15)));
-    look_alike.orientation = static_cast<float>(std::atan2(dir_j.y(), dir_j.x()) + Normal(rng, 0.1));
-    look_alike.kind = KeypointKind::kWrongMatch;
     std::vector<SimKeypoint>& keypoints_j = survey_.images[j].keypoints;
-    keypoints_j.push_back(look_alike);
+    keypoints_j.push_back(LookAlike(i, k, j, position, rng));
     used_[j].push_back(stamp_);
     Use(i, k);
-    verified.emplace_back(k, static_cast<uint32_t>(keypoints_j.size() - 1));
+    verified->emplace_back(k, static_cast<uint32_t>(keypoints_j.size() - 1));
     ++pair->num_wrong;
-    ++counts.new_outliers;  // the look-alike
-    if (Label(i, k)) ++(from_clutter ? counts.new_outliers : counts.new_inliers);
+    ++counts->new_outliers;  // the look-alike
+    if (Label(i, k)) ++(from_clutter ? counts->new_outliers : counts->new_inliers);
   }
+}
 
-  // Putative matches that fail verification: random keypoint pairs far from
-  // the epipolar line.
+SimKeypoint PairMatcher::LookAlike(uint32_t i, uint32_t k, uint32_t j,
+                                   const Eigen::Vector2d& position, std::mt19937_64& rng) const {
+  const SimKeypoint& source = survey_.images[i].keypoints[k];
+  // Orientation: the source's image direction carried through the world.
+  const Eigen::Vector3d world_dir = survey_.images[i].pose.R.transpose() *
+                                    Eigen::Vector3d(std::cos(source.orientation),
+                                                    std::sin(source.orientation), 0.0);
+  const Eigen::Vector3d dir_j = survey_.images[j].pose.R * world_dir;
+  SimKeypoint look_alike;
+  look_alike.prototype_key = source.prototype_key;
+  look_alike.x = static_cast<float>(position.x());
+  look_alike.y = static_cast<float>(position.y());
+  look_alike.scale = static_cast<float>(source.scale * std::exp(Normal(rng, 0.15)));
+  look_alike.orientation = static_cast<float>(std::atan2(dir_j.y(), dir_j.x()) + Normal(rng, 0.1));
+  look_alike.kind = KeypointKind::kWrongMatch;
+  return look_alike;
+}
+
+// Putative matches that fail verification: random keypoint pairs far from
+// the epipolar line, rejected_ratio of all putative ones.
+std::vector<std::pair<uint32_t, uint32_t>> PairMatcher::RejectedMatches(uint32_t i, uint32_t j,
+                                                                        size_t num_verified,
+                                                                        std::mt19937_64& rng) {
+  std::vector<std::pair<uint32_t, uint32_t>> rejected;
   const double q = options_.rejected_ratio;
-  const int num_rejected = StochasticRound(rng, verified.size() * q / (1.0 - q));
+  const int num_rejected = StochasticRound(rng, num_verified * q / (1.0 - q));
   const uint32_t num_i = static_cast<uint32_t>(survey_.images[i].keypoints.size());
   const uint32_t num_j = static_cast<uint32_t>(survey_.images[j].keypoints.size());
   for (int n = 0; n < num_rejected && num_i > 0 && num_j > 0; ++n) {
@@ -243,24 +288,7 @@ PairMatcher::WrongMatchCounts PairMatcher::Match(uint32_t i, uint32_t j, uint64_
       break;
     }
   }
-
-  // Geometric verification fails on too few inliers: then nothing is verified.
-  if (static_cast<int>(verified.size()) < options_.min_num_inliers) {
-    rejected.insert(rejected.end(), verified.begin(), verified.end());
-    verified.clear();
-  }
-  // Unsorted: ShuffleKeypoints renumbers and sorts them.
-  const auto to_matrix = [](const std::vector<std::pair<uint32_t, uint32_t>>& rows) {
-    FeatureMatches matches(rows.size(), 2);
-    for (size_t r = 0; r < rows.size(); ++r) {
-      matches(r, 0) = rows[r].first;
-      matches(r, 1) = rows[r].second;
-    }
-    return matches;
-  };
-  pair->verified = to_matrix(verified);
-  pair->rejected = to_matrix(rejected);
-  return counts;
+  return rejected;
 }
 
 }  // namespace

@@ -85,6 +85,99 @@ void ShuffleKeypoints(SimulatedSurvey* survey) {
   }
 }
 
+void GenerateTerrain(const std::vector<PlannedImage>& plan, const Progress& progress,
+                     SimulatedSurvey* survey) {
+  const SimulationOptions& options = survey->options;
+  std::mt19937_64 terrain_rng = MakeRng(options.seed, RngStream::kTerrain);
+  survey->terrain = Terrain::Generate(options.terrain, SurveyExtent(plan, options), terrain_rng);
+  const Eigen::Vector2d size = survey->terrain.extent().sizes();
+  char line[200];
+  std::snprintf(line, sizeof(line), "terrain %.0f x %.0f m, heights %.1f .. %.1f m, %zu buildings",
+                size.x(), size.y(), survey->terrain.MinHeight(), survey->terrain.MaxHeight(),
+                survey->terrain.buildings().size());
+  progress.Print(line);
+}
+
+// Flies the plan over the terrain: true poses, then the GPS the drone logs
+// (correlated error plus outliers) along them.
+void FlyImages(const std::vector<PlannedImage>& plan, const Progress& progress,
+               SimulatedSurvey* survey) {
+  const SimulationOptions& options = survey->options;
+  std::mt19937_64 flight_rng = MakeRng(options.seed, RngStream::kFlight);
+  const std::vector<CameraPose> poses =
+      FlyPlan(plan, options.flight,
+              survey->terrain.MeanGroundHeight() + options.flight.altitude_agl_m, flight_rng);
+  std::vector<Eigen::Vector3d> centers;
+  std::vector<double> times;
+  std::vector<int> flights;
+  for (size_t i = 0; i < plan.size(); ++i) {
+    centers.push_back(poses[i].Center());
+    times.push_back(plan[i].time_s);
+    flights.push_back(plan[i].flight);
+  }
+  std::mt19937_64 gps_rng = MakeRng(options.seed, RngStream::kGps);
+  const std::vector<Eigen::Vector3d> gps = SimulateGps(centers, times, flights, options.gps, gps_rng);
+  std::mt19937_64 outlier_rng = MakeRng(options.seed, RngStream::kGpsOutliers);
+  const std::vector<GpsOutlierOffset> outliers =
+      SimulateGpsOutliers(plan.size(), options.gps, outlier_rng);
+  survey->images.resize(plan.size());
+  for (size_t i = 0; i < plan.size(); ++i) {
+    SimulatedImage& image = survey->images[i];
+    image.image_id = static_cast<uint32_t>(i + 1);
+    char name[32];
+    std::snprintf(name, sizeof(name), "IMG_%05zu.JPG", i + 1);
+    image.name = name;
+    image.plan = plan[i];
+    image.pose = poses[i];
+    image.gps_outlier = outliers[i];
+    image.gps_enu = gps[i] + outliers[i].offset;
+  }
+  progress.Print(std::to_string(plan.size()) + " images in " +
+                 std::to_string(plan.back().strip + 1) + " strips, " +
+                 std::to_string(plan.back().flight + 1) + " flight(s)");
+}
+
+void SampleSurfacePoints(const Progress& progress, SimulatedSurvey* survey) {
+  const SimulationOptions& options = survey->options;
+  const double density = options.terrain.point_density_per_m2 > 0
+                             ? options.terrain.point_density_per_m2
+                             : AutoPointDensity(options);
+  std::mt19937_64 points_rng = MakeRng(options.seed, RngStream::kPoints);
+  survey->points = survey->terrain.SamplePoints(density, points_rng);
+  progress.Print(std::to_string(survey->points.size()) + " surface points (" +
+                 std::to_string(density).substr(0, 5) + " per m2)");
+}
+
+// Adds the counts of points, keypoints and matches to the labelling's.
+void CountSurvey(SimulatedSurvey* survey) {
+  const SimulatedSurvey& s = *survey;
+  SurveyStats& stats = survey->stats;
+  stats.num_points = s.points.size();
+  for (const SimulatedImage& image : s.images) stats.num_keypoints += image.keypoints.size();
+  stats.num_pairs = s.pairs.size();
+  for (const SimulatedPair& pair : s.pairs) {
+    stats.num_rejected += pair.rejected.rows();
+    if (pair.verified.rows() == 0) continue;
+    ++stats.num_verified_pairs;
+    stats.num_verified_true += pair.num_true;
+    stats.num_verified_wrong += pair.num_wrong;
+  }
+}
+
+void PrintStats(const SurveyStats& stats, const Progress& progress) {
+  char line[300];
+  std::snprintf(line, sizeof(line),
+                "%zu keypoints, %zu/%zu pairs verified, %zu true + %zu wrong verified matches "
+                "(%.1f %% wrong), %zu labelled observations (%.1f %% outliers)",
+                stats.num_keypoints, stats.num_verified_pairs, stats.num_pairs,
+                stats.num_verified_true, stats.num_verified_wrong,
+                100.0 * stats.num_verified_wrong /
+                    std::max<size_t>(1, stats.num_verified_true + stats.num_verified_wrong),
+                stats.num_labelled,
+                100.0 * stats.num_labelled_outliers / std::max<size_t>(1, stats.num_labelled));
+  progress.Print(line);
+}
+
 }  // namespace
 
 bool SimulatedSurvey::Project(size_t image_index, const Eigen::Vector3d& X,
@@ -107,61 +200,11 @@ SimulatedSurvey SimulateSurvey(const SimulationOptions& options) {
   survey.geometry = ComputeFlightGeometry(options);
 
   const std::vector<PlannedImage> plan = PlanFlight(options);
-  std::mt19937_64 terrain_rng = MakeRng(options.seed, RngStream::kTerrain);
-  survey.terrain = Terrain::Generate(options.terrain, SurveyExtent(plan, options), terrain_rng);
-  {
-    const Eigen::Vector2d size = survey.terrain.extent().sizes();
-    char line[200];
-    std::snprintf(line, sizeof(line),
-                  "terrain %.0f x %.0f m, heights %.1f .. %.1f m, %zu buildings", size.x(),
-                  size.y(), survey.terrain.MinHeight(), survey.terrain.MaxHeight(),
-                  survey.terrain.buildings().size());
-    progress.Print(line);
-  }
-
+  GenerateTerrain(plan, progress, &survey);
   std::mt19937_64 camera_rng = MakeRng(options.seed, RngStream::kCamera);
   MakeCameras(options.camera, camera_rng, &survey.camera, &survey.prior_camera);
-
-  std::mt19937_64 flight_rng = MakeRng(options.seed, RngStream::kFlight);
-  const std::vector<CameraPose> poses =
-      FlyPlan(plan, options.flight,
-              survey.terrain.MeanGroundHeight() + options.flight.altitude_agl_m, flight_rng);
-  std::vector<Eigen::Vector3d> centers;
-  std::vector<double> times;
-  std::vector<int> flights;
-  for (size_t i = 0; i < plan.size(); ++i) {
-    centers.push_back(poses[i].Center());
-    times.push_back(plan[i].time_s);
-    flights.push_back(plan[i].flight);
-  }
-  std::mt19937_64 gps_rng = MakeRng(options.seed, RngStream::kGps);
-  const std::vector<Eigen::Vector3d> gps = SimulateGps(centers, times, flights, options.gps, gps_rng);
-  std::mt19937_64 outlier_rng = MakeRng(options.seed, RngStream::kGpsOutliers);
-  const std::vector<GpsOutlierOffset> outliers =
-      SimulateGpsOutliers(plan.size(), options.gps, outlier_rng);
-  survey.images.resize(plan.size());
-  for (size_t i = 0; i < plan.size(); ++i) {
-    SimulatedImage& image = survey.images[i];
-    image.image_id = static_cast<uint32_t>(i + 1);
-    char name[32];
-    std::snprintf(name, sizeof(name), "IMG_%05zu.JPG", i + 1);
-    image.name = name;
-    image.plan = plan[i];
-    image.pose = poses[i];
-    image.gps_outlier = outliers[i];
-    image.gps_enu = gps[i] + outliers[i].offset;
-  }
-  progress.Print(std::to_string(plan.size()) + " images in " +
-                 std::to_string(plan.back().strip + 1) + " strips, " +
-                 std::to_string(plan.back().flight + 1) + " flight(s)");
-
-  const double density = options.terrain.point_density_per_m2 > 0
-                             ? options.terrain.point_density_per_m2
-                             : AutoPointDensity(options);
-  std::mt19937_64 points_rng = MakeRng(options.seed, RngStream::kPoints);
-  survey.points = survey.terrain.SamplePoints(density, points_rng);
-  progress.Print(std::to_string(survey.points.size()) + " surface points (" +
-                 std::to_string(density).substr(0, 5) + " per m2)");
+  FlyImages(plan, progress, &survey);
+  SampleSurfacePoints(progress, &survey);
 
   DetectKeypoints(&survey);
   progress.Print("keypoints detected");
@@ -170,31 +213,9 @@ SimulatedSurvey SimulateSurvey(const SimulationOptions& options) {
   ShuffleKeypoints(&survey);
   LabelKeypoints(&survey);
 
-  SurveyStats& stats = survey.stats;
-  stats.num_points = survey.points.size();
-  for (const SimulatedImage& image : survey.images) stats.num_keypoints += image.keypoints.size();
-  stats.num_pairs = survey.pairs.size();
-  for (const SimulatedPair& pair : survey.pairs) {
-    stats.num_rejected += pair.rejected.rows();
-    if (pair.verified.rows() == 0) continue;
-    ++stats.num_verified_pairs;
-    stats.num_verified_true += pair.num_true;
-    stats.num_verified_wrong += pair.num_wrong;
-  }
-  stats.seconds = progress.Seconds();
-  {
-    char line[300];
-    std::snprintf(line, sizeof(line),
-                  "%zu keypoints, %zu/%zu pairs verified, %zu true + %zu wrong verified matches "
-                  "(%.1f %% wrong), %zu labelled observations (%.1f %% outliers)",
-                  stats.num_keypoints, stats.num_verified_pairs, stats.num_pairs,
-                  stats.num_verified_true, stats.num_verified_wrong,
-                  100.0 * stats.num_verified_wrong /
-                      std::max<size_t>(1, stats.num_verified_true + stats.num_verified_wrong),
-                  stats.num_labelled,
-                  100.0 * stats.num_labelled_outliers / std::max<size_t>(1, stats.num_labelled));
-    progress.Print(line);
-  }
+  CountSurvey(&survey);
+  survey.stats.seconds = progress.Seconds();
+  PrintStats(survey.stats, progress);
   return survey;
 }
 

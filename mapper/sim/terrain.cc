@@ -49,8 +49,20 @@ Terrain Terrain::Generate(const TerrainOptions& options, const Eigen::AlignedBox
   terrain.nx_ = static_cast<int>(std::ceil(extent.sizes().x() / res)) + 1;
   terrain.ny_ = static_cast<int>(std::ceil(extent.sizes().y() / res)) + 1;
   terrain.heights_.assign(static_cast<size_t>(terrain.nx_) * terrain.ny_, 0.0f);
+  terrain.AddRelief(rng);
+  if (options.hill_height_m > 0 && options.hill_width_m > 0) terrain.AddHills(rng);
+  terrain.ComputeHeightRange();
+  terrain.PlaceBuildings(rng);
+  terrain.BuildCoarseGrid();
+  return terrain;
+}
 
-  // Relief: two plane waves of 40-120 m wavelength.
+Eigen::Vector2d Terrain::NodePosition(int x, int y) const {
+  return extent_.min() + Eigen::Vector2d(x * options_.resolution_m, y * options_.resolution_m);
+}
+
+// Relief: two plane waves of 40-120 m wavelength.
+void Terrain::AddRelief(std::mt19937_64& rng) {
   struct Wave {
     Eigen::Vector2d k;
     double phase, amplitude;
@@ -60,60 +72,66 @@ Terrain Terrain::Generate(const TerrainOptions& options, const Eigen::AlignedBox
     const double azimuth = Uniform(rng, 0.0, 2 * kPi);
     const double wavelength = Uniform(rng, 40.0, 120.0);
     waves.push_back({Eigen::Vector2d(std::cos(azimuth), std::sin(azimuth)) * 2 * kPi / wavelength,
-                     Uniform(rng, 0.0, 2 * kPi), options.roughness_m / std::sqrt(2.0)});
+                     Uniform(rng, 0.0, 2 * kPi), options_.roughness_m / std::sqrt(2.0)});
   }
-  for (int y = 0; y < terrain.ny_; ++y) {
-    for (int x = 0; x < terrain.nx_; ++x) {
-      const Eigen::Vector2d p = extent.min() + Eigen::Vector2d(x * res, y * res);
+  for (int y = 0; y < ny_; ++y) {
+    for (int x = 0; x < nx_; ++x) {
+      const Eigen::Vector2d p = NodePosition(x, y);
       double h = 0.0;
       for (const Wave& wave : waves) h += wave.amplitude * std::sin(wave.k.dot(p) + wave.phase);
-      terrain.heights_[static_cast<size_t>(y) * terrain.nx_ + x] = static_cast<float>(h);
+      heights_[static_cast<size_t>(y) * nx_ + x] = static_cast<float>(h);
     }
   }
+}
 
-  // Hills: Gaussian bumps, one per (2 * width)^2 on average, evaluated within 3 sigma.
-  if (options.hill_height_m > 0 && options.hill_width_m > 0) {
-    const Eigen::AlignedBox2d hill_area(extent.min().array() - 2 * options.hill_width_m,
-                                        extent.max().array() + 2 * options.hill_width_m);
-    const double cell = 2 * options.hill_width_m;
-    const int num_hills = std::max(
-        1, StochasticRound(rng, hill_area.volume() / (cell * cell)));
-    for (int k = 0; k < num_hills; ++k) {
-      const Eigen::Vector2d c(Uniform(rng, hill_area.min().x(), hill_area.max().x()),
-                              Uniform(rng, hill_area.min().y(), hill_area.max().y()));
-      const double sigma = options.hill_width_m * Uniform(rng, 0.6, 1.4);
-      const double amplitude = Normal(rng, options.hill_height_m);
-      const int x0 = std::max(0, static_cast<int>((c.x() - 3 * sigma - extent.min().x()) / res));
-      const int x1 = std::min(terrain.nx_ - 1,
-                              static_cast<int>((c.x() + 3 * sigma - extent.min().x()) / res));
-      const int y0 = std::max(0, static_cast<int>((c.y() - 3 * sigma - extent.min().y()) / res));
-      const int y1 = std::min(terrain.ny_ - 1,
-                              static_cast<int>((c.y() + 3 * sigma - extent.min().y()) / res));
-      const double inv = -0.5 / (sigma * sigma);
-      for (int y = y0; y <= y1; ++y) {
-        for (int x = x0; x <= x1; ++x) {
-          const Eigen::Vector2d p = extent.min() + Eigen::Vector2d(x * res, y * res);
-          terrain.heights_[static_cast<size_t>(y) * terrain.nx_ + x] +=
-              static_cast<float>(amplitude * std::exp(inv * (p - c).squaredNorm()));
-        }
+// Hills: Gaussian bumps, one per (2 * width)^2 on average, evaluated within 3 sigma.
+void Terrain::AddHills(std::mt19937_64& rng) {
+  const double width = options_.hill_width_m, res = options_.resolution_m;
+  const Eigen::AlignedBox2d hill_area(extent_.min().array() - 2 * width,
+                                      extent_.max().array() + 2 * width);
+  const double cell = 2 * width;
+  const int num_hills = std::max(1, StochasticRound(rng, hill_area.volume() / (cell * cell)));
+  for (int k = 0; k < num_hills; ++k) {
+    const Eigen::Vector2d c(Uniform(rng, hill_area.min().x(), hill_area.max().x()),
+                            Uniform(rng, hill_area.min().y(), hill_area.max().y()));
+    const double sigma = width * Uniform(rng, 0.6, 1.4);
+    const double amplitude = Normal(rng, options_.hill_height_m);
+    const int x0 = std::max(0, static_cast<int>((c.x() - 3 * sigma - extent_.min().x()) / res));
+    const int x1 =
+        std::min(nx_ - 1, static_cast<int>((c.x() + 3 * sigma - extent_.min().x()) / res));
+    const int y0 = std::max(0, static_cast<int>((c.y() - 3 * sigma - extent_.min().y()) / res));
+    const int y1 =
+        std::min(ny_ - 1, static_cast<int>((c.y() + 3 * sigma - extent_.min().y()) / res));
+    const double inv = -0.5 / (sigma * sigma);
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        heights_[static_cast<size_t>(y) * nx_ + x] +=
+            static_cast<float>(amplitude * std::exp(inv * (NodePosition(x, y) - c).squaredNorm()));
       }
     }
   }
-  double sum = 0.0;
-  terrain.min_height_ = 1e30;
-  terrain.max_height_ = -1e30;
-  for (float h : terrain.heights_) {
-    sum += h;
-    terrain.min_height_ = std::min(terrain.min_height_, static_cast<double>(h));
-    terrain.max_height_ = std::max(terrain.max_height_, static_cast<double>(h));
-  }
-  terrain.mean_height_ = sum / terrain.heights_.size();
+}
 
-  // Buildings: non-overlapping boxes standing on the lowest ground under them.
+void Terrain::ComputeHeightRange() {
+  double sum = 0.0;
+  min_height_ = 1e30;
+  max_height_ = -1e30;
+  for (float h : heights_) {
+    sum += h;
+    min_height_ = std::min(min_height_, static_cast<double>(h));
+    max_height_ = std::max(max_height_, static_cast<double>(h));
+  }
+  mean_height_ = sum / heights_.size();
+}
+
+// Buildings: non-overlapping boxes standing on the lowest ground under them.
+void Terrain::PlaceBuildings(std::mt19937_64& rng) {
+  const TerrainOptions& options = options_;
+  const Eigen::AlignedBox2d& extent = extent_;
   const int num_buildings =
       StochasticRound(rng, options.building_density_per_ha * extent.volume() / 1e4);
-  for (int attempt = 0; attempt < 4 * num_buildings &&
-                        static_cast<int>(terrain.buildings_.size()) < num_buildings;
+  for (int attempt = 0;
+       attempt < 4 * num_buildings && static_cast<int>(buildings_.size()) < num_buildings;
        ++attempt) {
     Building b;
     b.half_size = 0.5 * Eigen::Vector2d(
@@ -125,29 +143,36 @@ Terrain Terrain::Generate(const TerrainOptions& options, const Eigen::AlignedBox
     b.yaw = Uniform(rng, 0.0, kPi);
     const double height =
         Uniform(rng, options.building_min_height_m, options.building_max_height_m);
-    bool overlaps = false;
-    for (const Building& other : terrain.buildings_) {
-      if ((other.center - b.center).norm() < margin + other.half_size.norm() + 3.0) {
-        overlaps = true;
-        break;
-      }
-    }
-    if (overlaps) continue;
-    double base = terrain.GroundHeight(b.center.x(), b.center.y());
-    for (int sx = -1; sx <= 1; sx += 2) {
-      for (int sy = -1; sy <= 1; sy += 2) {
-        const Eigen::Vector2d corner =
-            b.ToWorld(Eigen::Vector2d(sx * b.half_size.x(), sy * b.half_size.y()));
-        base = std::min(base, terrain.GroundHeight(corner.x(), corner.y()));
-      }
-    }
-    b.base_z = base;
-    b.top_z = base + height;
-    terrain.max_height_ = std::max(terrain.max_height_, b.top_z);
-    terrain.buildings_.push_back(b);
+    if (IsTooCloseToBuildings(b)) continue;
+    b.base_z = LowestGroundUnder(b);
+    b.top_z = b.base_z + height;
+    max_height_ = std::max(max_height_, b.top_z);
+    buildings_.push_back(b);
   }
-  terrain.BuildCoarseGrid();
-  return terrain;
+}
+
+// 3 m apart at least, measured between the buildings' circumcircles.
+bool Terrain::IsTooCloseToBuildings(const Building& building) const {
+  const double margin = building.half_size.norm();
+  for (const Building& other : buildings_) {
+    if ((other.center - building.center).norm() < margin + other.half_size.norm() + 3.0) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// Lowest of the ground under the centre and the four corners.
+double Terrain::LowestGroundUnder(const Building& building) const {
+  double base = GroundHeight(building.center.x(), building.center.y());
+  for (int sx = -1; sx <= 1; sx += 2) {
+    for (int sy = -1; sy <= 1; sy += 2) {
+      const Eigen::Vector2d corner = building.ToWorld(
+          Eigen::Vector2d(sx * building.half_size.x(), sy * building.half_size.y()));
+      base = std::min(base, GroundHeight(corner.x(), corner.y()));
+    }
+  }
+  return base;
 }
 
 void Terrain::BuildCoarseGrid() {
@@ -277,7 +302,18 @@ std::vector<SurfacePoint> Terrain::SamplePoints(double density_per_m2,
                                                 std::mt19937_64& rng) const {
   std::vector<SurfacePoint> points;
   points.reserve(static_cast<size_t>(density_per_m2 * extent_.volume() * 1.1));
-  // Ground: fields and grass, greens and browns.
+  SampleGroundPoints(density_per_m2, rng, &points);
+  // Buildings: roof points (grey or red tiles) and wall points (light plaster).
+  for (const Building& b : buildings_) {
+    SampleRoofPoints(b, density_per_m2, rng, &points);
+    for (int side = 0; side < 4; ++side) SampleWallPoints(b, side, density_per_m2, rng, &points);
+  }
+  return points;
+}
+
+// Ground: fields and grass, greens and browns.
+void Terrain::SampleGroundPoints(double density_per_m2, std::mt19937_64& rng,
+                                 std::vector<SurfacePoint>* points) const {
   const int num_ground = StochasticRound(rng, density_per_m2 * extent_.volume());
   for (int k = 0; k < num_ground; ++k) {
     const Eigen::Vector2d xy(Uniform(rng, extent_.min().x(), extent_.max().x()),
@@ -300,58 +336,60 @@ std::vector<SurfacePoint> Terrain::SamplePoints(double density_per_m2,
     } else {
       SetColor(&point, 150, 125, 90, rng);
     }
-    points.push_back(point);
+    points->push_back(point);
   }
-  // Buildings: roof points (grey or red tiles) and wall points (light plaster).
-  for (const Building& b : buildings_) {
-    const bool red_roof = Bernoulli(rng, 0.5);
-    const int num_roof = StochasticRound(rng, density_per_m2 * 4 * b.half_size.prod());
-    for (int k = 0; k < num_roof; ++k) {
-      SurfacePoint point;
-      const Eigen::Vector2d local(Uniform(rng, -b.half_size.x(), b.half_size.x()),
-                                  Uniform(rng, -b.half_size.y(), b.half_size.y()));
-      point.xyz << b.ToWorld(local), b.top_z;
-      point.scale_m = SampleBlobScale(rng);
-      point.orientation = static_cast<float>(Uniform(rng, 0.0, 2 * kPi));
-      point.kind = SurfaceKind::kRoof;
-      if (red_roof) {
-        SetColor(&point, 165, 70, 50, rng);
-      } else {
-        SetColor(&point, 120, 120, 125, rng);
-      }
-      points.push_back(point);
+}
+
+void Terrain::SampleRoofPoints(const Building& b, double density_per_m2, std::mt19937_64& rng,
+                               std::vector<SurfacePoint>* points) const {
+  const bool red_roof = Bernoulli(rng, 0.5);
+  const int num_roof = StochasticRound(rng, density_per_m2 * 4 * b.half_size.prod());
+  for (int k = 0; k < num_roof; ++k) {
+    SurfacePoint point;
+    const Eigen::Vector2d local(Uniform(rng, -b.half_size.x(), b.half_size.x()),
+                                Uniform(rng, -b.half_size.y(), b.half_size.y()));
+    point.xyz << b.ToWorld(local), b.top_z;
+    point.scale_m = SampleBlobScale(rng);
+    point.orientation = static_cast<float>(Uniform(rng, 0.0, 2 * kPi));
+    point.kind = SurfaceKind::kRoof;
+    if (red_roof) {
+      SetColor(&point, 165, 70, 50, rng);
+    } else {
+      SetColor(&point, 120, 120, 125, rng);
     }
-    for (int side = 0; side < 4; ++side) {
-      // Wall `side` lies at local x = +-hx (side 0, 1) or y = +-hy (side 2, 3).
-      const int axis = side / 2;
-      const double sign = side % 2 == 0 ? 1.0 : -1.0;
-      const double half_length = b.half_size[1 - axis];
-      const double area = 2 * half_length * (b.top_z - b.base_z);
-      Eigen::Vector2d local_normal = Eigen::Vector2d::Zero();
-      local_normal[axis] = sign;
-      const Eigen::Vector2d normal_xy = b.ToWorld(local_normal) - b.center;
-      const int num_wall = StochasticRound(rng, density_per_m2 * area);
-      for (int k = 0; k < num_wall; ++k) {
-        Eigen::Vector2d local;
-        local[axis] = sign * b.half_size[axis];
-        local[1 - axis] = Uniform(rng, -half_length, half_length);
-        const double z = Uniform(rng, b.base_z, b.top_z);
-        const float scale = SampleBlobScale(rng);
-        const float orientation = static_cast<float>(Uniform(rng, 0.0, 2 * kPi));
-        const Eigen::Vector2d xy = b.ToWorld(local);
-        if (z < GroundHeight(xy.x(), xy.y())) continue;  // below the sloping ground
-        SurfacePoint point;
-        point.xyz << xy, z;
-        point.normal = Eigen::Vector3f(normal_xy.x(), normal_xy.y(), 0.0f);
-        point.scale_m = scale;
-        point.orientation = orientation;
-        point.kind = SurfaceKind::kWall;
-        SetColor(&point, 200, 190, 170, rng);
-        points.push_back(point);
-      }
-    }
+    points->push_back(point);
   }
-  return points;
+}
+
+// Wall `side` lies at local x = +-hx (side 0, 1) or y = +-hy (side 2, 3).
+void Terrain::SampleWallPoints(const Building& b, int side, double density_per_m2,
+                               std::mt19937_64& rng, std::vector<SurfacePoint>* points) const {
+  const int axis = side / 2;
+  const double sign = side % 2 == 0 ? 1.0 : -1.0;
+  const double half_length = b.half_size[1 - axis];
+  const double area = 2 * half_length * (b.top_z - b.base_z);
+  Eigen::Vector2d local_normal = Eigen::Vector2d::Zero();
+  local_normal[axis] = sign;
+  const Eigen::Vector2d normal_xy = b.ToWorld(local_normal) - b.center;
+  const int num_wall = StochasticRound(rng, density_per_m2 * area);
+  for (int k = 0; k < num_wall; ++k) {
+    Eigen::Vector2d local;
+    local[axis] = sign * b.half_size[axis];
+    local[1 - axis] = Uniform(rng, -half_length, half_length);
+    const double z = Uniform(rng, b.base_z, b.top_z);
+    const float scale = SampleBlobScale(rng);
+    const float orientation = static_cast<float>(Uniform(rng, 0.0, 2 * kPi));
+    const Eigen::Vector2d xy = b.ToWorld(local);
+    if (z < GroundHeight(xy.x(), xy.y())) continue;  // below the sloping ground
+    SurfacePoint point;
+    point.xyz << xy, z;
+    point.normal = Eigen::Vector3f(normal_xy.x(), normal_xy.y(), 0.0f);
+    point.scale_m = scale;
+    point.orientation = orientation;
+    point.kind = SurfaceKind::kWall;
+    SetColor(&point, 200, 190, 170, rng);
+    points->push_back(point);
+  }
 }
 
 PointGrid::PointGrid(const std::vector<SurfacePoint>& points, const Eigen::AlignedBox2d& extent,

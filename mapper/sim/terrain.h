@@ -70,7 +70,22 @@ class Terrain {
     uint32_t num_buildings = 0;
   };
   const CoarseCell* CoarseCellAt(double east, double north) const;
+  // The steps of Generate, in the order they draw from its generator.
+  void AddRelief(std::mt19937_64& rng);
+  void AddHills(std::mt19937_64& rng);
+  void ComputeHeightRange();
+  void PlaceBuildings(std::mt19937_64& rng);
   void BuildCoarseGrid();
+  Eigen::Vector2d NodePosition(int x, int y) const;  // of height grid node (x, y)
+  bool IsTooCloseToBuildings(const Building& building) const;
+  double LowestGroundUnder(const Building& building) const;
+  // The steps of SamplePoints, appending to `points`.
+  void SampleGroundPoints(double density_per_m2, std::mt19937_64& rng,
+                          std::vector<SurfacePoint>* points) const;
+  void SampleRoofPoints(const Building& b, double density_per_m2, std::mt19937_64& rng,
+                        std::vector<SurfacePoint>* points) const;
+  void SampleWallPoints(const Building& b, int side, double density_per_m2, std::mt19937_64& rng,
+                        std::vector<SurfacePoint>* points) const;
 
   TerrainOptions options_;
   Eigen::AlignedBox2d extent_;
