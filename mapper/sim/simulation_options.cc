@@ -11,11 +11,7 @@ void Check(bool ok, const std::string& name, const std::string& requirement) {
   if (!ok) throw Error("simulate: option " + name + " must be " + requirement);
 }
 
-}  // namespace
-
-void SimulationOptions::Validate() const {
-  Check(num_images >= 2, "--num_images", ">= 2");
-  Check(num_threads >= 1, "--num_threads", ">= 1");
+void ValidateTerrain(const TerrainOptions& terrain) {
   Check(terrain.hill_height_m >= 0, "--Terrain.hill_height_m", ">= 0");
   Check(terrain.hill_width_m > 0, "--Terrain.hill_width_m", "> 0");
   Check(terrain.roughness_m >= 0, "--Terrain.roughness_m", ">= 0");
@@ -27,6 +23,9 @@ void SimulationOptions::Validate() const {
         "--Terrain.building_min_height_m/max_height_m", "0 < min <= max");
   Check(terrain.point_density_per_m2 >= 0, "--Terrain.point_density_per_m2", ">= 0");
   Check(terrain.resolution_m > 0, "--Terrain.resolution_m", "> 0");
+}
+
+void ValidateFlight(const FlightOptions& flight) {
   Check(flight.altitude_agl_m >= 10, "--Flight.altitude_agl_m", ">= 10");
   Check(flight.forward_overlap >= 0 && flight.forward_overlap < 0.98, "--Flight.forward_overlap",
         "in [0, 0.98)");
@@ -41,12 +40,18 @@ void SimulationOptions::Validate() const {
   Check(flight.speed_m_s > 0, "--Flight.speed_m_s", "> 0");
   Check(flight.turn_time_s >= 0, "--Flight.turn_time_s", ">= 0");
   Check(flight.images_per_flight >= 0, "--Flight.images_per_flight", ">= 0 (0 = one flight)");
+}
+
+void ValidateCamera(const CameraOptions& camera) {
   Check(camera.width >= 100 && camera.height >= 100, "--Camera.width/height", ">= 100");
   Check(camera.focal_length_px > 0, "--Camera.focal_length_px", "> 0");
   Check(camera.radial_k > -0.2 && camera.radial_k < 0.2, "--Camera.radial_k", "in (-0.2, 0.2)");
   Check(camera.principal_point_std_px >= 0, "--Camera.principal_point_std_px", ">= 0");
   Check(camera.prior_focal_error >= 0 && camera.prior_focal_error < 0.5,
         "--Camera.prior_focal_error", "in [0, 0.5)");
+}
+
+void ValidateGps(const GpsOptions& gps) {
   Check(gps.bias_horizontal_m >= 0 && gps.bias_vertical_m >= 0 && gps.noise_horizontal_m >= 0 &&
             gps.noise_vertical_m >= 0 && gps.rtk_horizontal_m >= 0 && gps.rtk_vertical_m >= 0,
         "--Gps.* errors", ">= 0");
@@ -56,6 +61,9 @@ void SimulationOptions::Validate() const {
   Check(gps.correlation_time_s > 0, "--Gps.correlation_time_s", "> 0");
   Check(gps.origin_latitude_deg > -90 && gps.origin_latitude_deg < 90, "--Gps.origin_latitude_deg",
         "in (-90, 90)");
+}
+
+void ValidateFeatures(const FeatureOptions& features) {
   Check(features.num_keypoints >= 10, "--Features.num_keypoints", ">= 10");
   Check(features.clutter_fraction >= 0 && features.clutter_fraction < 1,
         "--Features.clutter_fraction", "in [0, 1)");
@@ -66,6 +74,9 @@ void SimulationOptions::Validate() const {
         "--Features.max_incidence_deg", "in (0, 90)");
   Check(features.descriptor_noise >= 0 && features.outlier_descriptor_noise >= 0,
         "--Features.*descriptor_noise", ">= 0");
+}
+
+void ValidateMatching(const MatchingOptions& matching) {
   Check(matching.max_num_neighbors >= 1, "--Matching.max_num_neighbors", ">= 1");
   Check(matching.max_distance_m > 0, "--Matching.max_distance_m", "> 0");
   Check(matching.match_recall > 0 && matching.match_recall <= 1, "--Matching.match_recall",
@@ -81,6 +92,9 @@ void SimulationOptions::Validate() const {
   Check(matching.max_epipolar_error_px > 0, "--Matching.max_epipolar_error_px", "> 0");
   Check(matching.min_outlier_error_px >= 0, "--Matching.min_outlier_error_px", ">= 0");
   Check(matching.min_num_inliers >= 1, "--Matching.min_num_inliers", ">= 1");
+}
+
+void ValidateRender(const RenderOptions& render, const CameraOptions& camera) {
   Check(render.jpeg_quality >= 1 && render.jpeg_quality <= 100, "--Render.jpeg_quality",
         "in [1, 100]");
   Check(render.blur_px >= 0 && render.exposure_std >= 0 && render.noise_std >= 0,
@@ -90,6 +104,20 @@ void SimulationOptions::Validate() const {
   Check(render.sensor_width_mm > 0, "--Render.sensor_width_mm", "> 0");
   Check(!render.images || static_cast<double>(camera.width) * camera.height <= 25e6,
         "--Camera.width x height", "at most 25 megapixels with --Render.images 1");
+}
+
+}  // namespace
+
+void SimulationOptions::Validate() const {
+  Check(num_images >= 2, "--num_images", ">= 2");
+  Check(num_threads >= 1, "--num_threads", ">= 1");
+  ValidateTerrain(terrain);
+  ValidateFlight(flight);
+  ValidateCamera(camera);
+  ValidateGps(gps);
+  ValidateFeatures(features);
+  ValidateMatching(matching);
+  ValidateRender(render, camera);
 }
 
 }  // namespace deepaat
