@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "colmap_ext/error.h"
+#include "colmap_ext/pose.h"
 #include "network/cpu_threads.h"
 #include "network/inference.h"
 #include "network/model.h"
@@ -27,10 +28,6 @@ namespace {
 constexpr double kMaxLogitDifference = 1e-4;
 constexpr double kMaxRotationDeg = 0.01;
 constexpr double kMaxCentreM = 0.001;
-
-double AngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  return std::acos(std::clamp(((a * b.transpose()).trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
-}
 
 std::vector<float> ToVector(const torch::Tensor& tensor) {
   const torch::Tensor values = tensor.contiguous();
@@ -71,7 +68,8 @@ void ExpectEquivalent(const std::string& path, const ClusterInput& input, const 
   const ClusterPrediction actual = native.Predict(input, num_threads);
   double max_rotation = 0, max_centre = 0;
   for (size_t m = 0; m < input.NumCameras(); ++m) {
-    max_rotation = std::max(max_rotation, AngleDeg(actual.rotations[m], expected.rotations[m]));
+    max_rotation =
+        std::max(max_rotation, RotationAngleDeg(actual.rotations[m], expected.rotations[m]));
     max_centre = std::max(max_centre, (actual.centers[m] - expected.centers[m]).norm());
   }
   std::printf("%s: %zu observations, max |logit diff| %.2e, %zu decisions flipped, rotation "

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "colmap_ext/error.h"
+#include "colmap_ext/pose.h"
 #include "network/rotation_representation.h"
 
 namespace deepaat {
@@ -35,10 +36,6 @@ Eigen::Vector4d CanonicalQuaternion(const Eigen::Matrix3d& rotation) {
   const Eigen::Quaterniond q(rotation);
   Eigen::Vector4d qvec(q.w(), q.x(), q.y(), q.z());
   return qvec[0] < 0 ? Eigen::Vector4d(-qvec) : qvec;
-}
-
-double AngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  return std::acos(std::clamp(((a.transpose() * b).trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
 }
 
 TEST(RotationRepresentation, SixDRoundTripsEveryRotation) {
@@ -123,12 +120,14 @@ TEST(RotationRepresentation, NetworkOutputOfEitherKind) {
   const Eigen::Vector4d q = CanonicalQuaternion(rotation);
   const float quaternion[4] = {static_cast<float>(-2 * q[0]), static_cast<float>(-2 * q[1]),
                                static_cast<float>(-2 * q[2]), static_cast<float>(-2 * q[3])};
-  EXPECT_LT(AngleDeg(RotationFromNetworkOutput(RotationOutput::kQuaternion, quaternion), rotation),
+  EXPECT_LT(RotationAngleDeg(RotationFromNetworkOutput(RotationOutput::kQuaternion, quaternion),
+                             rotation),
             1e-4);
   const SixD six = SixDFromRotation(rotation);
   float values[6];
   for (int k = 0; k < 6; ++k) values[k] = static_cast<float>(1.5 * six[k]);
-  EXPECT_LT(AngleDeg(RotationFromNetworkOutput(RotationOutput::kSixD, values), rotation), 1e-4);
+  EXPECT_LT(RotationAngleDeg(RotationFromNetworkOutput(RotationOutput::kSixD, values), rotation),
+            1e-4);
 }
 
 TEST(RotationRepresentation, NamesAndTheirError) {

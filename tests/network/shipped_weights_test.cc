@@ -5,6 +5,7 @@
 // the GPS. Bounds are conservative; the measured figures are printed.
 #include <gtest/gtest.h>
 
+#include "colmap_ext/pose.h"
 #include "network/inference.h"
 #include "network/training.h"
 #include "tests/test_util.h"
@@ -43,9 +44,7 @@ TEST(NetworkShippedWeights, BeatAllInlierBaselineOnHeldOutSurvey) {
 
   double rotation_error = 0, position_error = 0, gps_error = 0;
   for (size_t m = 0; m < images.size(); ++m) {
-    const Eigen::Matrix3d relative =
-        prediction.rotations[m] * block.TargetRotation(images[m]).transpose();
-    rotation_error += std::acos(std::clamp((relative.trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
+    rotation_error += RotationAngleDeg(prediction.rotations[m], block.TargetRotation(images[m]));
     position_error += (prediction.centers[m] - block.TargetCenter(images[m])).norm();
     gps_error += (sample.input.gps_enu[m] - block.TargetCenter(images[m])).norm();
   }
