@@ -50,12 +50,22 @@ PeLayer TakePeLayer(const WeightsFile& weights, const std::string& name) {
           native::TakeDense(weights, name + ".c"), native::TakeDense(weights, name + ".d")};
 }
 
-// eps(x) = [x, sin(2^l pi x), cos(2^l pi x)]_{l<L} of `columns` values,
-// laid out as libtorch's cat of whole column groups.
-void PositionalEncoding(const float* x, int columns, int64_t levels, float* out) {
-  std::copy(x, x + columns, out);
+// 2^l pi for l < levels, as float.
+std::vector<float> EncodingScales(int64_t levels) {
+  std::vector<float> scales(levels);
   for (int64_t l = 0; l < levels; ++l) {
-    const float scale = static_cast<float>(std::pow(2.0, static_cast<double>(l)) * M_PI);
+    scales[l] = static_cast<float>(std::pow(2.0, static_cast<double>(l)) * M_PI);
+  }
+  return scales;
+}
+
+// eps(x) = [x, sin(2^l pi x), cos(2^l pi x)]_{l<L} of `columns` values,
+// laid out as libtorch's cat of whole column groups; scales from
+// EncodingScales(L).
+void PositionalEncoding(const float* x, int columns, const std::vector<float>& scales, float* out) {
+  std::copy(x, x + columns, out);
+  for (size_t l = 0; l < scales.size(); ++l) {
+    const float scale = scales[l];
     float* sines = out + columns * (1 + 2 * l);
     float* cosines = sines + columns;
     for (int c = 0; c < columns; ++c) {
@@ -108,16 +118,16 @@ namespace {
 struct Workspace {
   const ModelOptions& options;
   const Segments cameras, points;
-  const int num_threads;
+  ThreadTeam& team;
   Rows x, y;                         // [nnz, max channels]
   Rows point_means, camera_means;    // [N | M, max channels]
 
-  Workspace(const ModelOptions& model, const ClusterInput& input, int threads,
+  Workspace(const ModelOptions& model, const ClusterInput& input, ThreadTeam& threads,
             NativeNetwork::Buffers& buffers)
       : options(model),
         cameras(RowSegments(input, /*by_camera=*/true), input.NumCameras()),
         points(RowSegments(input, /*by_camera=*/false), input.NumPoints()),
-        num_threads(threads) {
+        team(threads) {
     const int64_t n = input.NumObservations();
     const int64_t channels = std::max(model.InputChannels(), model.width);
     x = buffers.x.Shape(n, channels);
@@ -168,6 +178,7 @@ struct Workspace {
   void Embed(const ClusterInput& input, const Dense& embed_des, const Dense& embed_gps,
              float descriptor_scale, Matrix& gps) {
     const int64_t e = options.embed_width, pe = options.EncodedChannels();
+    const std::vector<float> scales = EncodingScales(options.pe_levels);
     const Rows embed = x.Columns(0, e);
     if (options.use_descriptors) {
       EmbedDescriptors(input, embed_des, descriptor_scale, embed);
@@ -184,16 +195,16 @@ struct Workspace {
     if (options.use_gps) {
       Matrix encoded(gps.rows, 3 * pe);
       for (int64_t j = 0; j < gps.rows; ++j) {
-        PositionalEncoding(gps.View().Row(j), 3, options.pe_levels, encoded.View().Row(j));
+        PositionalEncoding(gps.View().Row(j), 3, scales, encoded.View().Row(j));
       }
-      native::ApplyDense(encoded.View(), embed_gps, 1.0f, false, 1, camera_embed);
+      native::ApplyDenseSerial(encoded.View(), embed_gps, false, camera_embed);
     }
-    ParallelFor(input.NumObservations(), num_threads, [&](size_t begin, size_t end) {
+    team.ParallelFor(input.NumObservations(), [&](size_t begin, size_t end) {
       for (size_t r = begin; r < end; ++r) {
         float* to = embed.Row(r);
         const float* camera = camera_embed.Row(cameras.index[r]);
         for (int64_t c = 0; c < e; ++c) to[c] += camera[c];
-        PositionalEncoding(&input.measurements[2 * r], 2, options.pe_levels, x.Row(r) + e);
+        PositionalEncoding(&input.measurements[2 * r], 2, scales, x.Row(r) + e);
       }
     });
   }
@@ -201,7 +212,7 @@ struct Workspace {
   // des W^T + b, the uint8 descriptors converted a block of rows at a time.
   void EmbedDescriptors(const ClusterInput& input, const Dense& layer, float scale,
                         const Rows& out) const {
-    ParallelFor(input.NumObservations(), num_threads, [&](size_t begin, size_t end) {
+    team.ParallelFor(input.NumObservations(), [&](size_t begin, size_t end) {
       constexpr int64_t kBlock = 256;
       std::vector<float> block(kBlock * 128);
       for (size_t first = begin; first < end; first += kBlock) {
@@ -209,7 +220,7 @@ struct Workspace {
         const uint8_t* from = &input.descriptors[128 * first];
         for (int64_t k = 0; k < rows * 128; ++k) block[k] = static_cast<float>(from[k]) * scale;
         const Rows des{block.data(), rows, 128, 128};
-        native::ApplyDense(des, layer, 1.0f, true, 1,
+        native::ApplyDenseSerial(des, layer, true,
                            Rows{out.Row(first), rows, out.cols, out.stride});
       }
     });
@@ -223,30 +234,39 @@ struct Workspace {
     const Rows channels = x.Columns(options.embed_width + 2 * options.EncodedChannels(), 6);
     // Each row's camera GPS, to average it by point with SegmentMean.
     const Rows camera_gps = y.Columns(0, 3);
-    for (int64_t r = 0; r < n; ++r) {
-      std::copy_n(&gps.values[3 * cameras.index[r]], 3, camera_gps.Row(r));
-    }
+    team.ParallelFor(n, [&](size_t begin, size_t end) {
+      for (size_t r = begin; r < end; ++r) {
+        std::copy_n(&gps.values[3 * cameras.index[r]], 3, camera_gps.Row(r));
+      }
+    });
     const Rows track_gps = point_means.Columns(0, 3);
-    native::SegmentMean(camera_gps, points, num_threads, track_gps);
-    double sum_squares = 0;
-    for (int64_t r = 0; r < n; ++r) {
-      const float* camera = camera_gps.Row(r);
-      const float* track = track_gps.Row(points.index[r]);
-      float* to = channels.Row(r);
-      for (int a = 0; a < 2; ++a) {
-        for (int b = 0; b < 3; ++b) {
-          to[3 * a + b] = input.measurements[2 * r + a] * (track[b] - camera[b]);
-          sum_squares += static_cast<double>(to[3 * a + b]) * to[3 * a + b];
+    native::SegmentMean(camera_gps, points, team, track_gps);
+    std::vector<double> sum_squares(team.size(), 0.0);  // per chunk, added in order
+    team.ParallelForChunks(n, [&](int chunk, size_t begin, size_t end) {
+      double sum = 0;
+      for (size_t r = begin; r < end; ++r) {
+        const float* camera = camera_gps.Row(r);
+        const float* track = track_gps.Row(points.index[r]);
+        float* to = channels.Row(r);
+        for (int a = 0; a < 2; ++a) {
+          for (int b = 0; b < 3; ++b) {
+            to[3 * a + b] = input.measurements[2 * r + a] * (track[b] - camera[b]);
+            sum += static_cast<double>(to[3 * a + b]) * to[3 * a + b];
+          }
         }
       }
-    }
-    const float rms =
-        static_cast<float>(std::sqrt(sum_squares / std::max<int64_t>(1, 6 * n))) + 1e-12f;
-    for (int64_t r = 0; r < n; ++r) {
-      for (int k = 0; k < 6; ++k) channels.Row(r)[k] /= rms;
-    }
+      sum_squares[chunk] = sum;
+    });
+    double total = 0;
+    for (const double sum : sum_squares) total += sum;
+    const float rms = static_cast<float>(std::sqrt(total / std::max<int64_t>(1, 6 * n))) + 1e-12f;
+    team.ParallelFor(n, [&](size_t begin, size_t end) {
+      for (size_t r = begin; r < end; ++r) {
+        for (int k = 0; k < 6; ++k) channels.Row(r)[k] /= rms;
+      }
+    });
     Matrix means(input.NumCameras(), 6);
-    native::SegmentMean(channels, cameras, num_threads, means.View());
+    native::SegmentMean(channels, cameras, team, means.View());
     return means;
   }
 
@@ -258,19 +278,19 @@ struct Workspace {
   void PermutationEquivariantLayer(const Rows& in, const PeLayer& layer, const Rows& out) {
     const Rows point_mean = point_means.Columns(0, in.cols);
     const Rows camera_mean = camera_means.Columns(0, in.cols);
-    native::SegmentMean(in, points, num_threads, point_mean);
-    native::SegmentMean(in, cameras, num_threads, camera_mean);
+    native::SegmentMean(in, points, team, point_mean);
+    native::SegmentMean(in, cameras, team, camera_mean);
     const std::vector<double> global = GlobalMean(camera_mean);
     // The means are taken before the maps (exact: they are affine); each
     // map's output replaces its means.
     const Rows point_term = point_means.Columns(0, out.cols);
     const Rows camera_term = camera_means.Columns(0, out.cols);
-    native::ApplyDenseInPlace(point_mean, layer.b, num_threads, point_term);
-    native::ApplyDenseInPlace(camera_mean, layer.c, num_threads, camera_term);
+    native::ApplyDenseInPlace(point_mean, layer.b, team, point_term);
+    native::ApplyDenseInPlace(camera_mean, layer.c, team, camera_term);
     std::vector<float> global_row(global.begin(), global.end()), global_term(out.cols);
-    native::ApplyDense(Rows{global_row.data(), 1, in.cols, in.cols}, layer.d, 1.0f, true, 1,
+    native::ApplyDenseSerial(Rows{global_row.data(), 1, in.cols, in.cols}, layer.d, true,
                        Rows{global_term.data(), 1, out.cols, out.cols});
-    native::ApplyDenseBlocks(in, layer.a, num_threads,
+    native::ApplyDenseBlocks(in, layer.a, team,
                              [&](int64_t begin, int64_t end, const Rows& block) {
                                CombineTerms(block, begin, end, point_term, camera_term,
                                             global_term, out);
@@ -278,7 +298,7 @@ struct Workspace {
   }
 
   void Normalize(const Rows& rows, bool relu) const {
-    native::Standardize(rows, native::ComputeChannelStats(rows, num_threads), relu, num_threads);
+    native::Standardize(rows, native::ComputeChannelStats(rows, team), relu, team);
   }
 
   // PEL -> Norm -> ReLU -> PEL -> Norm, + skip (identity, or Linear + Norm),
@@ -294,13 +314,12 @@ struct Workspace {
     if (block.has_skip) {
       // The skip's output replaces its input (x holds max channels).
       const Rows skip = x.Columns(0, w);
-      native::ApplyDenseInPlace(in, block.skip, num_threads, skip);
+      native::ApplyDenseInPlace(in, block.skip, team, skip);
       Normalize(skip, /*relu=*/false);
-      native::Add(h, skip, num_threads);
+      native::AddRelu(h, skip, team);
     } else {
-      native::Add(h, in, num_threads);
+      native::AddRelu(h, in, team);
     }
-    native::Relu(h, num_threads);
     std::swap(x, y);
   }
 
@@ -309,10 +328,10 @@ struct Workspace {
   void ContextNormRelu(const Rows& in, const Rows& out) {
     const Rows point_mean = point_means.Columns(0, in.cols);
     const Rows camera_mean = camera_means.Columns(0, in.cols);
-    native::SegmentMean(in, points, num_threads, point_mean);
-    native::SegmentMean(in, cameras, num_threads, camera_mean);
+    native::SegmentMean(in, points, team, point_mean);
+    native::SegmentMean(in, cameras, team, camera_mean);
     const int64_t d = in.cols;
-    ParallelFor(in.rows, num_threads, [&](size_t begin, size_t end) {
+    team.ParallelFor(in.rows, [&](size_t begin, size_t end) {
       for (size_t r = begin; r < end; ++r) {
         const float* row = in.Row(r);
         const float* point = point_mean.Row(points.index[r]);
@@ -339,9 +358,9 @@ Matrix NormalizedGps(const ClusterInput& input) {
 // second(ReLU(first(x))) on a few rows (cameras).
 Matrix Mlp(Matrix& x, const Dense& first, const Dense& second) {
   Matrix hidden(x.rows, first.out), out(x.rows, second.out);
-  native::ApplyDense(x.View(), first, 1.0f, true, 1, hidden.View());
-  native::Relu(hidden.View(), 1);
-  native::ApplyDense(hidden.View(), second, 1.0f, true, 1, out.View());
+  native::ApplyDenseSerial(x.View(), first, true, hidden.View());
+  native::Relu(hidden.View());
+  native::ApplyDenseSerial(hidden.View(), second, true, out.View());
   return out;
 }
 
@@ -389,12 +408,12 @@ namespace {
 std::vector<float> OutlierLogits(const Layers& layers, int64_t width, Workspace& work) {
   const int64_t h = width / 2;
   const Rows head = work.y.Columns(0, h), normalized = work.x.Columns(0, 2 * h);
-  native::ApplyDense(work.x.Columns(0, width), layers.head1, 1.0f, true, work.num_threads, head);
+  native::ApplyDense(work.x.Columns(0, width), layers.head1, work.team, head);
   work.ContextNormRelu(head, normalized);
-  native::ApplyDense(normalized, layers.head2, 1.0f, true, work.num_threads, head);
+  native::ApplyDense(normalized, layers.head2, work.team, head);
   work.ContextNormRelu(head, normalized);
   std::vector<float> logits(work.x.rows);
-  native::ApplyDense(normalized, layers.head3, 1.0f, true, work.num_threads,
+  native::ApplyDense(normalized, layers.head3, work.team,
                      Rows{logits.data(), work.x.rows, 1, 1});
   return logits;
 }
@@ -419,7 +438,7 @@ void DecodePoses(const Layers& layers, const ModelOptions& options, Matrix& pool
     const float norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     for (int c = 0; c < 4; ++c) q[c] /= std::max(norm, 1e-12f);
   }
-  native::ApplyDense(gps.View(), layers.pos_gps, 1.0f, true, 1, position_in.Columns(w, h));
+  native::ApplyDenseSerial(gps.View(), layers.pos_gps, true, position_in.Columns(w, h));
   // Mean-free offsets: images fix the cluster's shape, not where it sits.
   output->offsets = Mlp(position_in, layers.pos1, layers.pos2).values;
   for (int c = 0; c < 3; ++c) {
@@ -439,7 +458,8 @@ NativeOutput NativeNetwork::Forward(const ClusterInput& input, int num_threads) 
   std::unique_ptr<Buffers> buffers = pool_->Acquire();
   NativeOutput output;
   {
-    Workspace work(options, input, num_threads, *buffers);
+    ThreadTeam team(num_threads);
+    Workspace work(options, input, team, *buffers);
     Matrix gps = NormalizedGps(input);
     work.Embed(input, layers.embed_des, layers.embed_gps, descriptor_scale_, gps);
     Matrix camera_geometry;  // [M, 6]: the camera mean of the view-geometry channels
@@ -450,7 +470,7 @@ NativeOutput NativeNetwork::Forward(const ClusterInput& input, int num_threads) 
       in = options.width;
     }
     Matrix pooled(input.NumCameras(), options.width);
-    native::SegmentMean(work.x.Columns(0, options.width), work.cameras, num_threads, pooled.View());
+    native::SegmentMean(work.x.Columns(0, options.width), work.cameras, team, pooled.View());
     output.logits = OutlierLogits(layers, options.width, work);
     DecodePoses(layers, options, pooled, camera_geometry, gps, &output);
   }

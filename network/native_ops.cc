@@ -39,9 +39,9 @@ Segments::Segments(std::vector<uint32_t> row_segment, size_t num_segments)
   for (size_t row = 0; row < index.size(); ++row) order[next[index[row]]++] = row;
 }
 
-void SegmentMean(const Rows& x, const Segments& segments, int num_threads, const Rows& out) {
+void SegmentMean(const Rows& x, const Segments& segments, ThreadTeam& team, const Rows& out) {
   const int64_t d = x.cols;
-  ParallelFor(segments.NumSegments(), num_threads, [&](size_t begin, size_t end) {
+  team.ParallelFor(segments.NumSegments(), [&](size_t begin, size_t end) {
     for (size_t s = begin; s < end; ++s) {
       float* to = out.Row(s);
       std::fill(to, to + d, 0.0f);
@@ -58,27 +58,45 @@ void SegmentMean(const Rows& x, const Segments& segments, int num_threads, const
   });
 }
 
-void ApplyDense(const Rows& x, const Dense& layer, float alpha, bool add_bias, int num_threads,
-                const Rows& out, const RowBlockFn& epilogue) {
+namespace {
+
+void CheckShapes(const Rows& x, const Dense& layer, const Rows& out) {
   if (x.cols != layer.in || out.cols != layer.out || x.rows != out.rows) {
     throw Error("network: layer of " + std::to_string(layer.in) + " -> " +
                 std::to_string(layer.out) + " applied to " + std::to_string(x.cols) + " -> " +
                 std::to_string(out.cols) + " columns");
   }
-  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
+}
+
+// Rows [first, first + rows) of out = x W^T (+ b).
+void DenseRows(const Rows& x, const Dense& layer, bool add_bias, int64_t first, int64_t rows,
+               const Rows& out) {
+  if (add_bias) {
+    for (int64_t r = first; r < first + rows; ++r) {
+      std::copy(layer.bias.begin(), layer.bias.end(), out.Row(r));
+    }
+  }
+  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, layer.out, layer.in, 1.0f,
+              x.Row(first), x.stride, layer.weight.data(), layer.in, add_bias ? 1.0f : 0.0f,
+              out.Row(first), out.stride);
+}
+
+}  // namespace
+
+void ApplyDense(const Rows& x, const Dense& layer, ThreadTeam& team, const Rows& out) {
+  CheckShapes(x, layer, out);
+  team.ParallelFor(x.rows, [&](size_t begin, size_t end) {
     for (int64_t first = begin; first < static_cast<int64_t>(end); first += kRowBlock) {
-      const int64_t rows = std::min<int64_t>(kRowBlock, end - first);
-      if (add_bias) {
-        for (int64_t r = first; r < first + rows; ++r) {
-          std::copy(layer.bias.begin(), layer.bias.end(), out.Row(r));
-        }
-      }
-      cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, layer.out, layer.in, alpha,
-                  x.Row(first), x.stride, layer.weight.data(), layer.in, add_bias ? 1.0f : 0.0f,
-                  out.Row(first), out.stride);
-      if (epilogue) epilogue(first, first + rows);
+      DenseRows(x, layer, true, first, std::min<int64_t>(kRowBlock, end - first), out);
     }
   });
+}
+
+void ApplyDenseSerial(const Rows& x, const Dense& layer, bool add_bias, const Rows& out) {
+  CheckShapes(x, layer, out);
+  for (int64_t first = 0; first < x.rows; first += kRowBlock) {
+    DenseRows(x, layer, add_bias, first, std::min<int64_t>(kRowBlock, x.rows - first), out);
+  }
 }
 
 Rows Buffer::Shape(int64_t rows, int64_t cols) {
@@ -90,28 +108,28 @@ Rows Buffer::Shape(int64_t rows, int64_t cols) {
   return {values_.get(), rows, cols, cols};
 }
 
-void ApplyDenseBlocks(const Rows& x, const Dense& layer, int num_threads,
+void ApplyDenseBlocks(const Rows& x, const Dense& layer, ThreadTeam& team,
                       const RowBlockConsumer& consume) {
-  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
+  team.ParallelFor(x.rows, [&](size_t begin, size_t end) {
     std::vector<float> scratch(std::min<int64_t>(kRowBlock, end - begin) * layer.out);
     for (int64_t first = begin; first < static_cast<int64_t>(end); first += kRowBlock) {
       const int64_t rows = std::min<int64_t>(kRowBlock, end - first);
       const Rows block{scratch.data(), rows, layer.out, layer.out};
-      ApplyDense(Rows{x.Row(first), rows, x.cols, x.stride}, layer, 1.0f, true, 1, block);
+      ApplyDenseSerial(Rows{x.Row(first), rows, x.cols, x.stride}, layer, true, block);
       consume(first, first + rows, block);
     }
   });
 }
 
-void ApplyDenseInPlace(const Rows& x, const Dense& layer, int num_threads, const Rows& out) {
-  ApplyDenseBlocks(x, layer, num_threads, [&](int64_t first, int64_t end, const Rows& block) {
+void ApplyDenseInPlace(const Rows& x, const Dense& layer, ThreadTeam& team, const Rows& out) {
+  ApplyDenseBlocks(x, layer, team, [&](int64_t first, int64_t end, const Rows& block) {
     for (int64_t r = first; r < end; ++r) {
       std::copy_n(block.Row(r - first), block.cols, out.Row(r));
     }
   });
 }
 
-ChannelStats ComputeChannelStats(const Rows& x, int num_chunks) {
+ChannelStats ComputeChannelStats(const Rows& x, ThreadTeam& team) {
   // libtorch 1.13's batch_norm (training mode, [N, C] input) reduces in
   // this order: the rows in num_chunks contiguous chunks of ceil(N /
   // num_chunks), float sums per chunk (of x, then of (x - mean)^2), the
@@ -119,12 +137,12 @@ ChannelStats ComputeChannelStats(const Rows& x, int num_chunks) {
   // 1/std where a channel's mean is large against its spread, moved the
   // shipped network's logits by 1e-4; double sums here did not remove that.
   const int64_t n = x.rows, d = x.cols;
-  const int64_t chunks = std::max<int64_t>(1, std::min<int64_t>(num_chunks, n));
+  const int64_t chunks = std::max<int64_t>(1, std::min<int64_t>(team.size(), n));
   const int64_t chunk_rows = (n + chunks - 1) / std::max<int64_t>(1, chunks);
   std::vector<float> partial(chunks * d);
   auto reduce = [&](auto&& accumulate) {
     std::fill(partial.begin(), partial.end(), 0.0f);
-    ParallelForEach(chunks, num_chunks, [&](size_t chunk) {
+    team.Run(static_cast<int>(chunks), [&](int chunk) {
       float* sums = &partial[chunk * d];
       const int64_t end = std::min(n, (static_cast<int64_t>(chunk) + 1) * chunk_rows);
       for (int64_t r = chunk * chunk_rows; r < end; ++r) accumulate(x.Row(r), sums);
@@ -156,13 +174,13 @@ ChannelStats ComputeChannelStats(const Rows& x, int num_chunks) {
   return stats;
 }
 
-void Standardize(const Rows& x, const ChannelStats& stats, bool relu, int num_threads) {
+void Standardize(const Rows& x, const ChannelStats& stats, bool relu, ThreadTeam& team) {
   // libtorch's x * alpha + beta, alpha = 1 / std, beta = -mean / std.
   const int64_t d = x.cols;
   std::vector<float> beta(d);
   for (int64_t c = 0; c < d; ++c) beta[c] = -(stats.mean[c] * stats.inv_std[c]);
   const float* alpha = stats.inv_std.data();
-  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
+  team.ParallelFor(x.rows, [&](size_t begin, size_t end) {
     for (size_t r = begin; r < end; ++r) {
       float* row = x.Row(r);
       for (int64_t c = 0; c < d; ++c) {
@@ -173,21 +191,19 @@ void Standardize(const Rows& x, const ChannelStats& stats, bool relu, int num_th
   });
 }
 
-void Relu(const Rows& x, int num_threads) {
-  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
-    for (size_t r = begin; r < end; ++r) {
-      float* row = x.Row(r);
-      for (int64_t c = 0; c < x.cols; ++c) row[c] = std::max(row[c], 0.0f);
-    }
-  });
+void Relu(const Rows& x) {
+  for (int64_t r = 0; r < x.rows; ++r) {
+    float* row = x.Row(r);
+    for (int64_t c = 0; c < x.cols; ++c) row[c] = std::max(row[c], 0.0f);
+  }
 }
 
-void Add(const Rows& x, const Rows& y, int num_threads) {
-  ParallelFor(x.rows, num_threads, [&](size_t begin, size_t end) {
+void AddRelu(const Rows& x, const Rows& y, ThreadTeam& team) {
+  team.ParallelFor(x.rows, [&](size_t begin, size_t end) {
     for (size_t r = begin; r < end; ++r) {
       float* to = x.Row(r);
       const float* from = y.Row(r);
-      for (int64_t c = 0; c < x.cols; ++c) to[c] += from[c];
+      for (int64_t c = 0; c < x.cols; ++c) to[c] = std::max(to[c] + from[c], 0.0f);
     }
   });
 }

@@ -2,14 +2,15 @@
 // The kernels of the torch-free forward pass (native_network.h): row-major
 // float matrices over a cluster's observations, segment means by camera or
 // point, linear maps on OpenBLAS sgemm, per-channel normalisation. Every
-// kernel runs on num_threads threads over rows or segments and allocates
-// nothing per row.
+// kernel runs on a ThreadTeam over rows or segments and allocates nothing
+// per row.
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "mapper/sfm/parallel.h"
 #include "network/weights_file.h"
 
 namespace deepaat::native {
@@ -75,37 +76,36 @@ struct Segments {
 
 // out[s] = mean of the rows of segment s (0 for an empty one); out has
 // x.cols columns and NumSegments() rows.
-void SegmentMean(const Rows& x, const Segments& segments, int num_threads, const Rows& out);
+void SegmentMean(const Rows& x, const Segments& segments, ThreadTeam& team, const Rows& out);
 
-// fn(first_row, end_row) on a block of rows just written (still in cache).
-using RowBlockFn = std::function<void(int64_t, int64_t)>;
-
-// out = alpha (x W^T) (+ b if add_bias), in row blocks on num_threads
-// threads; epilogue (if set) runs on each block right after it is written.
-void ApplyDense(const Rows& x, const Dense& layer, float alpha, bool add_bias, int num_threads,
-                const Rows& out, const RowBlockFn& epilogue = nullptr);
+// out = x W^T + b in row blocks on the team.
+void ApplyDense(const Rows& x, const Dense& layer, ThreadTeam& team, const Rows& out);
+// The same on the calling thread alone (a few rows, or inside a task).
+void ApplyDenseSerial(const Rows& x, const Dense& layer, bool add_bias, const Rows& out);
 
 // consume(first_row, end_row, block) with block = x W^T + b of those rows,
-// in row blocks on num_threads threads. The block is scratch, so consume
+// in row blocks on the team. The block is scratch, so consume
 // may write the rows of x it came from (an in-place layer).
 using RowBlockConsumer = std::function<void(int64_t, int64_t, const Rows&)>;
-void ApplyDenseBlocks(const Rows& x, const Dense& layer, int num_threads,
+void ApplyDenseBlocks(const Rows& x, const Dense& layer, ThreadTeam& team,
                       const RowBlockConsumer& consume);
 // out = x W^T + b where out may be x itself (out.cols <= x.stride).
-void ApplyDenseInPlace(const Rows& x, const Dense& layer, int num_threads, const Rows& out);
+void ApplyDenseInPlace(const Rows& x, const Dense& layer, ThreadTeam& team, const Rows& out);
 
 // Per-column mean and 1 / sqrt(biased variance + eps) over all rows
 // (libtorch's batch_norm in training mode, without affine), reduced in
-// libtorch's order over num_chunks chunks of rows (its thread count).
+// libtorch's order over one chunk of rows per thread of the team (libtorch
+// chunks by its thread count).
 struct ChannelStats {
   std::vector<float> mean, inv_std;
 };
-ChannelStats ComputeChannelStats(const Rows& x, int num_chunks);
+ChannelStats ComputeChannelStats(const Rows& x, ThreadTeam& team);
 // x = (x - mean) * inv_std as libtorch rounds it, then max(x, 0) if relu.
-void Standardize(const Rows& x, const ChannelStats& stats, bool relu, int num_threads);
+void Standardize(const Rows& x, const ChannelStats& stats, bool relu, ThreadTeam& team);
 
-void Relu(const Rows& x, int num_threads);
-// x += y elementwise.
-void Add(const Rows& x, const Rows& y, int num_threads);
+// x = max(x, 0) on the calling thread (a few rows).
+void Relu(const Rows& x);
+// x = max(x + y, 0) elementwise (a residual block's end).
+void AddRelu(const Rows& x, const Rows& y, ThreadTeam& team);
 
 }  // namespace deepaat::native
