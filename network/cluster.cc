@@ -118,7 +118,8 @@ ClusterInput BuildClusterInput(const Scene& scene, const std::vector<uint32_t>& 
 
   const size_t nnz = input.observations.size();
   input.measurements.resize(2 * nnz);
-  input.descriptors.resize(128 * nnz);
+  input.descriptor_table = scene.descriptors.data();
+  input.descriptor_rows.resize(nnz);
   for (size_t i = 0; i < nnz; ++i) {
     const ClusterObservation& obs = input.observations[i];
     const TrackObservation& track_obs = scene.tracks[obs.track_index].observations[obs.observation_index];
@@ -131,10 +132,27 @@ ClusterInput BuildClusterInput(const Scene& scene, const std::vector<uint32_t>& 
         scene.CameraOf(image).ImageToCam(image.keypoints[track_obs.point2D_idx]);
     input.measurements[2 * i] = static_cast<float>(normalized.x());
     input.measurements[2 * i + 1] = static_cast<float>(normalized.y());
-    const uint32_t row = scene.descriptor_rows[obs.track_index][obs.observation_index];
-    std::memcpy(&input.descriptors[128 * i], scene.descriptors.row(row).data(), 128);
+    input.descriptor_rows[i] = scene.descriptor_rows[obs.track_index][obs.observation_index];
   }
   return input;
+}
+
+std::vector<uint8_t> ClusterInput::CopyDescriptors() const {
+  std::vector<uint8_t> rows(128 * NumObservations());
+  for (size_t i = 0; i < NumObservations(); ++i) std::memcpy(&rows[128 * i], Descriptor(i), 128);
+  return rows;
+}
+
+void ClusterInput::SetDescriptors(std::vector<uint8_t> rows) {
+  if (rows.size() != 128 * NumObservations()) {
+    throw Error("network input: " + std::to_string(rows.size()) + " descriptor values for " +
+                std::to_string(NumObservations()) + " observations");
+  }
+  auto storage = std::make_shared<const std::vector<uint8_t>>(std::move(rows));
+  descriptor_table = storage->data();
+  descriptor_storage = std::move(storage);
+  descriptor_rows.resize(NumObservations());
+  std::iota(descriptor_rows.begin(), descriptor_rows.end(), 0u);
 }
 
 }  // namespace deepaat

@@ -6,6 +6,7 @@
 // the mapper can build and inspect it without the torch headers.
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "mapper/scene/scene.h"
@@ -44,13 +45,28 @@ struct ClusterInput {
   // within a camera; nothing relies on that).
   std::vector<ClusterObservation> observations;
   std::vector<float> measurements;   // [nnz x 2] row-major: K^-1 undistorted (x/z, y/z)
-  std::vector<uint8_t> descriptors;  // [nnz x 128] row-major: SIFT as stored (uint8)
+  // SIFT descriptors as stored (uint8), not copied (on a large block they
+  // were a fifth of the network's working memory): observation i's is row
+  // descriptor_rows[i] of a [rows x 128] row-major table the input does not
+  // own: the Scene's (BuildClusterInput; the scene outlives the input), or
+  // one kept in descriptor_storage (SetDescriptors).
+  const uint8_t* descriptor_table = nullptr;
+  std::vector<uint32_t> descriptor_rows;  // [nnz]
+  std::shared_ptr<const std::vector<uint8_t>> descriptor_storage;
   std::vector<Eigen::Vector3d> gps_enu;  // [M]: GPS of camera m in the scene's ENU
   GpsNormalization gps_normalization;    // from gps_enu only: mean, max distance
 
   size_t NumCameras() const { return image_indices.size(); }
   size_t NumPoints() const { return track_indices.size(); }
   size_t NumObservations() const { return observations.size(); }
+
+  const uint8_t* Descriptor(size_t i) const {
+    return descriptor_table + 128 * static_cast<size_t>(descriptor_rows[i]);
+  }
+  // The [nnz x 128] descriptors in observation order (a copy).
+  std::vector<uint8_t> CopyDescriptors() const;
+  // An input's own table: observation i gets row i of `rows` ([nnz x 128]).
+  void SetDescriptors(std::vector<uint8_t> rows);
 };
 
 // GPS-only normalisation: centre = mean, scale = max distance to the centre

@@ -217,8 +217,11 @@ struct Workspace {
       std::vector<float> block(kBlock * 128);
       for (size_t first = begin; first < end; first += kBlock) {
         const int64_t rows = std::min<int64_t>(kBlock, end - first);
-        const uint8_t* from = &input.descriptors[128 * first];
-        for (int64_t k = 0; k < rows * 128; ++k) block[k] = static_cast<float>(from[k]) * scale;
+        for (int64_t r = 0; r < rows; ++r) {
+          const uint8_t* from = input.Descriptor(first + r);
+          float* to = &block[128 * r];
+          for (int c = 0; c < 128; ++c) to[c] = static_cast<float>(from[c]) * scale;
+        }
         const Rows des{block.data(), rows, 128, 128};
         native::ApplyDenseSerial(des, layer, true,
                            Rows{out.Row(first), rows, out.cols, out.stride});

@@ -18,8 +18,9 @@ ModelInput ToModelInput(const ClusterInput& input, double descriptor_scale) {
   model_input.measurements =
       torch::from_blob(const_cast<float*>(input.measurements.data()), {nnz, 2}, torch::kFloat32)
           .clone();
+  std::vector<uint8_t> descriptors = input.CopyDescriptors();
   model_input.descriptors =
-      torch::from_blob(const_cast<uint8_t*>(input.descriptors.data()), {nnz, 128}, torch::kUInt8)
+      torch::from_blob(descriptors.data(), {nnz, 128}, torch::kUInt8)
           .to(torch::kFloat32)
           .mul_(descriptor_scale);
   model_input.gps = torch::empty({m, 3}, torch::kFloat32);

@@ -134,11 +134,13 @@ ClusterInput RandomCluster(int64_t nnz) {
             [](const ClusterObservation& a, const ClusterObservation& b) {
               return a.camera != b.camera ? a.camera < b.camera : a.point < b.point;
             });
+  std::vector<uint8_t> descriptors;
   for (int64_t i = 0; i < nnz; ++i) {
     input.measurements.push_back(0.3f * normal(rng));
     input.measurements.push_back(0.3f * normal(rng));
-    for (int c = 0; c < 128; ++c) input.descriptors.push_back(static_cast<uint8_t>(rng() % 256));
+    for (int c = 0; c < 128; ++c) descriptors.push_back(static_cast<uint8_t>(rng() % 256));
   }
+  input.SetDescriptors(std::move(descriptors));
   return input;
 }
 

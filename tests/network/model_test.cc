@@ -119,7 +119,7 @@ TEST(NetworkModel, PermutingCamerasAndPointsPermutesEveryOutput) {
     obs.point = point_perm[obs.point];
     permuted.observations[r] = obs;
     std::copy_n(&sample.input.measurements[2 * from], 2, &permuted.measurements[2 * r]);
-    std::copy_n(&sample.input.descriptors[128 * from], 128, &permuted.descriptors[128 * r]);
+    permuted.descriptor_rows[r] = sample.input.descriptor_rows[from];
   }
   const ModelOutput result = model->forward(ToModelInput(permuted, 1.0 / 128));
 

@@ -37,13 +37,15 @@ inline TrainingSample SyntheticSample(int num_cameras, int num_points, int views
             [](const ClusterObservation& a, const ClusterObservation& b) {
               return a.camera != b.camera ? a.camera < b.camera : a.point < b.point;
             });
+  std::vector<uint8_t> descriptors;
   for (size_t i = 0; i < input.observations.size(); ++i) {
     const float x = static_cast<float>(0.5 * uniform(rng)), y = static_cast<float>(0.5 * uniform(rng));
     input.measurements.push_back(x);
     input.measurements.push_back(y);
-    for (int c = 0; c < 128; ++c) input.descriptors.push_back(static_cast<uint8_t>(rng() % 256));
+    for (int c = 0; c < 128; ++c) descriptors.push_back(static_cast<uint8_t>(rng() % 256));
     labels.push_back(x + y > -0.2f ? 1.0f : 0.0f);
   }
+  input.SetDescriptors(std::move(descriptors));
   sample.labels = torch::tensor(labels);
   sample.target_quats = torch::nn::functional::normalize(
       torch::randn({num_cameras, 4}), torch::nn::functional::NormalizeFuncOptions().dim(1));

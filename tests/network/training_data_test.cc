@@ -191,7 +191,7 @@ TEST_F(NetworkDataTest, InputsDependOnGpsOnlyNotOnReferencePoses) {
   const ClusterInput a = BuildClusterInput(block.scene(), images);
   const ClusterInput b = BuildClusterInput(moved_block.scene(), images);
   EXPECT_EQ(a.measurements, b.measurements);
-  EXPECT_EQ(a.descriptors, b.descriptors);
+  EXPECT_EQ(a.CopyDescriptors(), b.CopyDescriptors());
   EXPECT_EQ(a.gps_normalization.centre, b.gps_normalization.centre);
   EXPECT_EQ(a.gps_normalization.scale, b.gps_normalization.scale);
   const TrainingSample sa = MakeSample(block, a);
