@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 
+#include "colmap_ext/database.h"
 #include "colmap_ext/model_io.h"
 #include "network/training_data.h"
 #include "tests/test_util.h"
@@ -230,6 +231,21 @@ TEST_F(NetworkDataTest, SamplesAreGpsNeighbourhoodsWithConsistentTracks) {
     }
   }
   for (const int v : views) EXPECT_GE(v, 2);
+  // Each observation's descriptor (a row of the scene's table, not a copy)
+  // is its keypoint's in the database.
+  const Database database(Survey() + "/database.db");
+  std::map<uint32_t, FeatureDescriptors> descriptors_of;
+  for (size_t i = 0; i < input.NumObservations(); ++i) {
+    const ClusterObservation& obs = input.observations[i];
+    const TrackObservation& track_obs =
+        block.scene().tracks[obs.track_index].observations[obs.observation_index];
+    const uint32_t image_id = block.scene().images[track_obs.image_index].image_id;
+    if (!descriptors_of.count(image_id)) descriptors_of[image_id] = database.ReadDescriptors(image_id);
+    const FeatureDescriptors& image_descriptors = descriptors_of[image_id];
+    ASSERT_TRUE(std::equal(input.Descriptor(i), input.Descriptor(i) + 128,
+                           image_descriptors.row(track_obs.point2D_idx).data()))
+        << "observation " << i;
+  }
   // FLANN neighbours are the true nearest by GPS distance.
   const uint32_t centre = block.candidate_images()[0];
   const std::vector<uint32_t> nearest = block.NearestByGps(centre, 8);
