@@ -18,6 +18,9 @@ int RunTrainCommand(int argc, char** argv) {
   app.add_option("--checkpoint", options.checkpoint_path,
                  "Checkpoint file (default OUTPUT_PATH.ckpt; also .adam and .json beside it)");
   app.add_flag("--resume", options.resume, "Continue from the checkpoint");
+  app.add_option("--init_weights", options.init_weights,
+                 "Start from this weights file: every tensor whose name and shape match "
+                 "(fine-tuning; ignored with --resume)");
   app.add_option("--num_steps", options.num_steps, "Optimisation steps (one cluster each)")
       ->check(CLI::PositiveNumber);
   app.add_option("--lr", options.lr, "Adam learning rate")->check(CLI::PositiveNumber);

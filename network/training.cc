@@ -288,13 +288,19 @@ void Train(const TrainOptions& options) {
   const std::string checkpoint =
       options.checkpoint_path.empty() ? options.output_path + ".ckpt" : options.checkpoint_path;
 
-  const auto train_blocks = LoadBlocks(options.train_dirs, options.block, "train");
-  const auto val_blocks = LoadBlocks(options.val_dirs, options.block, "val");
-
+  // The model first, so that a bad checkpoint or --init_weights file fails
+  // before minutes of block loading.
   DeepAATModel model(options.model);
   int start_step = 0;
   double best_val = std::numeric_limits<double>::infinity();
-  if (options.resume) model = LoadCheckpointModel(options, checkpoint, &start_step, &best_val);
+  if (options.resume) {
+    model = LoadCheckpointModel(options, checkpoint, &start_step, &best_val);
+  } else if (!options.init_weights.empty()) {
+    std::printf("init_weights %s: %s\n", options.init_weights.c_str(),
+                InitializeFromWeights(options.init_weights, model).Describe().c_str());
+  }
+  const auto train_blocks = LoadBlocks(options.train_dirs, options.block, "train");
+  const auto val_blocks = LoadBlocks(options.val_dirs, options.block, "val");
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(options.lr));
   if (options.resume) {
     LoadOptimizerState(checkpoint, &optimizer);
@@ -303,6 +309,12 @@ void Train(const TrainOptions& options) {
   PrintModelSize(model, options.model);
   const std::vector<TrainingSample> val_samples = DrawValidationSamples(options, val_blocks);
 
+  // A fine-tuning run scores its start, so the best-on-validation file is
+  // never worse than the weights it started from.
+  if (!options.resume && !options.init_weights.empty()) {
+    ValidateAndSave(options, 0, std::numeric_limits<double>::infinity(), val_samples, checkpoint,
+                    model, &optimizer, &best_val);
+  }
   std::mt19937_64 rng(options.seed + static_cast<uint64_t>(start_step) * 7919);
   for (int step = start_step; step < options.num_steps; ++step) {
     const double train_loss = TrainStep(options, step, train_blocks, &rng, model, &optimizer);

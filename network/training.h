@@ -54,6 +54,9 @@ struct TrainOptions {
   std::string output_path;
   std::string checkpoint_path;  // "" = output_path + ".ckpt"
   bool resume = false;
+  // Weights file to start from (fine-tuning): its tensors whose name and
+  // shape match the model; ignored when resuming (the checkpoint has them).
+  std::string init_weights;
   ModelOptions model;
   int num_steps = 2000;
   double lr = 1e-3;

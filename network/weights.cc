@@ -69,6 +69,37 @@ DeepAATModel LoadWeights(const std::string& path, WeightsMetadata* metadata) {
   return model;
 }
 
+std::string WeightsTransfer::Describe() const {
+  std::string line = "took " + std::to_string(taken.size()) + " of " +
+                     std::to_string(taken.size() + left.size()) + " tensors";
+  if (left.empty()) return line + ", none left at initialisation";
+  line += "; left at initialisation:";
+  for (size_t i = 0; i < left.size(); ++i) line += (i == 0 ? " " : ", ") + left[i];
+  return line;
+}
+
+WeightsTransfer InitializeFromWeights(const std::string& path, DeepAATModel model) {
+  const WeightsFile weights = ReadWeightsFile(path);
+  WeightsTransfer transfer;
+  torch::NoGradGuard no_grad;
+  for (auto& parameter : model->named_parameters()) {
+    const auto it = weights.tensors.find(parameter.key());
+    const c10::IntArrayRef shape = parameter.value().sizes();
+    if (it == weights.tensors.end()) {
+      transfer.left.push_back(parameter.key() + " (not in the file)");
+    } else if (!(shape == c10::IntArrayRef(it->second.shape))) {
+      transfer.left.push_back(parameter.key() + " (file " +
+                              c10::str(c10::IntArrayRef(it->second.shape)) + ", model " +
+                              c10::str(shape) + ")");
+    } else {
+      parameter.value().copy_(torch::from_blob(const_cast<float*>(it->second.values.data()),
+                                               shape, torch::kFloat32));
+      transfer.taken.push_back(parameter.key());
+    }
+  }
+  return transfer;
+}
+
 DeepAATModel LoadVersion2Weights(const std::string& path, WeightsMetadata* metadata) {
   if (!std::filesystem::is_regular_file(path)) throw Error(path + ": weights file not found");
   torch::serialize::InputArchive archive;

@@ -4,6 +4,7 @@
 // through ReadWeightsFile, so a corrupt, foreign or mismatched file is a
 // one-line deepaat::Error naming it, as for the mapper.
 #include <string>
+#include <vector>
 
 #include "network/model.h"
 #include "network/weights_file.h"
@@ -22,6 +23,20 @@ WeightsFile ToWeightsFile(DeepAATModel model, const WeightsMetadata& metadata);
 void SaveWeights(DeepAATModel model, const WeightsMetadata& metadata, const std::string& path);
 
 DeepAATModel LoadWeights(const std::string& path, WeightsMetadata* metadata = nullptr);
+
+// What InitializeFromWeights took from a file.
+struct WeightsTransfer {
+  std::vector<std::string> taken;
+  std::vector<std::string> left;  // "name (why)", kept at their initialisation
+  std::string Describe() const;   // one line
+};
+
+// `deepaat train --init_weights`: copies into `model` every tensor of the
+// weights file at `path` whose name and shape match the model's (its
+// architecture may differ, e.g. a 6-D rotation head on quaternion weights);
+// the others keep their initialisation. A bad file is a deepaat::Error
+// naming it (ReadWeightsFile's checks).
+WeightsTransfer InitializeFromWeights(const std::string& path, DeepAATModel model);
 
 // A weights file of format version 2 (a torch::serialize archive, the
 // format before 3), for `deepaat convert_weights`. The same checks as

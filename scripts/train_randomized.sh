@@ -7,9 +7,12 @@
 # NUM_VAL (4; 0 = none) validation blocks of seeds 200001.., MIN_BLOCK_IMAGES (80) /
 # MAX_BLOCK_IMAGES (300) per block,
 # NUM_STEPS (10000), ROTATION_OUTPUT (6d), WIDTH (64), MIN_IMAGES (30) /
-# MAX_IMAGES (400) per training cluster, MAX_TRACKS (6000) per cluster.
+# MAX_IMAGES (400) per training cluster, MAX_TRACKS (6000) per cluster,
+# LR (1e-3), LR_DECAY_STEPS (800), VAL_EVERY (100), INIT_WEIGHTS (none: a
+# weights file to fine-tune, `deepaat train --init_weights`).
 # CORPUS_DIR/manifest.tsv (scripts/build_training_corpus.sh): its blocks of
-# role train and status ok are added; blocks of role val are never used.
+# role train and status ok are added, each REAL_REPEAT (1) times (a block
+# listed k times is drawn k times as often); blocks of role val are never used.
 # Writes WORK_DIR/blocks/, WORK_DIR/train.log, WORK_DIR/best_on_validation.weights
 # and the checkpoint WORK_DIR/checkpoint.weights; never the shipped weights.
 set -euo pipefail
@@ -18,7 +21,7 @@ USAGE="usage: scripts/train_randomized.sh [--corpus CORPUS_DIR] [--resume] WORK_
 corpus="" resume=""
 while [ $# -gt 0 ]; do
   case $1 in
-    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --corpus) [ $# -ge 2 ] || usage_error "--corpus needs a value"; corpus=$2; shift 2 ;;
     --resume) resume=--resume; shift ;;
     -*) usage_error "unknown option $1" ;;
@@ -55,16 +58,19 @@ for ((i = 1; i <= ${NUM_VAL:-4}; i++)); do
 done
 if [ -n "$corpus" ]; then
   while IFS=$'\t' read -r name role _ _ _ _ _ status; do
-    [ "$role" = train ] && [ "$status" = ok ] && train+=("$corpus/$name")
+    [ "$role" = train ] && [ "$status" = ok ] || continue
+    for ((k = 0; k < ${REAL_REPEAT:-1}; k++)); do train+=("$corpus/$name"); done
   done < <(tail -n +2 "$corpus/manifest.tsv")
 fi
 echo "training on ${#train[@]} blocks, validating on ${#val[@]}"
 
-val_flags=()
+val_flags=() init_flags=()
 [ ${#val[@]} -eq 0 ] || val_flags=(--val "${val[@]}")
-nice -n 19 "$deepaat" train --train "${train[@]}" "${val_flags[@]}" \
+[ -z "${INIT_WEIGHTS:-}" ] || init_flags=(--init_weights "$INIT_WEIGHTS")
+nice -n 19 "$deepaat" train --train "${train[@]}" "${val_flags[@]}" "${init_flags[@]}" \
   --output_path "$work/best_on_validation.weights" --checkpoint "$work/checkpoint.weights" \
-  --num_steps "${NUM_STEPS:-10000}" --lr 1e-3 --lr_decay 0.9 --lr_decay_steps 800 \
+  --num_steps "${NUM_STEPS:-10000}" --lr "${LR:-1e-3}" --lr_decay 0.9 \
+  --lr_decay_steps "${LR_DECAY_STEPS:-800}" \
   --min_images "${MIN_IMAGES:-30}" --max_images "${MAX_IMAGES:-400}" \
   --max_tracks_per_sample "${MAX_TRACKS:-6000}" --rotation_output "${ROTATION_OUTPUT:-6d}" \
   --width "${WIDTH:-64}" --depth 3 --pe_levels 4 --val_every "${VAL_EVERY:-100}" \

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 
 #include "colmap_ext/error.h"
 #include "network/inference.h"
@@ -122,6 +123,76 @@ TEST(NetworkWeights, ForeignArchiveIsAnError) {
   const std::string future_path = dir / "future.pt";
   future.save_to(future_path);
   ExpectError([&] { LoadVersion2Weights(future_path); }, future_path, "version 3");
+}
+
+// `deepaat train --init_weights`: every tensor whose name and shape match
+// is copied, the others keep the new model's initialisation.
+TEST(NetworkWeights, InitializeFromWeightsTakesTheTensorsThatMatch) {
+  test::TempDir dir;
+  torch::manual_seed(5);
+  DeepAATModel source(Options(16));
+  const std::string path = dir / "source.weights";
+  SaveWeights(source, WeightsMetadata(), path);
+  const auto source_parameters = source->named_parameters();
+
+  // The same architecture: all of them, so the same outputs.
+  DeepAATModel same(Options(16));
+  const WeightsTransfer all = InitializeFromWeights(path, same);
+  EXPECT_EQ(all.taken.size(), source_parameters.size());
+  EXPECT_TRUE(all.left.empty());
+  EXPECT_EQ(all.Describe(), "took " + std::to_string(source_parameters.size()) + " of " +
+                                std::to_string(source_parameters.size()) +
+                                " tensors, none left at initialisation");
+  const TrainingSample sample = test::SyntheticSample(6, 50, 3, 8);
+  {
+    c10::InferenceMode guard;
+    const ModelInput input = ToModelInput(sample.input, kDefaultDescriptorScale);
+    EXPECT_TRUE(torch::equal(source->forward(input).logits, same->forward(input).logits));
+    EXPECT_TRUE(torch::equal(source->forward(input).quats, same->forward(input).quats));
+  }
+
+  // A 6-D rotation head on quaternion weights: only the head's last layer
+  // is new, and it keeps its fresh initialisation.
+  ModelOptions six_d_options = Options(16);
+  six_d_options.rotation_output = RotationOutput::kSixD;
+  DeepAATModel six_d(six_d_options);
+  std::map<std::string, torch::Tensor> fresh;
+  for (const auto& p : six_d->named_parameters()) fresh[p.key()] = p.value().detach().clone();
+  const WeightsTransfer partial = InitializeFromWeights(path, six_d);
+  EXPECT_EQ(partial.taken.size(), source_parameters.size() - 2);
+  ASSERT_EQ(partial.left.size(), 2u);
+  EXPECT_EQ(partial.left[0].rfind("rot2.", 0), 0u) << partial.left[0];
+  EXPECT_EQ(partial.left[1].rfind("rot2.", 0), 0u) << partial.left[1];
+  EXPECT_NE(partial.left[0].find("(file [4"), std::string::npos) << partial.left[0];
+  EXPECT_NE(partial.Describe().find("left at initialisation: rot2."), std::string::npos);
+  for (const auto& p : six_d->named_parameters()) {
+    const bool taken = p.key().rfind("rot2.", 0) != 0;
+    EXPECT_TRUE(torch::equal(p.value(), taken ? *source_parameters.find(p.key()) : fresh[p.key()]))
+        << p.key();
+  }
+
+  // Another width: the tensors whose shapes still match (biases of fixed
+  // size, the descriptor embedding) are taken, the rest are named.
+  DeepAATModel wider(Options(24));
+  const WeightsTransfer some = InitializeFromWeights(path, wider);
+  EXPECT_FALSE(some.taken.empty());
+  EXPECT_FALSE(some.left.empty());
+  EXPECT_EQ(some.taken.size() + some.left.size(), wider->named_parameters().size());
+  for (const std::string& name : some.taken) {
+    EXPECT_TRUE(torch::equal(*wider->named_parameters().find(name),
+                             *source_parameters.find(name))) << name;
+  }
+}
+
+TEST(NetworkWeights, InitializeFromABadFileIsAnError) {
+  test::TempDir dir;
+  DeepAATModel model(Options(16));
+  ExpectError([&] { InitializeFromWeights(dir / "nope.weights", model); }, dir / "nope.weights",
+              "not found");
+  const std::string garbage = dir / "garbage.weights";
+  std::ofstream(garbage) << "this is not a weights file";
+  ExpectError([&] { InitializeFromWeights(garbage, model); }, garbage,
+              "not a DeepAAT weights file");
 }
 
 // The version-2 reader of `deepaat convert_weights`.

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # scripts/train_randomized.sh end to end, tiny: two domain-randomised blocks
 # of 30 images (their drawn options in simulation.json), a few steps of the
-# 6-D rotation head on clusters of 20-30 images, a resumed run, and the
-# weights it wrote run by `deepaat predict` (the native pass' 6-D hook).
+# 6-D rotation head on clusters of 20-30 images, a resumed run, fine-tuning
+# from the shipped weights (--init_weights), and the weights it wrote run by
+# `deepaat predict` (the native pass' 6-D hook).
 source "$(dirname "$0")/test_lib.sh"
 work=$WORK_DIR/train_randomized
 rm -rf "$work"
@@ -21,6 +22,26 @@ expect_exit 0 "$log" env NUM_STEPS=4 "$SOURCE_DIR/scripts/train_randomized.sh" -
 check "the run resumed at step 2" contains "$log" "resumed from .* at step 2"
 check "and went on to step 4" contains "$log" "^step 4/4 "
 check "the blocks were not simulated again" not_contains "$log" "simulate train1"
+# Fine-tuning the shipped (quaternion) weights: every tensor taken, the start
+# scored on validation; a 6-D head on them takes all but its last layer.
+shipped=$SOURCE_DIR/network/weights/deepaat_default.weights
+tune=$WORK_DIR/train_randomized_tune
+rm -rf "$tune" && mkdir -p "$tune" && ln -s "$work/blocks" "$tune/blocks"
+expect_exit 0 "$log" env NUM_STEPS=2 ROTATION_OUTPUT=quaternion INIT_WEIGHTS="$shipped" \
+  "$SOURCE_DIR/scripts/train_randomized.sh" "$tune" "$DEEPAAT_BIN"
+check "the quaternion run took every tensor of the shipped weights" contains "$log" \
+  "^init_weights .*: took \([0-9]*\) of \1 tensors, none left at initialisation$"
+check "and scored its start" contains "$log" "^val step 0 "
+rm -rf "$tune/checkpoint.weights"*
+expect_exit 0 "$log" env NUM_STEPS=2 INIT_WEIGHTS="$shipped" \
+  "$SOURCE_DIR/scripts/train_randomized.sh" "$tune" "$DEEPAAT_BIN"
+check "the 6-D run left only the head's last layer" contains "$log" \
+  "^init_weights .*: took [0-9]* of [0-9]* tensors; left at initialisation: rot2.weight (file \[4, 64\], model \[6, 64\]), rot2.bias (file \[4\], model \[6\])$"
+echo "not a weights file" > "$tune/bad.weights"
+expect_exit 1 "$log" "$DEEPAAT_BIN" train --train "$work/blocks/train1" --output_path "$tune/x.weights" \
+  --num_steps 1 --init_weights "$tune/bad.weights"
+check "a bad --init_weights file is a one-line error naming it" \
+  test "$(grep -c . "$log")" -eq 1 -a "$(grep -c "bad.weights" "$log")" -eq 1
 mkdir -p "$work/predict"
 expect_exit 0 "$log" "$DEEPAAT_BIN" predict --database_path "$work/blocks/val1/database.db" \
   --output_path "$work/predict" --DeepAAT.weights_path "$work/checkpoint.weights"
