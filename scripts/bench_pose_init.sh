@@ -69,7 +69,7 @@ for dir in "$@"; do
     agreement=$("$deepaat" evaluate --model_path "$dir/reference" --reference_path "$out/0" \
       --json 2>/dev/null | jq -r '"\(.position_error_m.mean * 1000 | round / 1000) | \(.rotation_error_deg.mean * 1000 | round / 1000)"' ||
       echo "n/a | n/a")
-    guard=$(jq -r '[.clusters[]] | if length == 0 then "-" else
+    guard=$(jq -r '[.clusters[]] | if (map(.num_scored_observations) | add // 0) == 0 then "-" else
       "\(map(.replaced_rotations | length) | add) of \(map(.num_initialised) | add) / \(map(.num_rejected_observations) | add) of \(map(.num_scored_observations) | add)" end' \
       "$out.report.json" 2>/dev/null || echo "n/a")
     printf '| %s | %s | %s | %.3f | %s | %s | %s | %s | %s |\n' "$set_name" "$name" "$registered" \
