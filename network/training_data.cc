@@ -257,8 +257,10 @@ void PermutePoints(ClusterInput* input, std::mt19937_64* rng) {
 
 }  // namespace
 
-TrainingSample DrawSample(const TrainingBlock& block, const SampleOptions& options,
-                          std::mt19937_64* rng) {
+namespace {
+
+ClusterInput DrawClusterInput(const TrainingBlock& block, const SampleOptions& options,
+                              std::mt19937_64* rng) {
   const std::vector<uint32_t>& candidates = block.candidate_images();
   const int max_images = std::min<int>(options.max_images, static_cast<int>(candidates.size()));
   const int min_images = std::min(options.min_images, max_images);
@@ -282,8 +284,26 @@ TrainingSample DrawSample(const TrainingBlock& block, const SampleOptions& optio
   if (kept.size() != images.size() && kept.size() >= 2) {
     input = BuildClusterInput(block.scene(), kept, cluster_options);
   }
-  if (options.augment) PermutePoints(&input, rng);
-  return MakeSample(block, std::move(input));
+  return input;
+}
+
+}  // namespace
+
+TrainingSample DrawSample(const TrainingBlock& block, const SampleOptions& options,
+                          std::mt19937_64* rng) {
+  // A neighbourhood can share no track (sparse keypoints, a gap between
+  // flights): its empty BCE mean is NaN, and one such step turned every
+  // weight into NaN (the 2026-12-20 run at step 6651). Draw again instead;
+  // clusters with observations are drawn exactly as before.
+  constexpr int kMaxDraws = 20;
+  for (int draw = 0; draw < kMaxDraws; ++draw) {
+    ClusterInput input = DrawClusterInput(block, options, rng);
+    if (input.NumObservations() == 0) continue;
+    if (options.augment) PermutePoints(&input, rng);
+    return MakeSample(block, std::move(input));
+  }
+  throw Error(block.dir() + ": " + std::to_string(kMaxDraws) +
+              " drawn clusters in a row share no track (no training sample)");
 }
 
 }  // namespace deepaat

@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 
+#include "colmap_ext/error.h"
 #include "colmap_ext/model_io.h"
 #include "network/training_data.h"
 #include "tests/test_util.h"
@@ -244,6 +245,31 @@ TEST_F(NetworkDataTest, SamplesAreGpsNeighbourhoodsWithConsistentTracks) {
     if (std::find(nearest.begin(), nearest.end(), i) != nearest.end()) continue;
     EXPECT_GE((block.scene().images[i].gps_enu - block.scene().images[centre].gps_enu).norm(),
               farthest - 1e-6);
+  }
+}
+
+// A cluster that shares no track would give an empty BCE mean (NaN) and
+// poison every weight in one step: DrawSample draws again, and names the
+// block when no draw has a track (a single image never shares one).
+TEST_F(NetworkDataTest, ClustersSharingNoTrackAreNeverSamples) {
+  const TrainingBlock block(Survey(), TrainingBlockOptions());
+  SampleOptions options;
+  options.min_images = 1;
+  options.max_images = 1;
+  std::mt19937_64 rng(3);
+  try {
+    DrawSample(block, options, &rng);
+    FAIL() << "a one-image sample was drawn";
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find(block.dir()), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("share no track"), std::string::npos) << error.what();
+  }
+  // One or two images: the two-image draws are kept, never an empty one.
+  options.max_images = 2;
+  for (int i = 0; i < 20; ++i) {
+    const TrainingSample sample = DrawSample(block, options, &rng);
+    EXPECT_EQ(sample.input.NumCameras(), 2u);
+    EXPECT_GT(sample.input.NumObservations(), 0u);
   }
 }
 
