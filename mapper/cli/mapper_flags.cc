@@ -70,6 +70,16 @@ void AddColmapMapperFlags(CLI::App* app, MapperFlags* f) {
       ->capture_default_str();
   app->add_option("--Mapper.filter_min_tri_angle", o.refinement.min_tri_angle_deg)
       ->capture_default_str();
+  app->add_option("--Mapper.min_focal_length_ratio", o.checks.min_focal_length_ratio,
+                  "Image check (COLMAP's): a camera's focal length / larger side below this is bogus")
+      ->capture_default_str();
+  app->add_option("--Mapper.max_focal_length_ratio", o.checks.max_focal_length_ratio,
+                  "Image check (COLMAP's): a camera's focal length / larger side above this is bogus")
+      ->capture_default_str();
+  app->add_option("--Mapper.max_extra_param", o.checks.max_extra_param,
+                  "Image check (COLMAP's): a camera's distortion parameter above this in magnitude "
+                  "is bogus")
+      ->capture_default_str();
 }
 
 void AddPoseInitFlags(CLI::App* app, MapperFlags* f) {

@@ -1,6 +1,7 @@
 #include "mapper/pipeline/image_checks.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -76,6 +77,30 @@ std::unordered_map<uint32_t, bool> RotationsSupported(const ImageCheckOptions& o
   return supported;
 }
 
+// Why `camera`'s intrinsics are bogus (COLMAP's HasBogusParams), or "".
+std::string BogusIntrinsics(const ImageCheckOptions& options, const Camera& camera) {
+  const double larger_side = static_cast<double>(std::max(camera.width, camera.height));
+  std::ostringstream reason;
+  reason.precision(4);
+  for (const int idx : camera.FocalLengthIdxs()) {
+    const double ratio = camera.params[idx] / larger_side;
+    if (ratio < options.min_focal_length_ratio || ratio > options.max_focal_length_ratio) {
+      reason << "camera " << camera.camera_id << " has a bogus focal length (" << camera.params[idx]
+             << " px, " << ratio << "x its larger side; allowed " << options.min_focal_length_ratio
+             << "-" << options.max_focal_length_ratio << "x)";
+      return reason.str();
+    }
+  }
+  for (const int idx : camera.ExtraParamsIdxs()) {
+    if (std::abs(camera.params[idx]) > options.max_extra_param) {
+      reason << "camera " << camera.camera_id << " has a bogus distortion parameter ("
+             << camera.params[idx] << "; allowed magnitude " << options.max_extra_param << ")";
+      return reason.str();
+    }
+  }
+  return reason.str();
+}
+
 }  // namespace
 
 void RemoveImages(const std::vector<uint32_t>& image_ids, SparseModel* model) {
@@ -124,7 +149,10 @@ std::vector<ImageCheckResult> CheckImages(const ImageCheckOptions& options, cons
     const auto pairs = supported.find(image.image_id);
     std::ostringstream reason;
     reason.precision(3);
-    if (r.num_observations < size_t(options.min_num_observations)) {
+    const std::string bogus = BogusIntrinsics(options, *camera);
+    if (!bogus.empty()) {
+      reason << bogus;
+    } else if (r.num_observations < size_t(options.min_num_observations)) {
       reason << r.num_observations << " observations < " << options.min_num_observations;
     } else if (r.MinorSpreadPx() < min_spread_px) {
       reason << "observations spread " << r.MinorSpreadPx() << " px < " << min_spread_px

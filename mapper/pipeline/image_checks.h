@@ -24,6 +24,15 @@ struct ImageCheckOptions {
   // side. Points on a line (or in one corner) leave a pose free to turn.
   double min_observation_spread = 0.05;
   double max_mean_reproj_error_px = 2.0;  // over the image's observations
+  // COLMAP's bogus-camera filter (IncrementalMapper::Options, Camera::
+  // HasBogusParams in 3.8): an image fails when its refined camera has a
+  // focal length outside [min, max] x its larger side or an extra
+  // (distortion) parameter larger than max_extra_param in magnitude. A BA
+  // that slid into such intrinsics (isfm from the network's start: f =
+  // 5,707 px on 1,600 px frames, k = -2.87) placed its images wrongly.
+  double min_focal_length_ratio = 0.1;
+  double max_focal_length_ratio = 10.0;
+  double max_extra_param = 1.0;
   // Rotation of an image against its strongest verified pairs (their
   // essential matrices or homographies): it fails when most of them, and
   // at least two, disagree by more than this. Matcher geometries through

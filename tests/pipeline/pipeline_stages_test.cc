@@ -502,6 +502,36 @@ TEST(ImageChecks, RemovingAnImageDropsPointsLeftWithOneView) {
   EXPECT_EQ(model.FindImage(3)->points2D[0].point3D_id, 3u);
 }
 
+// COLMAP's bogus-camera filter: every image of a camera whose refined
+// focal length or distortion left the allowed range fails, with the reason.
+TEST(ImageChecks, ImagesOfACameraWithBogusIntrinsicsFail) {
+  ImageCheckOptions lenient;  // only the intrinsics can fail an image here
+  lenient.min_num_observations = 0;
+  lenient.min_observation_spread = 0;
+  lenient.max_mean_reproj_error_px = 1e9;
+  lenient.skip_pair_rotation_check = true;
+  auto failures = [&](const std::vector<double>& params) {
+    SparseModel model = TwoComponentModel();
+    model.cameras[0].model = CameraModelId::kSimpleRadial;
+    model.cameras[0].params = params;
+    testing::internal::CaptureStdout();
+    const std::vector<ImageCheckResult> failed = CheckImages(lenient, Scene(), {}, &model);
+    testing::internal::GetCapturedStdout();
+    EXPECT_EQ(model.images.size(), 5 - failed.size());
+    return failed;
+  };
+  EXPECT_TRUE(failures({100, 50, 50, -0.99}).empty());  // 1x the side, |k| < 1
+  const std::vector<ImageCheckResult> distortion = failures({100, 50, 50, -2.87});
+  ASSERT_EQ(distortion.size(), 5u);
+  EXPECT_NE(distortion[0].reason.find("bogus distortion parameter (-2.87"), std::string::npos)
+      << distortion[0].reason;
+  const std::vector<ImageCheckResult> long_focal = failures({1001, 50, 50, 0.0});
+  ASSERT_EQ(long_focal.size(), 5u);
+  EXPECT_NE(long_focal[0].reason.find("bogus focal length (1001 px"), std::string::npos)
+      << long_focal[0].reason;
+  EXPECT_EQ(failures({9, 50, 50, 0.0}).size(), 5u);  // below 0.1x the side
+}
+
 TEST(ModelOutput, SplitsByComponentLargestFirst) {
   const auto parts = SplitModel(TwoComponentModel(), {{1, 2}, {3, 4, 5}}, 2);
   ASSERT_EQ(parts.size(), 2u);
