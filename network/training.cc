@@ -15,6 +15,22 @@
 
 namespace deepaat {
 
+bool OptimizerStepIfFinite(const torch::Tensor& loss, DeepAATModel model,
+                           torch::optim::Adam* optimizer) {
+  optimizer->zero_grad();
+  if (!std::isfinite(loss.item<double>())) return false;
+  loss.backward();
+  for (const torch::Tensor& parameter : model->parameters()) {
+    const torch::Tensor& gradient = parameter.grad();
+    if (gradient.defined() && !torch::isfinite(gradient).all().item<bool>()) {
+      optimizer->zero_grad();
+      return false;
+    }
+  }
+  optimizer->step();
+  return true;
+}
+
 namespace {
 
 // Mean over cameras. Quaternion: |q - q*| with the closer sign of q*
@@ -235,9 +251,12 @@ double TrainStep(const TrainOptions& options, int step,
   model->train();
   const ModelOutput output = model->forward(SampleInput(sample, options.measurement_noise));
   const LossTerms loss = ComputeLoss(output, sample, options.loss);
-  optimizer->zero_grad();
-  loss.total.backward();
-  optimizer->step();
+  if (!OptimizerStepIfFinite(loss.total, model, optimizer)) {
+    std::printf("step %d/%d: non-finite loss or gradient (%zu images, %zu observations): "
+                "skipped, no weight changed\n",
+                step + 1, options.num_steps, sample.input.NumCameras(),
+                sample.input.NumObservations());
+  }
   Metrics metrics;
   metrics.Add(output, sample);
   const double seconds =

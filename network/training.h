@@ -25,6 +25,12 @@ struct LossTerms {
 LossTerms ComputeLoss(const ModelOutput& output, const TrainingSample& sample,
                       const LossWeights& weights = LossWeights());
 
+// Back-propagates `loss` and steps the optimiser, unless the loss or a
+// gradient is not finite: then no weight changes and it returns false (one
+// NaN step turns every weight into NaN, and the run cannot recover).
+bool OptimizerStepIfFinite(const torch::Tensor& loss, DeepAATModel model,
+                           torch::optim::Adam* optimizer);
+
 // Outlier classification (positive class = inlier, score > threshold) and
 // pose errors of one or more clusters, accumulated.
 struct Metrics {

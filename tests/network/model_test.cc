@@ -275,6 +275,43 @@ TEST_P(SmallModelOverfits, OneSample) {
   EXPECT_LT(last, first / 10.0);
 }
 
+TEST(NetworkTraining, ANonFiniteLossChangesNoWeight) {
+  torch::manual_seed(3);
+  const TrainingSample sample = test::SyntheticSample(8, 80, 4, 22);
+  DeepAATModel model(SmallModel());
+  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(1e-3));
+  const ModelInput input = ToModelInput(sample.input, 1.0 / 128);
+  auto weights = [&] {
+    std::vector<torch::Tensor> copies;
+    for (const torch::Tensor& parameter : model->parameters()) copies.push_back(parameter.clone());
+    return copies;
+  };
+  auto unchanged = [&](const std::vector<torch::Tensor>& before) {
+    const std::vector<torch::Tensor> after = weights();
+    for (size_t k = 0; k < before.size(); ++k) {
+      if (!torch::equal(before[k], after[k])) return false;
+    }
+    return true;
+  };
+  const std::vector<torch::Tensor> start = weights();
+  const torch::Tensor loss = ComputeLoss(model->forward(input), sample).total;
+  EXPECT_FALSE(OptimizerStepIfFinite(loss * std::nan(""), model, &optimizer));
+  EXPECT_TRUE(unchanged(start));
+  // A finite loss whose gradient is not: d sqrt(x) / dx at x = 0.
+  const torch::Tensor weight = model->parameters()[0];
+  const torch::Tensor finite_loss_infinite_gradient =
+      ComputeLoss(model->forward(input), sample).total + torch::sqrt(weight - weight.detach()).sum();
+  ASSERT_TRUE(std::isfinite(finite_loss_infinite_gradient.item<double>()));
+  EXPECT_FALSE(OptimizerStepIfFinite(finite_loss_infinite_gradient, model, &optimizer));
+  EXPECT_TRUE(unchanged(start));
+  EXPECT_TRUE(OptimizerStepIfFinite(ComputeLoss(model->forward(input), sample).total, model,
+                                    &optimizer));
+  EXPECT_FALSE(unchanged(start));
+  for (const torch::Tensor& parameter : model->parameters()) {
+    EXPECT_TRUE(torch::isfinite(parameter).all().item<bool>());
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(RotationOutputs, SmallModelOverfits,
                          ::testing::Values(RotationOutput::kQuaternion, RotationOutput::kSixD),
                          [](const auto& info) {
