@@ -223,8 +223,7 @@ struct Workspace {
           for (int c = 0; c < 128; ++c) to[c] = static_cast<float>(from[c]) * scale;
         }
         const Rows des{block.data(), rows, 128, 128};
-        native::ApplyDenseSerial(des, layer, true,
-                           Rows{out.Row(first), rows, out.cols, out.stride});
+        native::ApplyDenseSerial(des, layer, true, out.RowRange(first, rows));
       }
     });
   }

@@ -86,9 +86,7 @@ void DenseRows(const Rows& x, const Dense& layer, bool add_bias, int64_t first, 
 void ApplyDense(const Rows& x, const Dense& layer, ThreadTeam& team, const Rows& out) {
   CheckShapes(x, layer, out);
   team.ParallelFor(x.rows, [&](size_t begin, size_t end) {
-    for (int64_t first = begin; first < static_cast<int64_t>(end); first += kRowBlock) {
-      DenseRows(x, layer, true, first, std::min<int64_t>(kRowBlock, end - first), out);
-    }
+    ApplyDenseSerial(x.RowRange(begin, end - begin), layer, true, out.RowRange(begin, end - begin));
   });
 }
 
@@ -115,7 +113,7 @@ void ApplyDenseBlocks(const Rows& x, const Dense& layer, ThreadTeam& team,
     for (int64_t first = begin; first < static_cast<int64_t>(end); first += kRowBlock) {
       const int64_t rows = std::min<int64_t>(kRowBlock, end - first);
       const Rows block{scratch.data(), rows, layer.out, layer.out};
-      ApplyDenseSerial(Rows{x.Row(first), rows, x.cols, x.stride}, layer, true, block);
+      ApplyDenseSerial(x.RowRange(first, rows), layer, true, block);
       consume(first, first + rows, block);
     }
   });

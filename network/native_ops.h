@@ -25,6 +25,8 @@ struct Rows {
   float* Row(int64_t r) const { return data + r * stride; }
   // Columns [begin, begin + count) of every row.
   Rows Columns(int64_t begin, int64_t count) const { return {data + begin, rows, count, stride}; }
+  // Rows [begin, begin + count).
+  Rows RowRange(int64_t begin, int64_t count) const { return {Row(begin), count, cols, stride}; }
 };
 
 // Owns rows x cols values (stride = cols).
