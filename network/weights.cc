@@ -48,38 +48,11 @@ void SaveWeights(DeepAATModel model, const WeightsMetadata& metadata, const std:
   WriteWeightsFile(ToWeightsFile(model, metadata), path);
 }
 
-DeepAATModel LoadWeights(const std::string& path, WeightsMetadata* metadata) {
-  const WeightsFile weights = ReadWeightsFile(path);
-  DeepAATModel model(weights.architecture);
-  auto parameters = model->named_parameters();
-  torch::NoGradGuard no_grad;
-  for (auto& parameter : parameters) {
-    // ReadWeightsFile checked names and shapes against ParameterShapes;
-    // a model that registers others is this build's bug, said as such.
-    const auto it = weights.tensors.find(parameter.key());
-    if (it == weights.tensors.end() ||
-        !(parameter.value().sizes() == c10::IntArrayRef(it->second.shape))) {
-      throw Error(path + ": the libtorch model's parameter '" + parameter.key() +
-                  "' is not in ParameterShapes (architecture.cc)");
-    }
-    parameter.value().copy_(torch::from_blob(const_cast<float*>(it->second.values.data()),
-                                             parameter.value().sizes(), torch::kFloat32));
-  }
-  if (metadata != nullptr) *metadata = {weights.descriptor_scale, weights.train_step};
-  return model;
-}
+namespace {
 
-std::string WeightsTransfer::Describe() const {
-  std::string line = "took " + std::to_string(taken.size()) + " of " +
-                     std::to_string(taken.size() + left.size()) + " tensors";
-  if (left.empty()) return line + ", none left at initialisation";
-  line += "; left at initialisation:";
-  for (size_t i = 0; i < left.size(); ++i) line += (i == 0 ? " " : ", ") + left[i];
-  return line;
-}
-
-WeightsTransfer InitializeFromWeights(const std::string& path, DeepAATModel model) {
-  const WeightsFile weights = ReadWeightsFile(path);
+// Copies every tensor of `weights` whose name and shape match a parameter
+// of `model`; the others are listed in `left`, with why.
+WeightsTransfer CopyMatchingTensors(const WeightsFile& weights, DeepAATModel model) {
   WeightsTransfer transfer;
   torch::NoGradGuard no_grad;
   for (auto& parameter : model->named_parameters()) {
@@ -98,6 +71,35 @@ WeightsTransfer InitializeFromWeights(const std::string& path, DeepAATModel mode
     }
   }
   return transfer;
+}
+
+}  // namespace
+
+DeepAATModel LoadWeights(const std::string& path, WeightsMetadata* metadata) {
+  const WeightsFile weights = ReadWeightsFile(path);
+  DeepAATModel model(weights.architecture);
+  // ReadWeightsFile checked names and shapes against ParameterShapes; a
+  // model that registers others is this build's bug, said as such.
+  const WeightsTransfer transfer = CopyMatchingTensors(weights, model);
+  if (!transfer.left.empty()) {
+    throw Error(path + ": the libtorch model's parameter " + transfer.left.front() +
+                " is not in ParameterShapes (architecture.cc)");
+  }
+  if (metadata != nullptr) *metadata = {weights.descriptor_scale, weights.train_step};
+  return model;
+}
+
+std::string WeightsTransfer::Describe() const {
+  std::string line = "took " + std::to_string(taken.size()) + " of " +
+                     std::to_string(taken.size() + left.size()) + " tensors";
+  if (left.empty()) return line + ", none left at initialisation";
+  line += "; left at initialisation:";
+  for (size_t i = 0; i < left.size(); ++i) line += (i == 0 ? " " : ", ") + left[i];
+  return line;
+}
+
+WeightsTransfer InitializeFromWeights(const std::string& path, DeepAATModel model) {
+  return CopyMatchingTensors(ReadWeightsFile(path), model);
 }
 
 DeepAATModel LoadVersion2Weights(const std::string& path, WeightsMetadata* metadata) {
