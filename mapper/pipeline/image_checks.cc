@@ -9,6 +9,7 @@
 #include <unordered_set>
 
 #include "mapper/pipeline/rotation_guard.h"
+#include "mapper/sfm/parallel.h"
 
 namespace deepaat {
 namespace {
@@ -52,6 +53,36 @@ std::unordered_map<uint32_t, ImageResiduals> ComputeImageResiduals(const SparseM
   return residuals;
 }
 
+// The matcher estimated each pair's geometry through the database's
+// intrinsics; where the BA moved them (isfm: prior 1,829 px and no
+// distortion, refined 1,548 px and k = -0.14) that geometry can be off by
+// degrees and contradict correct rotations. A pair that disagrees with the
+// model is refitted through the model's cameras, from its matcher pose,
+// before it counts against an image.
+void RefitDisagreeingPairs(const ImageCheckOptions& options, const Scene& scene,
+                           const SparseModel& model,
+                           const std::vector<std::vector<uint32_t>>& image_tracks,
+                           const std::vector<uint32_t>& images,
+                           const std::vector<Eigen::Matrix3d>& rotations,
+                           std::vector<RelativePose>* edges) {
+  std::vector<size_t> disagreeing;
+  for (size_t e = 0; e < edges->size(); ++e) {
+    const RelativePose& edge = (*edges)[e];
+    if (RotationAngleDeg(rotations[edge.j], edge.R_ij * rotations[edge.i]) >
+        options.max_pair_rotation_disagreement_deg) {
+      disagreeing.push_back(e);
+    }
+  }
+  auto camera_of = [&](uint32_t local) -> const Camera& {
+    return *model.FindCamera(model.FindImage(scene.images[images[local]].image_id)->camera_id);
+  };
+  ParallelForEach(disagreeing.size(), options.num_threads, [&](size_t k) {
+    RelativePose& edge = (*edges)[disagreeing[k]];
+    RefitRelativePose(scene, image_tracks, images[edge.i], images[edge.j], camera_of(edge.i),
+                      camera_of(edge.j), options.pairs, &edge);
+  });
+}
+
 // Per model image: false when its verified pairs contradict its rotation
 // (RotationsSupportedByPairs); images without judged pairs pass.
 std::unordered_map<uint32_t, bool> RotationsSupported(const ImageCheckOptions& options,
@@ -69,8 +100,10 @@ std::unordered_map<uint32_t, bool> RotationsSupported(const ImageCheckOptions& o
   }
   RelativePoseOptions pairs = options.pairs;
   pairs.num_threads = options.num_threads;
-  const std::vector<RelativePose> edges =
-      EstimateClusterRelativePoses(scene, BuildImageTrackIndex(scene), images, pairs);
+  const std::vector<std::vector<uint32_t>> image_tracks = BuildImageTrackIndex(scene);
+  std::vector<RelativePose> edges =
+      EstimateClusterRelativePoses(scene, image_tracks, images, pairs);
+  RefitDisagreeingPairs(options, scene, model, image_tracks, images, rotations, &edges);
   const std::vector<bool> ok =
       RotationsSupportedByPairs(edges, rotations, options.max_pair_rotation_disagreement_deg);
   for (size_t k = 0; k < images.size(); ++k) supported[scene.images[images[k]].image_id] = ok[k];

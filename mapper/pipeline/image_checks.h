@@ -35,9 +35,9 @@ struct ImageCheckOptions {
   double max_extra_param = 1.0;
   // Rotation of an image against its strongest verified pairs (their
   // essential matrices or homographies): it fails when most of them, and
-  // at least two, disagree by more than this. Matcher geometries through
-  // the prior focal length agree with correct poses to about a degree on
-  // the shared sets.
+  // at least two, disagree by more than this. A pair that disagrees is
+  // first refitted through the model's refined cameras (RefitRelativePose):
+  // the matcher's geometry came through the database's prior ones.
   double max_pair_rotation_disagreement_deg = 5.0;
   // No pair rotation check. A threshold <= 0 still means the same
   // (deprecated spelling).

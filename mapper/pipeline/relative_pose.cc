@@ -1,6 +1,9 @@
 #include "mapper/pipeline/relative_pose.h"
 
+#include <ceres/ceres.h>
+
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <iterator>
 #include <opencv2/calib3d.hpp>
@@ -151,22 +154,32 @@ bool RansacPose(const Points& points1, const Points& points2, double threshold,
   return true;
 }
 
-bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
-                          uint32_t image1, uint32_t image2, const ImagePair& pair,
-                          const RelativePoseOptions& options, RelativePose* pose) {
+// The normalised points (through camera1 / camera2) of the tracks two
+// images share.
+void PairCorrespondences(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+                         uint32_t image1, uint32_t image2, const Camera& camera1,
+                         const Camera& camera2, Points* points1, Points* points2) {
   const auto& tracks1 = image_tracks[image1];
   const auto& tracks2 = image_tracks[image2];
   std::vector<uint32_t> common;
   std::set_intersection(tracks1.begin(), tracks1.end(), tracks2.begin(), tracks2.end(),
                         std::back_inserter(common));
-  if (common.size() < size_t(options.min_pair_inliers)) return false;
+  points1->clear();
+  points2->clear();
+  for (uint32_t track : common) {
+    points1->push_back(camera1.ImageToCam(Keypoint(scene, track, image1)));
+    points2->push_back(camera2.ImageToCam(Keypoint(scene, track, image2)));
+  }
+}
+
+bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+                          uint32_t image1, uint32_t image2, const ImagePair& pair,
+                          const RelativePoseOptions& options, RelativePose* pose) {
   const Camera& camera1 = scene.CameraOf(scene.images[image1]);
   const Camera& camera2 = scene.CameraOf(scene.images[image2]);
   Points points1, points2;
-  for (uint32_t track : common) {
-    points1.push_back(camera1.ImageToCam(Keypoint(scene, track, image1)));
-    points2.push_back(camera2.ImageToCam(Keypoint(scene, track, image2)));
-  }
+  PairCorrespondences(scene, image_tracks, image1, image2, camera1, camera2, &points1, &points2);
+  if (points1.size() < size_t(options.min_pair_inliers)) return false;
   const double focal = 0.5 * (camera1.MeanFocalLength() + camera2.MeanFocalLength());
   const double threshold = options.ransac_threshold_px / focal;
   // The matcher already ran RANSAC on this pair and decided whether it is
@@ -198,6 +211,31 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   pose->num_inliers = estimate.num_inliers;
   return true;
 }
+
+// Sampson distance of one correspondence to E = [t]x R, scaled to pixels.
+struct SampsonCost {
+  SampsonCost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double focal)
+      : x1_(x1.homogeneous()), x2_(x2.homogeneous()), focal_(focal) {}
+
+  template <typename T>
+  bool operator()(const T* quaternion, const T* translation, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(quaternion);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
+    Eigen::Matrix<T, 3, 3> t_cross;
+    t_cross << T(0), -t.z(), t.y(), t.z(), T(0), -t.x(), -t.y(), t.x(), T(0);
+    const Eigen::Matrix<T, 3, 3> E = t_cross * q.toRotationMatrix();
+    const Eigen::Matrix<T, 3, 1> Ex1 = E * x1_.cast<T>(), Etx2 = E.transpose() * x2_.cast<T>();
+    using std::sqrt;
+    const T denominator = Ex1.template head<2>().squaredNorm() +
+                          Etx2.template head<2>().squaredNorm() + T(1e-30);
+    residual[0] = T(focal_) * x2_.cast<T>().dot(Ex1) / sqrt(denominator);
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d x1_, x2_;
+  double focal_;
+};
 
 // A cluster pair: cluster-local indices i < j and the scene's pair.
 struct SelectedPair {
@@ -280,6 +318,53 @@ int PoseFromEssentialMatrix(const Eigen::Matrix3d& E, const std::vector<Eigen::V
     }
   }
   return best;
+}
+
+bool RefitRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+                       uint32_t image1, uint32_t image2, const Camera& camera1,
+                       const Camera& camera2, const RelativePoseOptions& options,
+                       RelativePose* pose) {
+  Points points1, points2;
+  PairCorrespondences(scene, image_tracks, image1, image2, camera1, camera2, &points1, &points2);
+  if (points1.size() < size_t(options.min_pair_inliers)) return false;
+  const double focal = 0.5 * (camera1.MeanFocalLength() + camera2.MeanFocalLength());
+  Eigen::Quaterniond q(pose->R_ij);
+  Eigen::Vector3d t = pose->t_ij.normalized();
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ceres::EigenQuaternionManifold quaternion_manifold;
+  ceres::SphereManifold<3> sphere_manifold;
+  problem.AddParameterBlock(q.coeffs().data(), 4, &quaternion_manifold);
+  problem.AddParameterBlock(t.data(), 3, &sphere_manifold);
+  for (size_t k = 0; k < points1.size(); ++k) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<SampsonCost, 1, 4, 3>(
+            new SampsonCost(points1[k], points2[k], focal)),
+        new ceres::CauchyLoss(options.ransac_threshold_px), q.coeffs().data(), t.data());
+  }
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.max_num_iterations = 50;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  if (!summary.IsSolutionUsable() || !q.coeffs().allFinite() || !t.allFinite()) return false;
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  Eigen::Matrix3d cheiral_R;
+  Eigen::Vector3d cheiral_t;
+  // The sign of t the points' depths choose (a Sampson fit cannot tell).
+  Eigen::Matrix3d t_cross;
+  t_cross << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  const std::vector<char> mask =
+      SampsonInlierMask(t_cross * R, points1, points2, options.ransac_threshold_px / focal);
+  const int num_inliers =
+      PoseFromEssentialMatrix(t_cross * R, points1, points2, mask, &cheiral_R, &cheiral_t);
+  if (num_inliers < options.min_pair_inliers) return false;
+  pose->R_ij = cheiral_R;
+  pose->t_ij = cheiral_t;
+  pose->num_inliers = num_inliers;
+  return true;
 }
 
 std::vector<std::vector<uint32_t>> BuildImageTrackIndex(const Scene& scene) {

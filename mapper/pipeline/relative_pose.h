@@ -51,6 +51,18 @@ std::vector<RelativePose> EstimateClusterRelativePoses(
     const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
     const std::vector<uint32_t>& cluster, const RelativePoseOptions& options);
 
+// `pose` of scene images image1 -> image2 refitted to their track
+// correspondences through camera1 / camera2: the Sampson distance under a
+// Cauchy loss of ransac_threshold_px, started from `pose`, t's sign by
+// cheirality. For a pair whose matcher geometry came through other
+// intrinsics than the BA's (the database's prior focal length, no
+// distortion): no RANSAC, the matcher's start and the tracks' matches
+// suffice. False (pose untouched) when fewer than min_pair_inliers fit.
+bool RefitRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+                       uint32_t image1, uint32_t image2, const Camera& camera1,
+                       const Camera& camera2, const RelativePoseOptions& options,
+                       RelativePose* pose);
+
 // Relative pose (x2 ~ R x1 + t, |t| = 1, normalised image points) from an
 // essential matrix, as COLMAP's PoseFromEssentialMatrix and OpenCV's
 // recoverPose: of E's four decompositions, the one that puts most of the

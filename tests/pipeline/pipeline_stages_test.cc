@@ -532,6 +532,63 @@ TEST(ImageChecks, ImagesOfACameraWithBogusIntrinsicsFail) {
   EXPECT_EQ(failures({9, 50, 50, 0.0}).size(), 5u);  // below 0.1x the side
 }
 
+// The matcher's pair geometry comes through the database's prior camera;
+// where the BA refined it far from the prior (isfm: 1,829 -> 1,548 px, k
+// 0 -> -0.14), that geometry contradicts correct rotations by degrees. The
+// check refits such pairs through the model's cameras: correct rotations
+// pass, a wrong one still fails.
+TEST(ImageChecks, PairsAreJudgedThroughTheModelsRefinedCameras) {
+  test::SyntheticSceneOptions block;
+  block.num_strips = 3;
+  block.images_per_strip = 5;
+  block.num_points = 1500;
+  block.terrain_amplitude_m = 15.0;
+  block.tilt_deg = 20.0;
+  const test::SyntheticScene synthetic = test::MakeSyntheticScene(block);
+  Scene scene = SceneWithPairs(synthetic);  // no stored geometry: RANSAC
+  scene.cameras.front().params = {1300.0, 500.0, 375.0, 0.0};  // the prior (truth 1000, -0.02)
+  const auto image_tracks = BuildImageTrackIndex(scene);
+  std::vector<uint32_t> cluster(scene.images.size());
+  std::iota(cluster.begin(), cluster.end(), 0u);
+  ImageCheckOptions options;
+  options.max_mean_reproj_error_px = 1e9;  // only the pairs can fail an image here
+  const Camera& refined = synthetic.ground_truth.cameras.front();
+  int prior_off = 0;
+  std::vector<double> refit_errors;
+  for (RelativePose edge : EstimateClusterRelativePoses(scene, image_tracks, cluster, options.pairs)) {
+    const Eigen::Matrix3d truth = synthetic.poses[edge.j].R * synthetic.poses[edge.i].R.transpose();
+    prior_off += RotationAngleDeg(edge.R_ij, truth) > options.max_pair_rotation_disagreement_deg;
+    ASSERT_TRUE(RefitRelativePose(scene, image_tracks, edge.i, edge.j, refined, refined,
+                                  options.pairs, &edge));
+    refit_errors.push_back(RotationAngleDeg(edge.R_ij, truth));
+  }
+  // The premise: through the prior, pairs contradict the truth (measured:
+  // 15 of 44 by 5-15 degrees); refitted, they are as accurate as these
+  // short baselines allow (0.01-1.9 degrees, median 0.16).
+  EXPECT_GT(prior_off, 10);
+  ASSERT_GE(refit_errors.size(), 40u);
+  EXPECT_LT(Median(refit_errors), 0.5);
+  EXPECT_LT(*std::max_element(refit_errors.begin(), refit_errors.end()), 2.5);
+
+  SparseModel model = synthetic.ground_truth;
+  testing::internal::CaptureStdout();
+  EXPECT_TRUE(CheckImages(options, scene, {}, &model).empty());
+  testing::internal::GetCapturedStdout();
+
+  SparseModel wrong = synthetic.ground_truth;
+  ModelImage& turned = wrong.images[7];
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(10.0 * M_PI / 180, Eigen::Vector3d::UnitZ()) * turned.Rotation();
+  turned.SetPose(R, -R * turned.ProjectionCenter());  // turned about its own centre
+  const std::string turned_name = turned.name;
+  testing::internal::CaptureStdout();
+  const std::vector<ImageCheckResult> failed = CheckImages(options, scene, {}, &wrong);
+  testing::internal::GetCapturedStdout();
+  ASSERT_EQ(failed.size(), 1u);
+  EXPECT_EQ(failed[0].name, turned_name);
+  EXPECT_NE(failed[0].reason.find("rotation contradicted"), std::string::npos) << failed[0].reason;
+}
+
 TEST(ModelOutput, SplitsByComponentLargestFirst) {
   const auto parts = SplitModel(TwoComponentModel(), {{1, 2}, {3, 4, 5}}, 2);
   ASSERT_EQ(parts.size(), 2u);
