@@ -147,9 +147,10 @@ struct Workspace {
   // Observation-wise: out[i] = (a[i] + per_point[point of i] +
   // per_camera[camera of i] + global) / 4 for rows i in [begin, end), a
   // holding those rows' A x.
+  // `sums` (may be null): the output rows' column sums are added to it.
   void CombineTerms(const Rows& a, int64_t begin, int64_t end, const Rows& per_point,
-                    const Rows& per_camera, const std::vector<float>& global,
-                    const Rows& out) const {
+                    const Rows& per_camera, const std::vector<float>& global, const Rows& out,
+                    float* sums) const {
     for (int64_t r = begin; r < end; ++r) {
       const float* term = a.Row(r - begin);
       float* to = out.Row(r);
@@ -157,6 +158,9 @@ struct Workspace {
       const float* point = per_point.Row(points.index[r]);
       for (int64_t c = 0; c < out.cols; ++c) {
         to[c] = (term[c] + point[c] + camera[c] + global[c]) * 0.25f;
+      }
+      if (sums != nullptr) {
+        for (int64_t c = 0; c < out.cols; ++c) sums[c] += to[c];
       }
     }
   }
@@ -276,11 +280,21 @@ struct Workspace {
   // ((A x + a) + (B p + b) + (C c + c') + (D g + d)) / 4 (the norm after
   // the layer magnifies rounding where a channel's offset is large against
   // its spread). out may be in itself: the means are taken first, and each
-  // block of rows is written after its A x is.
-  void PermutationEquivariantLayer(const Rows& in, const PeLayer& layer, const Rows& out) {
+  // block of rows is written after its A x is. `pending` (may be null): the
+  // standardisation `in` still needs, done as the point means visit its
+  // rows. `out_sums` (may be null): the norm's first sums of out, taken as
+  // the rows are written where the team's chunks are the norm's (else left
+  // empty).
+  void PermutationEquivariantLayer(const Rows& in, const PeLayer& layer, const Rows& out,
+                                   const native::Standardization* pending,
+                                   native::ChunkSums* out_sums) {
     const Rows point_mean = point_means.Columns(0, in.cols);
     const Rows camera_mean = camera_means.Columns(0, in.cols);
-    native::SegmentMean(in, points, team, point_mean);
+    if (pending != nullptr) {
+      native::StandardizeSegmentMean(in, *pending, points, team, point_mean);
+    } else {
+      native::SegmentMean(in, points, team, point_mean);
+    }
     native::SegmentMean(in, cameras, team, camera_mean);
     const std::vector<double> global = GlobalMean(camera_mean);
     // The means are taken before the maps (exact: they are affine); each
@@ -292,35 +306,49 @@ struct Workspace {
     std::vector<float> global_row(global.begin(), global.end()), global_term(out.cols);
     native::ApplyDenseSerial(Rows{global_row.data(), 1, in.cols, in.cols}, layer.d, true,
                        Rows{global_term.data(), 1, out.cols, out.cols});
-    native::ApplyDenseBlocks(in, layer.a, team,
-                             [&](int64_t begin, int64_t end, const Rows& block) {
-                               CombineTerms(block, begin, end, point_term, camera_term,
-                                            global_term, out);
-                             });
+    native::ChunkSums* sums = nullptr;
+    if (out_sums != nullptr) {
+      out_sums->clear();
+      const native::StatsChunks chunks = native::StatsChunking(out.rows, team);
+      if (ParallelForThreads(out.rows, team.size()) == static_cast<size_t>(chunks.count)) {
+        out_sums->assign(chunks.count * out.cols, 0.0f);
+        sums = out_sums;
+      }
+    }
+    native::ApplyDenseBlocks(
+        in, layer.a, team, [&](int chunk, int64_t begin, int64_t end, const Rows& block) {
+          CombineTerms(block, begin, end, point_term, camera_term, global_term, out,
+                       sums != nullptr ? &(*sums)[chunk * out.cols] : nullptr);
+        });
   }
 
-  void Normalize(const Rows& rows, bool relu) const {
-    native::Standardize(rows, native::ComputeChannelStats(rows, team), relu, team);
+  // The norm of rows whose first sums may have been taken (`sums` not empty).
+  native::ChannelStats Stats(const Rows& rows, const native::ChunkSums& sums) const {
+    return native::ComputeChannelStats(rows, team, sums.empty() ? nullptr : &sums);
   }
 
   // PEL -> Norm -> ReLU -> PEL -> Norm, + skip (identity, or Linear + Norm),
-  // -> ReLU; x (in channels) -> x (width channels), y the scratch.
+  // -> ReLU; x (in channels) -> x (width channels), y the scratch. Each
+  // norm's first sums are taken as its layer writes the rows, and its
+  // standardisation is done by the next pass over them (pel2's point means,
+  // the final add), bit for bit as standardising in a pass of its own.
   void Residual(const ResidualBlock& block, int64_t in_channels) {
     const int64_t w = options.width;
     const Rows in = x.Columns(0, in_channels);
     const Rows h = y.Columns(0, w);
-    PermutationEquivariantLayer(in, block.pel1, h);
-    Normalize(h, /*relu=*/true);
-    PermutationEquivariantLayer(h, block.pel2, h);
-    Normalize(h, /*relu=*/false);
+    native::ChunkSums sums;
+    PermutationEquivariantLayer(in, block.pel1, h, nullptr, &sums);
+    const native::Standardization norm1(Stats(h, sums), /*relu=*/true);
+    PermutationEquivariantLayer(h, block.pel2, h, &norm1, &sums);
+    const native::Standardization norm2(Stats(h, sums), /*relu=*/false);
     if (block.has_skip) {
       // The skip's output replaces its input (x holds max channels).
       const Rows skip = x.Columns(0, w);
       native::ApplyDenseInPlace(in, block.skip, team, skip);
-      Normalize(skip, /*relu=*/false);
-      native::AddRelu(h, skip, team);
+      const native::Standardization skip_norm(native::ComputeChannelStats(skip, team), false);
+      native::AddRelu(h, skip, team, &norm2, &skip_norm);
     } else {
-      native::AddRelu(h, in, team);
+      native::AddRelu(h, in, team, &norm2);
     }
     std::swap(x, y);
   }

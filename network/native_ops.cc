@@ -39,7 +39,13 @@ Segments::Segments(std::vector<uint32_t> row_segment, size_t num_segments)
   for (size_t row = 0; row < index.size(); ++row) order[next[index[row]]++] = row;
 }
 
-void SegmentMean(const Rows& x, const Segments& segments, ThreadTeam& team, const Rows& out) {
+namespace {
+
+// SegmentMean with prepare(row) run on each row (in place) before it is
+// summed; every row is visited once if every row is in one segment.
+template <typename Prepare>
+void SegmentMeanOf(const Rows& x, const Segments& segments, ThreadTeam& team, const Rows& out,
+                   const Prepare& prepare) {
   const int64_t d = x.cols;
   team.ParallelFor(segments.NumSegments(), [&](size_t begin, size_t end) {
     for (size_t s = begin; s < end; ++s) {
@@ -47,7 +53,8 @@ void SegmentMean(const Rows& x, const Segments& segments, ThreadTeam& team, cons
       std::fill(to, to + d, 0.0f);
       const uint32_t first = segments.offsets[s], last = segments.offsets[s + 1];
       for (uint32_t k = first; k < last; ++k) {
-        const float* from = x.Row(segments.order[k]);
+        float* from = x.Row(segments.order[k]);
+        prepare(from);
         for (int64_t c = 0; c < d; ++c) to[c] += from[c];
       }
       if (last > first) {
@@ -56,6 +63,20 @@ void SegmentMean(const Rows& x, const Segments& segments, ThreadTeam& team, cons
       }
     }
   });
+}
+
+}  // namespace
+
+void SegmentMean(const Rows& x, const Segments& segments, ThreadTeam& team, const Rows& out) {
+  SegmentMeanOf(x, segments, team, out, [](float*) {});
+}
+
+void StandardizeSegmentMean(const Rows& x, const Standardization& norm, const Segments& segments,
+                            ThreadTeam& team, const Rows& out) {
+  if (segments.index.size() != static_cast<size_t>(x.rows)) {
+    throw Error("network: a fused standardisation needs one segment per row");
+  }
+  SegmentMeanOf(x, segments, team, out, [&norm](float* row) { norm.Apply(row); });
 }
 
 namespace {
@@ -108,26 +129,33 @@ Rows Buffer::Shape(int64_t rows, int64_t cols) {
 
 void ApplyDenseBlocks(const Rows& x, const Dense& layer, ThreadTeam& team,
                       const RowBlockConsumer& consume) {
-  team.ParallelFor(x.rows, [&](size_t begin, size_t end) {
+  team.ParallelForChunks(x.rows, [&](int chunk, size_t begin, size_t end) {
     std::vector<float> scratch(std::min<int64_t>(kRowBlock, end - begin) * layer.out);
     for (int64_t first = begin; first < static_cast<int64_t>(end); first += kRowBlock) {
       const int64_t rows = std::min<int64_t>(kRowBlock, end - first);
       const Rows block{scratch.data(), rows, layer.out, layer.out};
       ApplyDenseSerial(x.RowRange(first, rows), layer, true, block);
-      consume(first, first + rows, block);
+      consume(chunk, first, first + rows, block);
     }
   });
 }
 
 void ApplyDenseInPlace(const Rows& x, const Dense& layer, ThreadTeam& team, const Rows& out) {
-  ApplyDenseBlocks(x, layer, team, [&](int64_t first, int64_t end, const Rows& block) {
+  ApplyDenseBlocks(x, layer, team, [&](int, int64_t first, int64_t end, const Rows& block) {
     for (int64_t r = first; r < end; ++r) {
       std::copy_n(block.Row(r - first), block.cols, out.Row(r));
     }
   });
 }
 
-ChannelStats ComputeChannelStats(const Rows& x, ThreadTeam& team) {
+StatsChunks StatsChunking(int64_t num_rows, const ThreadTeam& team) {
+  StatsChunks chunks;
+  chunks.count = std::max<int64_t>(1, std::min<int64_t>(team.size(), num_rows));
+  chunks.rows = (num_rows + chunks.count - 1) / chunks.count;
+  return chunks;
+}
+
+ChannelStats ComputeChannelStats(const Rows& x, ThreadTeam& team, const ChunkSums* first_sums) {
   // libtorch 1.13's batch_norm (training mode, [N, C] input) reduces in
   // this order: the rows in num_chunks contiguous chunks of ceil(N /
   // num_chunks), float sums per chunk (of x, then of (x - mean)^2), the
@@ -135,36 +163,41 @@ ChannelStats ComputeChannelStats(const Rows& x, ThreadTeam& team) {
   // 1/std where a channel's mean is large against its spread, moved the
   // shipped network's logits by 1e-4; double sums here did not remove that.
   const int64_t n = x.rows, d = x.cols;
-  const int64_t chunks = std::max<int64_t>(1, std::min<int64_t>(team.size(), n));
-  const int64_t chunk_rows = (n + chunks - 1) / std::max<int64_t>(1, chunks);
-  std::vector<float> partial(chunks * d);
+  const StatsChunks chunks = StatsChunking(n, team);
+  if (first_sums != nullptr && first_sums->size() != static_cast<size_t>(chunks.count * d)) {
+    throw Error("network: channel sums of another chunking");
+  }
   auto reduce = [&](auto&& accumulate) {
-    std::fill(partial.begin(), partial.end(), 0.0f);
-    team.Run(static_cast<int>(chunks), [&](int chunk) {
+    ChunkSums partial(chunks.count * d, 0.0f);
+    team.Run(static_cast<int>(chunks.count), [&](int chunk) {
       float* sums = &partial[chunk * d];
-      const int64_t end = std::min(n, (static_cast<int64_t>(chunk) + 1) * chunk_rows);
-      for (int64_t r = chunk * chunk_rows; r < end; ++r) accumulate(x.Row(r), sums);
+      const int64_t end = std::min(n, (static_cast<int64_t>(chunk) + 1) * chunks.rows);
+      for (int64_t r = chunk * chunks.rows; r < end; ++r) accumulate(x.Row(r), sums);
     });
-    std::vector<double> total(d, 0.0);
-    for (int64_t chunk = 0; chunk < chunks; ++chunk) {
-      for (int64_t c = 0; c < d; ++c) total[c] += partial[chunk * d + c];
+    return partial;
+  };
+  auto total = [&](const ChunkSums& partial) {
+    std::vector<double> sum(d, 0.0);
+    for (int64_t chunk = 0; chunk < chunks.count; ++chunk) {
+      for (int64_t c = 0; c < d; ++c) sum[c] += partial[chunk * d + c];
     }
-    return total;
+    return sum;
   };
   ChannelStats stats;
   stats.mean.resize(d);
   stats.inv_std.resize(d);
-  const std::vector<double> sums = reduce([d](const float* row, float* sums) {
-    for (int64_t c = 0; c < d; ++c) sums[c] += row[c];
-  });
+  const std::vector<double> sums =
+      total(first_sums != nullptr ? *first_sums : reduce([d](const float* row, float* sums) {
+        for (int64_t c = 0; c < d; ++c) sums[c] += row[c];
+      }));
   for (int64_t c = 0; c < d; ++c) stats.mean[c] = static_cast<float>(sums[c] / std::max<int64_t>(1, n));
   const float* mean = stats.mean.data();
-  const std::vector<double> squares = reduce([d, mean](const float* row, float* sums) {
+  const std::vector<double> squares = total(reduce([d, mean](const float* row, float* sums) {
     for (int64_t c = 0; c < d; ++c) {
       const float deviation = row[c] - mean[c];
       sums[c] += deviation * deviation;
     }
-  });
+  }));
   for (int64_t c = 0; c < d; ++c) {
     const float variance = static_cast<float>(squares[c]) / static_cast<float>(std::max<int64_t>(1, n));
     stats.inv_std[c] = static_cast<float>(1.0 / std::sqrt(static_cast<double>(variance) + 1e-5));
@@ -172,20 +205,14 @@ ChannelStats ComputeChannelStats(const Rows& x, ThreadTeam& team) {
   return stats;
 }
 
-void Standardize(const Rows& x, const ChannelStats& stats, bool relu, ThreadTeam& team) {
-  // libtorch's x * alpha + beta, alpha = 1 / std, beta = -mean / std.
-  const int64_t d = x.cols;
-  std::vector<float> beta(d);
-  for (int64_t c = 0; c < d; ++c) beta[c] = -(stats.mean[c] * stats.inv_std[c]);
-  const float* alpha = stats.inv_std.data();
+Standardization::Standardization(const ChannelStats& stats, bool relu_after)
+    : alpha(stats.inv_std), beta(stats.mean.size()), relu(relu_after) {
+  for (size_t c = 0; c < beta.size(); ++c) beta[c] = -(stats.mean[c] * stats.inv_std[c]);
+}
+
+void Standardize(const Rows& x, const Standardization& norm, ThreadTeam& team) {
   team.ParallelFor(x.rows, [&](size_t begin, size_t end) {
-    for (size_t r = begin; r < end; ++r) {
-      float* row = x.Row(r);
-      for (int64_t c = 0; c < d; ++c) {
-        const float value = row[c] * alpha[c] + beta[c];
-        row[c] = relu ? std::max(value, 0.0f) : value;
-      }
-    }
+    for (size_t r = begin; r < end; ++r) norm.Apply(x.Row(r));
   });
 }
 
@@ -196,11 +223,19 @@ void Relu(const Rows& x) {
   }
 }
 
-void AddRelu(const Rows& x, const Rows& y, ThreadTeam& team) {
+void AddRelu(const Rows& x, const Rows& y, ThreadTeam& team, const Standardization* x_norm,
+             const Standardization* y_norm) {
   team.ParallelFor(x.rows, [&](size_t begin, size_t end) {
+    std::vector<float> standardized(y_norm != nullptr ? y.cols : 0);
     for (size_t r = begin; r < end; ++r) {
       float* to = x.Row(r);
       const float* from = y.Row(r);
+      if (x_norm != nullptr) x_norm->Apply(to);
+      if (y_norm != nullptr) {
+        std::copy_n(from, y.cols, standardized.data());
+        y_norm->Apply(standardized.data());
+        from = standardized.data();
+      }
       for (int64_t c = 0; c < x.cols; ++c) to[c] = std::max(to[c] + from[c], 0.0f);
     }
   });

@@ -4,6 +4,7 @@
 // point, linear maps on OpenBLAS sgemm, per-channel normalisation. Every
 // kernel runs on a ThreadTeam over rows or segments and allocates nothing
 // per row.
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -85,10 +86,12 @@ void ApplyDense(const Rows& x, const Dense& layer, ThreadTeam& team, const Rows&
 // The same on the calling thread alone (a few rows, or inside a task).
 void ApplyDenseSerial(const Rows& x, const Dense& layer, bool add_bias, const Rows& out);
 
-// consume(first_row, end_row, block) with block = x W^T + b of those rows,
-// in row blocks on the team. The block is scratch, so consume
-// may write the rows of x it came from (an in-place layer).
-using RowBlockConsumer = std::function<void(int64_t, int64_t, const Rows&)>;
+// consume(chunk, first_row, end_row, block) with block = x W^T + b of those
+// rows, in row blocks on the team; chunk is the team's chunk (ThreadTeam::
+// ParallelForChunks) the rows belong to, each chunk's blocks in row order.
+// The block is scratch, so consume may write the rows of x it came from (an
+// in-place layer).
+using RowBlockConsumer = std::function<void(int, int64_t, int64_t, const Rows&)>;
 void ApplyDenseBlocks(const Rows& x, const Dense& layer, ThreadTeam& team,
                       const RowBlockConsumer& consume);
 // out = x W^T + b where out may be x itself (out.cols <= x.stride).
@@ -101,13 +104,48 @@ void ApplyDenseInPlace(const Rows& x, const Dense& layer, ThreadTeam& team, cons
 struct ChannelStats {
   std::vector<float> mean, inv_std;
 };
-ChannelStats ComputeChannelStats(const Rows& x, ThreadTeam& team);
-// x = (x - mean) * inv_std as libtorch rounds it, then max(x, 0) if relu.
-void Standardize(const Rows& x, const ChannelStats& stats, bool relu, ThreadTeam& team);
+// The chunks of rows the statistics are reduced over.
+struct StatsChunks {
+  int64_t count = 1, rows = 0;  // chunks, rows per chunk (the last may have fewer)
+};
+StatsChunks StatsChunking(int64_t num_rows, const ThreadTeam& team);
+// Per chunk of StatsChunking, the float sums of each column over its rows
+// in row order ([count x cols]): the first of the two reductions, which a
+// kernel writing the rows can take on the way (exactly the same sums).
+using ChunkSums = std::vector<float>;
+// `first_sums` (may be null): those sums, already taken.
+ChannelStats ComputeChannelStats(const Rows& x, ThreadTeam& team,
+                                 const ChunkSums* first_sums = nullptr);
+
+// libtorch's standardisation, x * alpha + beta with alpha = inv_std and
+// beta = -mean * inv_std, then max(x, 0) if relu. One rule for every
+// kernel that standardises rows, so that fused kernels give Standardize's
+// values to the bit.
+struct Standardization {
+  std::vector<float> alpha, beta;
+  bool relu = false;
+
+  Standardization(const ChannelStats& stats, bool relu);
+  void Apply(float* row) const {
+    const int64_t d = static_cast<int64_t>(alpha.size());
+    for (int64_t c = 0; c < d; ++c) {
+      const float value = row[c] * alpha[c] + beta[c];
+      row[c] = relu ? std::max(value, 0.0f) : value;
+    }
+  }
+};
+void Standardize(const Rows& x, const Standardization& norm, ThreadTeam& team);
+// Standardize, then SegmentMean of the standardised rows, in one pass over
+// x: every row must belong to exactly one segment (a point's or a
+// camera's rows).
+void StandardizeSegmentMean(const Rows& x, const Standardization& norm, const Segments& segments,
+                            ThreadTeam& team, const Rows& out);
 
 // x = max(x, 0) on the calling thread (a few rows).
 void Relu(const Rows& x);
-// x = max(x + y, 0) elementwise (a residual block's end).
-void AddRelu(const Rows& x, const Rows& y, ThreadTeam& team);
+// x = max(x + y, 0) elementwise (a residual block's end), x and y first
+// standardised by x_norm / y_norm where given (y stays unchanged).
+void AddRelu(const Rows& x, const Rows& y, ThreadTeam& team,
+             const Standardization* x_norm = nullptr, const Standardization* y_norm = nullptr);
 
 }  // namespace deepaat::native

@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <random>
 
 #include "colmap_ext/error.h"
 #include "colmap_ext/pose.h"
@@ -16,6 +17,7 @@
 #include "network/inference.h"
 #include "network/model.h"
 #include "network/native_network.h"
+#include "network/native_ops.h"
 #include "network/tensors.h"
 #include "network/training.h"
 #include "network/weights.h"
@@ -169,6 +171,55 @@ TEST_F(NativeNetworkTest, ShippedWeights) {
   if (real_ == nullptr) GTEST_SKIP() << "shared brighton_beach not found";
   ExpectEquivalent(DefaultWeightsPath(), Cluster(*real_), "shipped, brighton_beach", 2);
   ExpectEquivalent(DefaultWeightsPath(), Cluster(*real_), "shipped, brighton_beach, 1 thread");
+}
+
+// The fused kernels must give their separate passes' values to the bit:
+// the forward pass's equivalence with libtorch rests on those passes.
+TEST(NativeKernels, FusedPassesEqualTheSeparateOnesBitForBit) {
+  const int64_t n = 3000, d = 24;
+  std::mt19937 random(5);
+  std::normal_distribution<float> value(0.7f, 2.0f);
+  std::vector<float> storage(n * d), other(n * d);
+  for (float& v : storage) v = value(random);
+  for (float& v : other) v = value(random);
+  std::vector<uint32_t> point(n);
+  for (int64_t r = 0; r < n; ++r) point[r] = static_cast<uint32_t>((r * 7919) % 400);
+  const native::Segments points(point, 400);
+  for (const int threads : {1, 2}) {
+    ThreadTeam team(threads);
+    std::vector<float> x = storage;
+    const native::Rows rows{x.data(), n, d, d};
+    // First sums taken by the caller, chunk by chunk in row order.
+    const native::StatsChunks chunks = native::StatsChunking(n, team);
+    native::ChunkSums sums(chunks.count * d, 0.0f);
+    for (int64_t r = 0; r < n; ++r) {
+      for (int64_t c = 0; c < d; ++c) sums[(r / chunks.rows) * d + c] += rows.Row(r)[c];
+    }
+    const native::ChannelStats stats = native::ComputeChannelStats(rows, team);
+    const native::ChannelStats taken = native::ComputeChannelStats(rows, team, &sums);
+    EXPECT_EQ(stats.mean, taken.mean);
+    EXPECT_EQ(stats.inv_std, taken.inv_std);
+
+    const native::Standardization norm(stats, /*relu=*/true);
+    std::vector<float> separate = x, fused = x, means(400 * d), fused_means(400 * d);
+    native::Standardize(native::Rows{separate.data(), n, d, d}, norm, team);
+    native::SegmentMean(native::Rows{separate.data(), n, d, d}, points, team,
+                        native::Rows{means.data(), 400, d, d});
+    native::StandardizeSegmentMean(native::Rows{fused.data(), n, d, d}, norm, points, team,
+                                   native::Rows{fused_means.data(), 400, d, d});
+    EXPECT_EQ(separate, fused) << threads << " threads";
+    EXPECT_EQ(means, fused_means) << threads << " threads";
+
+    const native::Standardization plain(stats, /*relu=*/false);
+    std::vector<float> skip = other, skip_fused = other, sum = x, sum_fused = x;
+    native::Standardize(native::Rows{sum.data(), n, d, d}, plain, team);
+    native::Standardize(native::Rows{skip.data(), n, d, d}, plain, team);
+    native::AddRelu(native::Rows{sum.data(), n, d, d}, native::Rows{skip.data(), n, d, d}, team);
+    native::AddRelu(native::Rows{sum_fused.data(), n, d, d},
+                    native::Rows{skip_fused.data(), n, d, d}, team, &plain, &plain);
+    EXPECT_EQ(sum, sum_fused) << threads << " threads";
+    EXPECT_EQ(skip_fused, other);  // y is read, not standardised in place
+  }
 }
 
 TEST(NativeNetworkTables, ParameterShapesAreLibtorchs) {
