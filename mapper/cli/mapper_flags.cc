@@ -96,6 +96,9 @@ void AddPoseInitFlags(CLI::App* app, MapperFlags* f) {
                 "1: trust the network's rotations (no check against the averaged pair rotations)",
                 "--DeepAAT.max_rotation_disagreement", &o.max_rotation_disagreement_deg,
                 "Network rotations further (deg) from the averaged pair rotations are replaced");
+  app->add_option("--DeepAAT.max_replaced_rotation_fraction", o.max_replaced_rotation_fraction,
+                  "A cluster with more than this fraction of its network rotations contradicted "
+                  "starts from gps_rotavg's initialisation instead (>= 1: never)")->capture_default_str();
   app->add_option("--DeepAAT.max_cluster_size", f->options.clustering.max_cluster_size,
                   "Images per network cluster (normalized-cut bisection)")->capture_default_str();
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/rotation_guard.h"
 #include "network/native_network.h"
 
@@ -26,7 +27,9 @@ std::string WeightsPath(const PoseInitOptions& options) {
 NetworkPoseInitializer::NetworkPoseInitializer(const PoseInitOptions& options)
     : options_(options),
       weights_path_(WeightsPath(options)),
-      network_(std::make_unique<NativeNetwork>(ToNetworkOptions(options), weights_path_)) {
+      network_(std::make_unique<NativeNetwork>(ToNetworkOptions(options), weights_path_)),
+      classical_(std::make_unique<GpsPoseInitializer>(/*average_rotations=*/true,
+                                                      options.rotation_averaging)) {
   std::printf("  network: %s\n", network_->Describe().c_str());
 }
 
@@ -35,7 +38,25 @@ std::string NetworkPoseInitializer::Describe() const {
 }
 
 void NetworkPoseInitializer::Prepare(const Scene& scene) {
-  if (options_.RotationGuardOn()) image_tracks_ = BuildImageTrackIndex(scene);
+  if (!options_.RotationGuardOn()) return;
+  image_tracks_ = BuildImageTrackIndex(scene);
+  classical_->Prepare(scene);
+}
+
+ClusterInitialization NetworkPoseInitializer::ClassicalInitialization(
+    const Scene& scene, const std::vector<uint32_t>& cluster, int num_threads,
+    size_t contradicted) const {
+  ClusterInitialization result = classical_->InitializeCluster(scene, cluster, num_threads);
+  result.replaced_rotations = result.images;
+  char note[220];
+  std::snprintf(note, sizeof(note),
+                "%zu of %zu predicted rotations contradicted by most of their pairs (> %.1f deg; "
+                "more than %.0f%%): the cluster starts from GPS centres and averaged pair "
+                "rotations, the network's output unused",
+                contradicted, cluster.size(), options_.max_rotation_disagreement_deg,
+                100.0 * options_.max_replaced_rotation_fraction);
+  result.notes.insert(result.notes.begin(), note);
+  return result;
 }
 
 ClusterInitialization NetworkPoseInitializer::InitializeCluster(
@@ -53,6 +74,12 @@ ClusterInitialization NetworkPoseInitializer::InitializeCluster(
   const ClusterPrediction prediction = network_->Predict(input, num_threads);
   std::vector<Eigen::Matrix3d> rotations = prediction.rotations;
   if (guard) {
+    const std::vector<bool> supported = RotationsSupportedByPairs(
+        edges, prediction.rotations, options_.max_rotation_disagreement_deg);
+    const size_t contradicted = std::count(supported.begin(), supported.end(), false);
+    if (contradicted > options_.max_replaced_rotation_fraction * supported.size()) {
+      return ClassicalInitialization(scene, cluster, num_threads, contradicted);
+    }
     const std::vector<uint32_t> replaced =
         ReplaceUnsupportedRotations(scene, input.image_indices, edges, averaging,
                                     options_.max_rotation_disagreement_deg, &rotations);

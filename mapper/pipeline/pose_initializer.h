@@ -36,6 +36,14 @@ struct PoseInitOptions {
   // pair rotations of weak images are no better than the network's, and
   // swapping a few of them in hurts (docs/benchmarks.md).
   double max_rotation_disagreement_deg = 10.0;
+  // When more than this fraction of a cluster's predicted rotations are
+  // contradicted, the cluster starts from the classical initialisation
+  // (gps_rotavg's): a prediction most pairs contradict on over a third of
+  // the images (isfm: 12 of 32) is off on the rest too, and from it the BA
+  // slid into bogus intrinsics. At 0.25 a simulated cluster of 58 with 15
+  // contradicted fell back, and the block mixing both starts came out
+  // worse than either (docs/benchmarks.md). >= 1: never.
+  double max_replaced_rotation_fraction = 0.33;
   // Trust the network's rotations. A threshold <= 0 still means the same
   // (deprecated spelling).
   bool skip_rotation_guard = false;

@@ -9,16 +9,19 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <regex>
 #include <sstream>
 
 #include "colmap_ext/database.h"
+#include "colmap_ext/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/pipeline/mapper.h"
 #include "mapper/sfm/evaluation.h"
 #include "mapper/sim/survey.h"
 #include "mapper/sim/survey_writer.h"
 #include "network/pose_network.h"
+#include "network/weights_file.h"
 #include "tests/pipeline/pipeline_test_util.h"
 
 namespace deepaat {
@@ -176,6 +179,66 @@ TEST_F(MapperIntegration, GpsRotationAveragingRegistersEveryImageAccurately) {
   EXPECT_GT(report.timings.ba_s, 0.0);
   EXPECT_GE(report.adjustments.size(), 2u);  // a coarse round and the global BA at least
   ExpectAccurate(InReferenceFrame(result.models.front(), scene), {0.45, 0.1, 0.1});
+}
+
+// A network whose rotations the pairs contradict on most of a cluster is
+// not trusted there: the cluster starts from gps_rotavg's initialisation
+// (the same model as gps_rotavg), and the report counts every rotation
+// replaced.
+TEST_F(MapperIntegration, ClustersWhosePredictionThePairsContradictStartClassically) {
+  if (!fs::exists(DefaultWeightsPath())) {
+    GTEST_SKIP() << "no shipped weights at " << DefaultWeightsPath();
+  }
+  WeightsFile weights = ReadWeightsFile(DefaultWeightsPath());
+  std::mt19937 random(3);
+  std::normal_distribution<float> value(0.0f, 1.0f);
+  for (const char* name : {"rot2.weight", "rot2.bias"}) {  // the rotation read-out, scrambled
+    for (float& v : weights.tensors.at(name).values) v = value(random);
+  }
+  const std::string scrambled = *temp_ / "scrambled_rotations.weights";
+  WriteWeightsFile(weights, scrambled);
+  MapperOptions options = Options(PoseInitType::kNetwork, true);
+  options.pose_init.weights_path = scrambled;
+  testing::internal::CaptureStdout();
+  const MapperResult network = Solve(options);
+  const std::string log = testing::internal::GetCapturedStdout();
+  const MapperResult classical = Solve(Options(PoseInitType::kGpsRotationAveraging, true));
+  ASSERT_GE(network.report.clusters.size(), 3u);
+  for (const ClusterOutcome& cluster : network.report.clusters) {
+    EXPECT_EQ(cluster.replaced_rotations.size(), cluster.images.size());
+    EXPECT_EQ(cluster.num_rejected_observations, 0u);
+  }
+  EXPECT_NE(log.find("the cluster starts from GPS centres and averaged pair rotations"),
+            std::string::npos)
+      << log;
+  ASSERT_EQ(network.report.models.size(), 1u);
+  ASSERT_EQ(classical.report.models.size(), 1u);
+  EXPECT_EQ(network.report.models[0].num_images, classical.report.models[0].num_images);
+  EXPECT_EQ(network.report.models[0].num_points, classical.report.models[0].num_points);
+  EXPECT_NEAR(network.report.models[0].mean_reprojection_error_px,  // clusters side by side:
+              classical.report.models[0].mean_reprojection_error_px, 1e-6);  // last bits differ
+
+  // Trusted whatever the pairs say (>= 1), the scrambled prediction starts
+  // the BA (the guard swaps in pair rotations image by image, in its frame).
+  options.pose_init.max_replaced_rotation_fraction = 1.0;
+  // Measured: no model at all.
+  testing::internal::CaptureStdout();
+  std::string outcome;
+  bool as_good = false;
+  try {
+    const MapperResult trusted = Solve(options);
+    const ModelFigures& figures = trusted.report.models.at(0);
+    outcome = std::to_string(figures.num_images) + " registered, " +
+              std::to_string(figures.mean_reprojection_error_px) + " px";
+    as_good = figures.num_images == 160 &&
+              figures.mean_reprojection_error_px <
+                  classical.report.models[0].mean_reprojection_error_px + 0.01;
+  } catch (const Error& error) {
+    outcome = error.what();
+  }
+  testing::internal::GetCapturedStdout();
+  std::printf("[ figures  ] trusted scrambled rotations: %s\n", outcome.c_str());
+  EXPECT_FALSE(as_good) << "the scrambled start did as well: the test shows nothing";
 }
 
 TEST_F(MapperIntegration, NetworkRunNeverLoadsLibtorch) {
