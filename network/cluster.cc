@@ -7,6 +7,7 @@
 #include <string>
 
 #include "colmap_ext/error.h"
+#include "mapper/sfm/parallel.h"
 
 namespace deepaat {
 
@@ -63,6 +64,53 @@ GpsNormalization ComputeGpsNormalization(const std::vector<Eigen::Vector3d>& gps
   return normalization;
 }
 
+namespace {
+
+// The observations ordered by camera, each camera's in point order: a
+// stable counting sort of point-major observations (the order a sort by
+// (camera, point) gives, in linear time).
+std::vector<ClusterObservation> CameraMajor(const std::vector<ClusterObservation>& by_point,
+                                            size_t num_cameras) {
+  std::vector<size_t> next(num_cameras + 1, 0);
+  for (const ClusterObservation& obs : by_point) ++next[obs.camera + 1];
+  for (size_t m = 0; m < num_cameras; ++m) next[m + 1] += next[m];
+  std::vector<ClusterObservation> sorted(by_point.size());
+  for (const ClusterObservation& obs : by_point) sorted[next[obs.camera]++] = obs;
+  return sorted;
+}
+
+// The observations' K^-1 coordinates (undistorted) and descriptor rows.
+void SetMeasurements(const Scene& scene, int num_threads, ClusterInput* input) {
+  const size_t nnz = input->observations.size();
+  input->measurements.resize(2 * nnz);
+  input->descriptor_table = scene.descriptors.data();
+  input->descriptor_rows.resize(nnz);
+  for (size_t i = 0; i < nnz; ++i) {  // checked first: the parallel loop cannot throw
+    const ClusterObservation& obs = input->observations[i];
+    const TrackObservation& track_obs = scene.tracks[obs.track_index].observations[obs.observation_index];
+    const SceneImage& image = scene.images[track_obs.image_index];
+    if (track_obs.point2D_idx >= image.keypoints.size()) {
+      throw Error("network input: keypoint " + std::to_string(track_obs.point2D_idx) +
+                  " out of range in image " + image.name);
+    }
+    input->descriptor_rows[i] = scene.descriptor_rows[obs.track_index][obs.observation_index];
+  }
+  ParallelFor(nnz, num_threads, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const ClusterObservation& obs = input->observations[i];
+      const TrackObservation& track_obs =
+          scene.tracks[obs.track_index].observations[obs.observation_index];
+      const SceneImage& image = scene.images[track_obs.image_index];
+      const Eigen::Vector2d normalized =
+          scene.CameraOf(image).ImageToCam(image.keypoints[track_obs.point2D_idx]);
+      input->measurements[2 * i] = static_cast<float>(normalized.x());
+      input->measurements[2 * i + 1] = static_cast<float>(normalized.y());
+    }
+  });
+}
+
+}  // namespace
+
 ClusterInput BuildClusterInput(const Scene& scene, const std::vector<uint32_t>& image_indices,
                                const ClusterOptions& options) {
   if (scene.descriptor_rows.size() != scene.tracks.size()) {
@@ -100,6 +148,7 @@ ClusterInput BuildClusterInput(const Scene& scene, const std::vector<uint32_t>& 
     eligible.resize(options.max_tracks);
     std::sort(eligible.begin(), eligible.end());
   }
+  std::vector<ClusterObservation> by_point;  // point-major, as the tracks are visited
   for (const uint32_t t : eligible) {
     const std::vector<TrackObservation>& observations = scene.tracks[t].observations;
     const uint32_t point = static_cast<uint32_t>(input.track_indices.size());
@@ -107,33 +156,12 @@ ClusterInput BuildClusterInput(const Scene& scene, const std::vector<uint32_t>& 
     for (size_t k = 0; k < observations.size(); ++k) {
       const int camera = camera_of_image[observations[k].image_index];
       if (camera < 0) continue;
-      input.observations.push_back({static_cast<uint32_t>(camera), point,
-                                    static_cast<uint32_t>(t), static_cast<uint32_t>(k)});
+      by_point.push_back({static_cast<uint32_t>(camera), point, static_cast<uint32_t>(t),
+                          static_cast<uint32_t>(k)});
     }
   }
-  std::sort(input.observations.begin(), input.observations.end(),
-            [](const ClusterObservation& a, const ClusterObservation& b) {
-              return a.camera != b.camera ? a.camera < b.camera : a.point < b.point;
-            });
-
-  const size_t nnz = input.observations.size();
-  input.measurements.resize(2 * nnz);
-  input.descriptor_table = scene.descriptors.data();
-  input.descriptor_rows.resize(nnz);
-  for (size_t i = 0; i < nnz; ++i) {
-    const ClusterObservation& obs = input.observations[i];
-    const TrackObservation& track_obs = scene.tracks[obs.track_index].observations[obs.observation_index];
-    const SceneImage& image = scene.images[track_obs.image_index];
-    if (track_obs.point2D_idx >= image.keypoints.size()) {
-      throw Error("network input: keypoint " + std::to_string(track_obs.point2D_idx) +
-                  " out of range in image " + image.name);
-    }
-    const Eigen::Vector2d normalized =
-        scene.CameraOf(image).ImageToCam(image.keypoints[track_obs.point2D_idx]);
-    input.measurements[2 * i] = static_cast<float>(normalized.x());
-    input.measurements[2 * i + 1] = static_cast<float>(normalized.y());
-    input.descriptor_rows[i] = scene.descriptor_rows[obs.track_index][obs.observation_index];
-  }
+  input.observations = CameraMajor(by_point, image_indices.size());
+  SetMeasurements(scene, options.num_threads, &input);
   return input;
 }
 

@@ -19,6 +19,7 @@ struct ClusterOptions {
   // to fit a step into the CPU budget), drawn with subsample_seed.
   size_t max_tracks = 0;
   uint64_t subsample_seed = 0;
+  int num_threads = 1;  // undistorting the observations' keypoints
 };
 
 // One observation (m, n) of the cluster, and where it came from in the scene.

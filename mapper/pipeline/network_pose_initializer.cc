@@ -62,7 +62,9 @@ ClusterInitialization NetworkPoseInitializer::ClassicalInitialization(
 ClusterInitialization NetworkPoseInitializer::InitializeCluster(
     const Scene& scene, const std::vector<uint32_t>& cluster, int num_threads) const {
   ClusterInitialization result;
-  const ClusterInput input = BuildClusterInput(scene, cluster);
+  ClusterOptions cluster_options;
+  cluster_options.num_threads = num_threads;
+  const ClusterInput input = BuildClusterInput(scene, cluster, cluster_options);
   if (input.NumObservations() == 0) return result;  // no shared track: images stay uninitialised
   RotationAveragingOptions averaging = options_.rotation_averaging;
   averaging.relative_pose.num_threads = num_threads;
