@@ -18,6 +18,7 @@ deepaat_add_script_test(workflow_batch batch_test.sh
 deepaat_add_script_test(workflow_bench_vs_colmap bench_test.sh
                         FIXTURES_REQUIRED sample_workspace)
 deepaat_add_script_test(workflow_training_corpus corpus_test.sh SKIP_RETURN_CODE 77)
+deepaat_add_script_test(workflow_fetch_corpus_sources fetch_sources_test.sh)
 # The -DDEEPAAT_WITH_TORCH=OFF configuration, built from the compiler cache.
 deepaat_add_script_test(workflow_notorch_build notorch_build_test.sh
                         FIXTURES_REQUIRED sample_workspace SKIP_RETURN_CODE 77 TIMEOUT 900)
