@@ -16,7 +16,10 @@
 # own DateTimeOriginal (UTC; whole seconds), read from the untouched originals
 # 101SIYI_IMG/ of the same name and written back; the track is the repository's
 # PX4 log extract gps_utc.csv (8 fixes/s, UTC) converted to GPX; `exiftool -geotag`
-# interpolates by time (--geosync S shifts the camera clock, exiftool's -geosync).
+# interpolates by time at camera time + 2 s (--geosync, exiftool's -geosync): the
+# camera clock runs 2 s behind the log's GPS time, measured on the block's COLMAP
+# reference (docs/network.md, "Real corpus": the similarity fit of the reference
+# centres to the log positions leaves 7.9 m RMS at 0 s, 2.3 m at +2 s).
 # Images whose camera clock was not set (year < 2000: IMG_0001, IMG_0002 read
 # 1970) are left out. Finally every image is checked for EXIF GPS.
 # Exit status: 0 done, 1 failure, 2 bad arguments.
@@ -28,9 +31,9 @@ USAGE="usage: scripts/fetch_corpus_sources.sh [--geosync S] NAME GIT DEST
 NAME: lewis | zr10 | isfm | keiosfc. GIT: git directory of its repository
 (cloned bare from GitHub if absent). DEST: folder the images are written to.
   --geosync S   zr10 only: seconds added to the camera clock before geotagging
-                (exiftool -geosync; default 0)"
+                (exiftool -geosync; default 2, the measured clock offset)"
 
-geosync=0
+geosync=2
 while [ $# -gt 0 ]; do
   case $1 in
     -h|--help) echo "$USAGE"; exit 0 ;;

@@ -3,8 +3,9 @@
 # here from the bundled sample (no outside data): 101SIYI_IMG/ originals with
 # camera times (one with the unset 1970 clock), 101SIYI_IMG_GEO/ copies with
 # wrong positions, a gps_utc.csv flight log. The copies must get the log's
-# positions interpolated at the camera time, the 1970 frame must be left out,
-# --geosync must shift the time; bad arguments exit 2.
+# positions interpolated at the camera time + 2 s (the default --geosync, the
+# measured clock offset), the 1970 frame must be left out, --geosync 0 must use
+# the camera time as it is; bad arguments exit 2.
 source "$(dirname "$0")/test_lib.sh"
 script=$SOURCE_DIR/scripts/fetch_corpus_sources.sh
 work=$WORK_DIR/fetch_sources
@@ -38,16 +39,16 @@ check "the two frames with a camera time are kept" test "$(ls "$work/out" | wc -
 check "the frame whose clock reads 1970 is named and left out" contains "$log" "IMG_0003.jpg(1970"
 lat_alt() { exiftool -q -n -s3 -GPSLatitude -GPSAltitude "$1" | tr '\n' ' '; }
 read -r lat alt <<< "$(lat_alt "$work/out/IMG_0001.jpg")"
-check "position interpolated at the camera time (03:04:24: 10.004, $lat)" \
-  awk -v a="$lat" 'BEGIN { exit !(a > 10.00399 && a < 10.00401) }'
-check "altitude from the log (104 m, $alt)" awk -v a="$alt" 'BEGIN { exit !(a > 103.99 && a < 104.01) }'
+check "position interpolated at the camera time + 2 s (03:04:26: 10.006, $lat)" \
+  awk -v a="$lat" 'BEGIN { exit !(a > 10.00599 && a < 10.00601) }'
+check "altitude from the log (106 m, $alt)" awk -v a="$alt" 'BEGIN { exit !(a > 105.99 && a < 106.01) }'
 check "the camera time is written back" \
   test "$(exiftool -q -s3 -DateTimeOriginal "$work/out/IMG_0002.jpg")" = "2026:01:13 03:04:27"
 
-expect_exit 0 "$log" "$script" --geosync 2 zr10 "$work/repo/.git" "$work/out_sync"
+expect_exit 0 "$log" "$script" --geosync 0 zr10 "$work/repo/.git" "$work/out_sync"
 read -r lat alt <<< "$(lat_alt "$work/out_sync/IMG_0002.jpg")"
-check "--geosync 2 shifts the time (03:04:29: 10.009, $lat)" \
-  awk -v a="$lat" 'BEGIN { exit !(a > 10.00899 && a < 10.00901) }'
+check "--geosync 0: the camera time as it is (03:04:27: 10.007, $lat)" \
+  awk -v a="$lat" 'BEGIN { exit !(a > 10.00699 && a < 10.00701) }'
 
 expect_exit 2 "$log" "$script" no_such_source "$work/repo/.git" "$work/x"
 check "an unknown source is named" contains "$log" "unknown source 'no_such_source'"
