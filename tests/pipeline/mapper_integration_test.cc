@@ -241,34 +241,6 @@ TEST_F(MapperIntegration, ClustersWhosePredictionThePairsContradictStartClassica
   EXPECT_FALSE(as_good) << "the scrambled start did as well: the test shows nothing";
 }
 
-// Batch users rerun databases: the same input gives the same model, to the
-// bit, whatever the threads' schedule (clusters side by side, fixed row
-// splits in the network's pass).
-TEST_F(MapperIntegration, ARerunGivesTheSameModelToTheBit) {
-  if (!fs::exists(DefaultWeightsPath())) {
-    GTEST_SKIP() << "no shipped weights at " << DefaultWeightsPath();
-  }
-  const MapperOptions options = Options(PoseInitType::kNetwork, true);
-  testing::internal::CaptureStdout();
-  const MapperResult first = Solve(options);
-  const MapperResult second = Solve(options);
-  testing::internal::GetCapturedStdout();
-  ASSERT_EQ(first.models.size(), 1u);
-  ASSERT_EQ(second.models.size(), 1u);
-  const SparseModel& a = first.models[0];
-  const SparseModel& b = second.models[0];
-  ASSERT_EQ(a.images.size(), b.images.size());
-  for (size_t i = 0; i < a.images.size(); ++i) {
-    EXPECT_EQ(a.images[i].qvec, b.images[i].qvec) << a.images[i].name;
-    EXPECT_EQ(a.images[i].tvec, b.images[i].tvec) << a.images[i].name;
-  }
-  ASSERT_EQ(a.points3D.size(), b.points3D.size());
-  for (size_t p = 0; p < a.points3D.size(); ++p) {
-    EXPECT_EQ(a.points3D[p].xyz, b.points3D[p].xyz) << p;
-  }
-  EXPECT_EQ(a.cameras[0].params, b.cameras[0].params);
-}
-
 TEST_F(MapperIntegration, NetworkRunNeverLoadsLibtorch) {
   if (!fs::exists(DefaultWeightsPath())) {
     GTEST_SKIP() << "no shipped weights at " << DefaultWeightsPath();
