@@ -210,12 +210,6 @@ Standardization::Standardization(const ChannelStats& stats, bool relu_after)
   for (size_t c = 0; c < beta.size(); ++c) beta[c] = -(stats.mean[c] * stats.inv_std[c]);
 }
 
-void Standardize(const Rows& x, const Standardization& norm, ThreadTeam& team) {
-  team.ParallelFor(x.rows, [&](size_t begin, size_t end) {
-    for (size_t r = begin; r < end; ++r) norm.Apply(x.Row(r));
-  });
-}
-
 void Relu(const Rows& x) {
   for (int64_t r = 0; r < x.rows; ++r) {
     float* row = x.Row(r);

@@ -119,8 +119,8 @@ ChannelStats ComputeChannelStats(const Rows& x, ThreadTeam& team,
 
 // libtorch's standardisation, x * alpha + beta with alpha = inv_std and
 // beta = -mean * inv_std, then max(x, 0) if relu. One rule for every
-// kernel that standardises rows, so that fused kernels give Standardize's
-// values to the bit.
+// kernel that standardises rows (the norms have no pass of their own: the
+// next pass over the rows applies them).
 struct Standardization {
   std::vector<float> alpha, beta;
   bool relu = false;
@@ -134,9 +134,8 @@ struct Standardization {
     }
   }
 };
-void Standardize(const Rows& x, const Standardization& norm, ThreadTeam& team);
-// Standardize, then SegmentMean of the standardised rows, in one pass over
-// x: every row must belong to exactly one segment (a point's or a
+// Standardises x in place and takes SegmentMean of the standardised rows,
+// in one pass over x: every row must belong to exactly one segment (a point's or a
 // camera's rows).
 void StandardizeSegmentMean(const Rows& x, const Standardization& norm, const Segments& segments,
                             ThreadTeam& team, const Rows& out);

@@ -200,9 +200,13 @@ TEST(NativeKernels, FusedPassesEqualTheSeparateOnesBitForBit) {
     EXPECT_EQ(stats.mean, taken.mean);
     EXPECT_EQ(stats.inv_std, taken.inv_std);
 
+    // The separate pass: every row standardised on its own.
+    auto standardize = [](std::vector<float>& values, const native::Standardization& rule) {
+      for (size_t r = 0; r < values.size() / d; ++r) rule.Apply(&values[r * d]);
+    };
     const native::Standardization norm(stats, /*relu=*/true);
     std::vector<float> separate = x, fused = x, means(400 * d), fused_means(400 * d);
-    native::Standardize(native::Rows{separate.data(), n, d, d}, norm, team);
+    standardize(separate, norm);
     native::SegmentMean(native::Rows{separate.data(), n, d, d}, points, team,
                         native::Rows{means.data(), 400, d, d});
     native::StandardizeSegmentMean(native::Rows{fused.data(), n, d, d}, norm, points, team,
@@ -212,8 +216,8 @@ TEST(NativeKernels, FusedPassesEqualTheSeparateOnesBitForBit) {
 
     const native::Standardization plain(stats, /*relu=*/false);
     std::vector<float> skip = other, skip_fused = other, sum = x, sum_fused = x;
-    native::Standardize(native::Rows{sum.data(), n, d, d}, plain, team);
-    native::Standardize(native::Rows{skip.data(), n, d, d}, plain, team);
+    standardize(sum, plain);
+    standardize(skip, plain);
     native::AddRelu(native::Rows{sum.data(), n, d, d}, native::Rows{skip.data(), n, d, d}, team);
     native::AddRelu(native::Rows{sum_fused.data(), n, d, d},
                     native::Rows{skip_fused.data(), n, d, d}, team, &plain, &plain);
