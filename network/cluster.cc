@@ -79,22 +79,13 @@ std::vector<ClusterObservation> CameraMajor(const std::vector<ClusterObservation
   return sorted;
 }
 
-// The observations' K^-1 coordinates (undistorted) and descriptor rows.
+// The observations' K^-1 coordinates (undistorted) and descriptor rows
+// (their keypoint indices checked as the observations were collected).
 void SetMeasurements(const Scene& scene, int num_threads, ClusterInput* input) {
   const size_t nnz = input->observations.size();
   input->measurements.resize(2 * nnz);
   input->descriptor_table = scene.descriptors.data();
   input->descriptor_rows.resize(nnz);
-  for (size_t i = 0; i < nnz; ++i) {  // checked first: the parallel loop cannot throw
-    const ClusterObservation& obs = input->observations[i];
-    const TrackObservation& track_obs = scene.tracks[obs.track_index].observations[obs.observation_index];
-    const SceneImage& image = scene.images[track_obs.image_index];
-    if (track_obs.point2D_idx >= image.keypoints.size()) {
-      throw Error("network input: keypoint " + std::to_string(track_obs.point2D_idx) +
-                  " out of range in image " + image.name);
-    }
-    input->descriptor_rows[i] = scene.descriptor_rows[obs.track_index][obs.observation_index];
-  }
   ParallelFor(nnz, num_threads, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
       const ClusterObservation& obs = input->observations[i];
@@ -105,6 +96,7 @@ void SetMeasurements(const Scene& scene, int num_threads, ClusterInput* input) {
           scene.CameraOf(image).ImageToCam(image.keypoints[track_obs.point2D_idx]);
       input->measurements[2 * i] = static_cast<float>(normalized.x());
       input->measurements[2 * i + 1] = static_cast<float>(normalized.y());
+      input->descriptor_rows[i] = scene.descriptor_rows[obs.track_index][obs.observation_index];
     }
   });
 }
@@ -156,6 +148,11 @@ ClusterInput BuildClusterInput(const Scene& scene, const std::vector<uint32_t>& 
     for (size_t k = 0; k < observations.size(); ++k) {
       const int camera = camera_of_image[observations[k].image_index];
       if (camera < 0) continue;
+      const SceneImage& image = scene.images[observations[k].image_index];
+      if (observations[k].point2D_idx >= image.keypoints.size()) {
+        throw Error("network input: keypoint " + std::to_string(observations[k].point2D_idx) +
+                    " out of range in image " + image.name);
+      }
       by_point.push_back({static_cast<uint32_t>(camera), point, static_cast<uint32_t>(t),
                           static_cast<uint32_t>(k)});
     }
