@@ -9,10 +9,13 @@
 
 namespace deepaat {
 
-// [v]x: CrossProductMatrix(v) * w == v.cross(w).
-inline Eigen::Matrix3d CrossProductMatrix(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+// [v]x: CrossProductMatrix(v) * w == v.cross(w); any scalar (Ceres' Jets).
+template <typename Derived>
+Eigen::Matrix<typename Derived::Scalar, 3, 3> CrossProductMatrix(
+    const Eigen::MatrixBase<Derived>& v) {
+  using T = typename Derived::Scalar;
+  Eigen::Matrix<T, 3, 3> m;
+  m << T(0), -v.z(), v.y(), v.z(), T(0), -v.x(), -v.y(), v.x(), T(0);
   return m;
 }
 

@@ -10,6 +10,7 @@
 #include <opencv2/core/eigen.hpp>
 #include <unordered_map>
 
+#include "colmap_ext/pose.h"
 #include "mapper/sfm/parallel.h"
 
 namespace deepaat {
@@ -96,16 +97,25 @@ bool StoredPlanarPose(const Eigen::Matrix3d& H_pixels, const Camera& camera1,
   return PoseFromHomography(H_cv, points1, points2, mask, pose);
 }
 
+// The Sampson distance of x2^T E x1 = 0 as numerator / sqrt(denominator):
+// x2^T E x1 and the squared norm of its gradient in the two image points.
+template <typename T>
+void SampsonTerms(const Eigen::Matrix<T, 3, 3>& E, const Eigen::Matrix<T, 3, 1>& x1,
+                  const Eigen::Matrix<T, 3, 1>& x2, T* numerator, T* denominator) {
+  const Eigen::Matrix<T, 3, 1> Ex1 = E * x1, Etx2 = E.transpose() * x2;
+  *numerator = x2.dot(Ex1);
+  *denominator = Ex1.template head<2>().squaredNorm() + Etx2.template head<2>().squaredNorm();
+}
+
 // Correspondences with a Sampson distance to E below threshold (normalised
 // image units): those the cheirality check counts.
 std::vector<char> SampsonInlierMask(const Eigen::Matrix3d& E, const Points& points1,
                                     const Points& points2, double threshold) {
   std::vector<char> mask(points1.size());
   for (size_t k = 0; k < points1.size(); ++k) {
-    const Eigen::Vector3d x1 = points1[k].homogeneous(), x2 = points2[k].homogeneous();
-    const Eigen::Vector3d Ex1 = E * x1, Etx2 = E.transpose() * x2;
-    const double numerator = x2.dot(Ex1);
-    const double denominator = Ex1.head<2>().squaredNorm() + Etx2.head<2>().squaredNorm();
+    double numerator, denominator;
+    SampsonTerms<double>(E, points1[k].homogeneous(), points2[k].homogeneous(), &numerator,
+                         &denominator);
     mask[k] = denominator > 0 && numerator * numerator <= threshold * threshold * denominator;
   }
   return mask;
@@ -221,14 +231,11 @@ struct SampsonCost {
   bool operator()(const T* quaternion, const T* translation, T* residual) const {
     const Eigen::Map<const Eigen::Quaternion<T>> q(quaternion);
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
-    Eigen::Matrix<T, 3, 3> t_cross;
-    t_cross << T(0), -t.z(), t.y(), t.z(), T(0), -t.x(), -t.y(), t.x(), T(0);
-    const Eigen::Matrix<T, 3, 3> E = t_cross * q.toRotationMatrix();
-    const Eigen::Matrix<T, 3, 1> Ex1 = E * x1_.cast<T>(), Etx2 = E.transpose() * x2_.cast<T>();
+    const Eigen::Matrix<T, 3, 3> E = CrossProductMatrix(t) * q.toRotationMatrix();
+    T numerator, denominator;
+    SampsonTerms<T>(E, x1_.cast<T>(), x2_.cast<T>(), &numerator, &denominator);
     using std::sqrt;
-    const T denominator = Ex1.template head<2>().squaredNorm() +
-                          Etx2.template head<2>().squaredNorm() + T(1e-30);
-    residual[0] = T(focal_) * x2_.cast<T>().dot(Ex1) / sqrt(denominator);
+    residual[0] = T(focal_) * numerator / sqrt(denominator + T(1e-30));
     return true;
   }
 
@@ -350,16 +357,13 @@ bool RefitRelativePose(const Scene& scene, const std::vector<std::vector<uint32_
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
   if (!summary.IsSolutionUsable() || !q.coeffs().allFinite() || !t.allFinite()) return false;
-  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  // The sign of t the points' depths choose (a Sampson fit cannot tell).
+  const Eigen::Matrix3d E = EssentialMatrixFromPose(q.normalized().toRotationMatrix(), t);
+  const std::vector<char> mask =
+      SampsonInlierMask(E, points1, points2, options.ransac_threshold_px / focal);
   Eigen::Matrix3d cheiral_R;
   Eigen::Vector3d cheiral_t;
-  // The sign of t the points' depths choose (a Sampson fit cannot tell).
-  Eigen::Matrix3d t_cross;
-  t_cross << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-  const std::vector<char> mask =
-      SampsonInlierMask(t_cross * R, points1, points2, options.ransac_threshold_px / focal);
-  const int num_inliers =
-      PoseFromEssentialMatrix(t_cross * R, points1, points2, mask, &cheiral_R, &cheiral_t);
+  const int num_inliers = PoseFromEssentialMatrix(E, points1, points2, mask, &cheiral_R, &cheiral_t);
   if (num_inliers < options.min_pair_inliers) return false;
   pose->R_ij = cheiral_R;
   pose->t_ij = cheiral_t;
