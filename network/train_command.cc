@@ -34,6 +34,8 @@ int RunTrainCommand(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--max_tracks_per_sample", options.sample.max_tracks,
                  "Random subset of tracks per sample (0 = all)");
+  app.add_option("--turn_about_vertical", options.sample.turn_about_vertical,
+                 "Turn each sample's world by a random heading (1) or not (0)");
   app.add_option("--measurement_noise", options.measurement_noise,
                  "Gaussian sigma added to the K^-1 coordinates");
   app.add_option("--val_every", options.val_every, "Validate every K steps")

@@ -242,6 +242,32 @@ TrainingSample MakeSample(const TrainingBlock& block, ClusterInput input) {
   return sample;
 }
 
+void TurnAboutVertical(double yaw, TrainingSample* sample) {
+  ClusterInput& input = sample->input;
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d pivot = input.gps_normalization.centre;
+  const auto turned = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d {
+    return pivot + turn * (x - pivot);
+  };
+  for (Eigen::Vector3d& gps : input.gps_enu) gps = turned(gps);
+  for (Eigen::Vector3d& centre : sample->target_centers) centre = turned(centre);
+  input.gps_normalization = ComputeGpsNormalization(input.gps_enu);
+  float* q = sample->target_quats.data_ptr<float>();
+  float* d = sample->target_offsets.data_ptr<float>();
+  for (size_t j = 0; j < input.NumCameras(); ++j) {
+    const Eigen::Quaterniond target(q[4 * j], q[4 * j + 1], q[4 * j + 2], q[4 * j + 3]);
+    Eigen::Quaterniond quat(target.toRotationMatrix() * turn.transpose());
+    if (quat.w() < 0) quat.coeffs() *= -1.0;
+    q[4 * j] = static_cast<float>(quat.w());
+    q[4 * j + 1] = static_cast<float>(quat.x());
+    q[4 * j + 2] = static_cast<float>(quat.y());
+    q[4 * j + 3] = static_cast<float>(quat.z());
+    const Eigen::Vector3d offset = input.gps_normalization.Normalize(sample->target_centers[j]) -
+                                   input.gps_normalization.Normalize(input.gps_enu[j]);
+    for (int c = 0; c < 3; ++c) d[3 * j + c] = static_cast<float>(offset[c]);
+  }
+}
+
 namespace {
 
 // Random relabelling of the points; observations stay camera-major.
@@ -300,7 +326,11 @@ TrainingSample DrawSample(const TrainingBlock& block, const SampleOptions& optio
     ClusterInput input = DrawClusterInput(block, options, rng);
     if (input.NumObservations() == 0) continue;
     if (options.augment) PermutePoints(&input, rng);
-    return MakeSample(block, std::move(input));
+    TrainingSample sample = MakeSample(block, std::move(input));
+    if (options.augment && options.turn_about_vertical) {
+      TurnAboutVertical(std::uniform_real_distribution<double>(-M_PI, M_PI)(*rng), &sample);
+    }
+    return sample;
   }
   throw Error(block.dir() + ": " + std::to_string(kMaxDraws) +
               " drawn clusters in a row share no track (no training sample)");

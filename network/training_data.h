@@ -68,6 +68,11 @@ struct SampleOptions {
   size_t max_tracks = 0;  // > 0: random track subset per sample
   int min_camera_tracks = 10;  // cameras seeing fewer tracks are dropped
   bool augment = true;  // camera/track permutation (noise is added on tensors)
+  // With augment: the world turned about the vertical through the cluster's
+  // GPS centre by a uniform random angle, GPS and targets alike. A real
+  // block is flown in one or two headings; turned, its photographs teach
+  // every heading (the images, keypoints and descriptors are unchanged).
+  bool turn_about_vertical = false;
 };
 
 struct TrainingSample {
@@ -84,5 +89,10 @@ TrainingSample DrawSample(const TrainingBlock& block, const SampleOptions& optio
 // The targets of an already built cluster of `block` (used by DrawSample and
 // by evaluation on fixed clusters).
 TrainingSample MakeSample(const TrainingBlock& block, ClusterInput input);
+
+// `sample` in a world turned by `yaw` radians about the vertical through its
+// GPS normalisation centre: GPS, its normalisation, target rotations
+// (R' = R Rz^T), centres and offsets; labels and images unchanged.
+void TurnAboutVertical(double yaw, TrainingSample* sample);
 
 }  // namespace deepaat

@@ -3,6 +3,8 @@
 // consistent with the simulator's ground truth, FLANN neighbour sampling.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -286,6 +288,58 @@ TEST_F(NetworkDataTest, ClustersSharingNoTrackAreNeverSamples) {
     const TrainingSample sample = DrawSample(block, options, &rng);
     EXPECT_EQ(sample.input.NumCameras(), 2u);
     EXPECT_GT(sample.input.NumObservations(), 0u);
+  }
+}
+
+// A turned sample is the same block seen in a world turned about the
+// vertical: every camera sees every other camera's target centre in the
+// same direction, GPS-to-target offsets keep their length, and the images
+// (measurements, labels) are untouched; the GPS normalisation turns with it.
+TEST_F(NetworkDataTest, TurnedSamplesAreTheSameGeometryInATurnedWorld) {
+  const TrainingBlock block(Survey(), TrainingBlockOptions());
+  SampleOptions options;
+  options.min_images = options.max_images = 12;
+  options.augment = false;
+  std::mt19937_64 rng(5);
+  const TrainingSample original = DrawSample(block, options, &rng);
+  TrainingSample turned = original;
+  turned.target_quats = original.target_quats.clone();
+  turned.target_offsets = original.target_offsets.clone();
+  const double yaw = 2.0;
+  TurnAboutVertical(yaw, &turned);
+
+  EXPECT_EQ(turned.input.measurements, original.input.measurements);
+  EXPECT_TRUE(torch::equal(turned.labels, original.labels));
+  EXPECT_NEAR(turned.input.gps_normalization.scale, original.input.gps_normalization.scale, 1e-9);
+  const auto rotation = [](const TrainingSample& s, size_t j) {
+    const float* q = s.target_quats.data_ptr<float>() + 4 * j;
+    return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  };
+  const size_t m = original.input.NumCameras();
+  ASSERT_EQ(m, 12u);
+  double largest_turn = 0;
+  for (size_t j = 0; j < m; ++j) {
+    const Eigen::Vector3d gps_move = turned.input.gps_enu[j] - original.input.gps_enu[j];
+    largest_turn = std::max(largest_turn, gps_move.norm());
+    EXPECT_NEAR(gps_move.z(), 0.0, 1e-9);
+    for (size_t k = 0; k < m; ++k) {
+      const Eigen::Vector3d before =
+          rotation(original, j) * (original.target_centers[k] - original.target_centers[j]);
+      const Eigen::Vector3d after =
+          rotation(turned, j) * (turned.target_centers[k] - turned.target_centers[j]);
+      EXPECT_LT((after - before).norm(), 1e-5 * (1.0 + before.norm())) << j << " " << k;
+    }
+    const auto offset = [](const TrainingSample& s, size_t j) {
+      const float* d = s.target_offsets.data_ptr<float>() + 3 * j;
+      return Eigen::Vector3d(d[0], d[1], d[2]);
+    };
+    EXPECT_NEAR(offset(turned, j).norm(), offset(original, j).norm(), 1e-5);
+  }
+  EXPECT_GT(largest_turn, 1.0);  // the world did turn (metres)
+  // A full turn back gives the original GPS.
+  TurnAboutVertical(-yaw, &turned);
+  for (size_t j = 0; j < m; ++j) {
+    EXPECT_LT((turned.input.gps_enu[j] - original.input.gps_enu[j]).norm(), 1e-6);
   }
 }
 
