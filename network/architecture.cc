@@ -22,7 +22,8 @@ std::string ModelOptions::Describe() const {
   out << "width=" << width << " depth=" << depth << " pe_levels=" << pe_levels
       << " embed_width=" << embed_width << " use_gps=" << use_gps
       << " use_descriptors=" << use_descriptors << " use_view_geometry=" << use_view_geometry
-      << " rotation_output=" << RotationOutputName(rotation_output);
+      << " rotation_output=" << RotationOutputName(rotation_output)
+      << " camera_moments=" << camera_moments;
   return out.str();
 }
 
@@ -30,7 +31,7 @@ bool ModelOptions::operator==(const ModelOptions& other) const {
   return width == other.width && depth == other.depth && pe_levels == other.pe_levels &&
          embed_width == other.embed_width && use_gps == other.use_gps &&
          use_descriptors == other.use_descriptors && use_view_geometry == other.use_view_geometry &&
-         rotation_output == other.rotation_output;
+         rotation_output == other.rotation_output && camera_moments == other.camera_moments;
 }
 
 nlohmann::json ToJson(const ModelOptions& options) {
@@ -44,6 +45,7 @@ nlohmann::json ToJson(const ModelOptions& options) {
   if (options.rotation_output != RotationOutput::kQuaternion) {
     json["rotation_output"] = RotationOutputName(options.rotation_output);
   }
+  if (options.camera_moments) json["camera_moments"] = true;
   return json;
 }
 
@@ -52,12 +54,13 @@ ModelOptions ModelOptionsFromJson(const nlohmann::json& json, const std::string&
   ModelOptions options;
   const std::set<std::string> known = {"width",   "depth",           "pe_levels",
                                        "embed_width", "use_gps", "use_descriptors",
-                                       "use_view_geometry", "rotation_output"};
+                                       "use_view_geometry", "rotation_output",
+                                       "camera_moments"};
   for (const auto& item : json.items()) {
     if (known.count(item.key()) == 0) {
       throw Error(source + ": unsupported architecture option '" + item.key() +
                   "' (this build knows " + ToJson(options).dump() +
-                  " and rotation_output)");
+                  " and rotation_output, camera_moments)");
     }
   }
   auto integer = [&](const char* key) {
@@ -86,6 +89,10 @@ ModelOptions ModelOptionsFromJson(const nlohmann::json& json, const std::string&
     options.rotation_output =
         RotationOutputFromName(json["rotation_output"].get<std::string>(), source);
   }
+  if (json.contains("camera_moments")) options.camera_moments = boolean("camera_moments");
+  if (options.camera_moments && !options.use_view_geometry) {
+    throw Error(source + ": architecture option 'camera_moments' needs use_view_geometry");
+  }
   if (options.width < 2 || options.width > 4096 || options.depth < 1 ||
       options.depth > 64 || options.pe_levels < 0 || options.pe_levels > 16 ||
       options.embed_width < 1 || options.embed_width > 4096) {
@@ -97,7 +104,6 @@ ModelOptions ModelOptionsFromJson(const nlohmann::json& json, const std::string&
 std::vector<ParameterShape> ParameterShapes(const ModelOptions& options) {
   const int64_t w = options.width;
   const int64_t h = w / 2;
-  const int64_t geometry = options.GeometryChannels();
   std::vector<ParameterShape> shapes;
   AddLinear("embed_gps", 3 * options.EncodedChannels(), options.embed_width, &shapes);
   AddLinear("embed_des", 128, options.embed_width, &shapes);
@@ -116,7 +122,7 @@ std::vector<ParameterShape> ParameterShapes(const ModelOptions& options) {
   AddLinear("head1", w, h, &shapes);
   AddLinear("head2", 2 * h, h, &shapes);
   AddLinear("head3", 2 * h, 1, &shapes);
-  AddLinear("rot1", w + geometry, w, &shapes);
+  AddLinear("rot1", options.RotationInputs(), w, &shapes);
   AddLinear("rot2", w, RotationOutputSize(options.rotation_output), &shapes);
   AddLinear("pos_gps", 3, h, &shapes);
   AddLinear("pos1", w + h, w, &shapes);

@@ -27,6 +27,12 @@ struct ModelOptions {
   // "rotation_output", written only when not the quaternion, so files from
   // before the option (which lack it) read as what they are.
   RotationOutput rotation_output = RotationOutput::kQuaternion;
+  // The rotation head also sees each camera's mean K^-1 coordinates and
+  // mean GPS vector towards its tracks (5 channels; with the view-geometry
+  // means they make the camera's image-to-ground correlation whole, the
+  // tilt included). Needs use_view_geometry. JSON key "camera_moments",
+  // written only when true (absent = false, as in every earlier file).
+  bool camera_moments = false;
 
   std::string Describe() const;
   bool operator==(const ModelOptions& other) const;
@@ -34,6 +40,10 @@ struct ModelOptions {
   // Channels of the positional encoding per input column (1 + 2L).
   int64_t EncodedChannels() const { return 1 + 2 * pe_levels; }
   int64_t GeometryChannels() const { return use_view_geometry ? 6 : 0; }
+  int64_t MomentChannels() const { return camera_moments ? 5 : 0; }
+  // Per camera into the rotation head: pooled features, view-geometry
+  // means, moments.
+  int64_t RotationInputs() const { return width + GeometryChannels() + MomentChannels(); }
   // Channels entering the first residual block.
   int64_t InputChannels() const {
     return embed_width + 2 * EncodedChannels() + GeometryChannels();

@@ -14,13 +14,30 @@ torch::Tensor PositionalEncoding(const torch::Tensor& x, int64_t levels) {
   return torch::cat(parts, 1);
 }
 
+namespace {
+
+// Per observation, the normalised GPS vector from its camera to the mean
+// GPS of the cameras that see its track: [nnz, 3].
+torch::Tensor TowardTrack(const torch::Tensor& gps, const SparseStructure& s) {
+  const torch::Tensor camera_gps = s.cameras.Gather(gps);
+  return s.points.Gather(s.points.Mean(camera_gps)) - camera_gps;
+}
+
+}  // namespace
+
 torch::Tensor ViewGeometryFeatures(const torch::Tensor& measurements, const torch::Tensor& gps,
                                    const SparseStructure& s) {
-  const torch::Tensor camera_gps = s.cameras.Gather(gps);
-  const torch::Tensor toward_track = s.points.Gather(s.points.Mean(camera_gps)) - camera_gps;
+  const torch::Tensor toward_track = TowardTrack(gps, s);
   const torch::Tensor outer =
       (measurements.unsqueeze(2) * toward_track.unsqueeze(1)).reshape({-1, 6});
   return outer / (outer.square().mean().sqrt() + 1e-12);
+}
+
+torch::Tensor CameraMoments(const torch::Tensor& measurements, const torch::Tensor& gps,
+                            const SparseStructure& s) {
+  const torch::Tensor toward_track = TowardTrack(gps, s);
+  const torch::Tensor rms = toward_track.square().mean().sqrt() + 1e-12;
+  return torch::cat({s.cameras.Mean(measurements), s.cameras.Mean(toward_track) / rms}, 1);
 }
 
 torch::Tensor ChannelNorm(const torch::Tensor& x) {
@@ -77,7 +94,7 @@ DeepAATModelImpl::DeepAATModelImpl(const ModelOptions& options) : options_(optio
   head1_ = register_module("head1", torch::nn::Linear(w, h));
   head2_ = register_module("head2", torch::nn::Linear(2 * h, h));
   head3_ = register_module("head3", torch::nn::Linear(2 * h, 1));
-  rot1_ = register_module("rot1", torch::nn::Linear(w + geometry, w));
+  rot1_ = register_module("rot1", torch::nn::Linear(options.RotationInputs(), w));
   rot2_ = register_module("rot2",
                           torch::nn::Linear(w, RotationOutputSize(options.rotation_output)));
   pos_gps_ = register_module("pos_gps", torch::nn::Linear(3, h));
@@ -121,9 +138,14 @@ ModelOutput DeepAATModelImpl::forward(const ModelInput& input) {
   output.logits = head3_(o).squeeze(1);
 
   const torch::Tensor pooled = s.cameras.Mean(x);
-  // The rotation head also sees the camera's mean view geometry directly.
-  const torch::Tensor rotation_in =
-      geometry.defined() ? torch::cat({pooled, s.cameras.Mean(geometry)}, 1) : pooled;
+  // The rotation head also sees the camera's mean view geometry (and
+  // moments) directly.
+  std::vector<torch::Tensor> rotation_parts = {pooled};
+  if (geometry.defined()) rotation_parts.push_back(s.cameras.Mean(geometry));
+  if (options_.camera_moments) {
+    rotation_parts.push_back(CameraMoments(input.measurements, input.gps, s));
+  }
+  const torch::Tensor rotation_in = torch::cat(rotation_parts, 1);
   const torch::Tensor rotation = rot2_(rot1_(rotation_in).relu_());
   if (options_.rotation_output == RotationOutput::kSixD) {
     output.six_d = rotation;

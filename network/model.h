@@ -37,6 +37,12 @@ struct ModelOutput {
 torch::Tensor ViewGeometryFeatures(const torch::Tensor& measurements, const torch::Tensor& gps,
                                    const SparseStructure& s);
 
+// Per camera, its observations' mean K^-1 coordinates (2) and mean GPS
+// vector towards their tracks (as above, over that vector's RMS in the
+// cluster; 3): [M, 5], for the rotation head (ModelOptions::camera_moments).
+torch::Tensor CameraMoments(const torch::Tensor& measurements, const torch::Tensor& gps,
+                            const SparseStructure& s);
+
 // eps(x) = [x, sin(2^l pi x), cos(2^l pi x)]_{l<L} per column: [n, c(1+2L)].
 torch::Tensor PositionalEncoding(const torch::Tensor& x, int64_t levels);
 

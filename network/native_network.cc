@@ -234,12 +234,16 @@ struct Workspace {
 
   // The view-geometry channels into x[:, E+2pe : +6]: K^-1 coordinates
   // times the normalised GPS vector from the row's camera to the mean GPS
-  // of its track's cameras, over the RMS of all. Returns their camera means.
-  Matrix ViewGeometry(const ClusterInput& input, const Matrix& gps) {
+  // of its track's cameras, over the RMS of all. Returns their camera means,
+  // and with camera_moments the camera means of the K^-1 coordinates and of
+  // that vector (over its own RMS) in `moments` ([M, 5]).
+  Matrix ViewGeometry(const ClusterInput& input, const Matrix& gps, Matrix* moments) {
     const int64_t n = input.NumObservations();
     const Rows channels = x.Columns(options.embed_width + 2 * options.EncodedChannels(), 6);
-    // Each row's camera GPS, to average it by point with SegmentMean.
+    // Each row's camera GPS, to average it by point with SegmentMean; then
+    // (with camera_moments) the row's moment channels beside it.
     const Rows camera_gps = y.Columns(0, 3);
+    const Rows row_moments = y.Columns(3, 5);
     team.ParallelFor(n, [&](size_t begin, size_t end) {
       for (size_t r = begin; r < end; ++r) {
         std::copy_n(&gps.values[3 * cameras.index[r]], 3, camera_gps.Row(r));
@@ -247,9 +251,11 @@ struct Workspace {
     });
     const Rows track_gps = point_means.Columns(0, 3);
     native::SegmentMean(camera_gps, points, team, track_gps);
+    const bool with_moments = options.camera_moments;
     std::vector<double> sum_squares(team.size(), 0.0);  // per chunk, added in order
+    std::vector<double> toward_squares(team.size(), 0.0);
     team.ParallelForChunks(n, [&](int chunk, size_t begin, size_t end) {
-      double sum = 0;
+      double sum = 0, toward_sum = 0;
       for (size_t r = begin; r < end; ++r) {
         const float* camera = camera_gps.Row(r);
         const float* track = track_gps.Row(points.index[r]);
@@ -260,17 +266,38 @@ struct Workspace {
             sum += static_cast<double>(to[3 * a + b]) * to[3 * a + b];
           }
         }
+        if (!with_moments) continue;
+        float* moment = row_moments.Row(r);
+        moment[0] = input.measurements[2 * r];
+        moment[1] = input.measurements[2 * r + 1];
+        for (int b = 0; b < 3; ++b) {
+          moment[2 + b] = track[b] - camera[b];
+          toward_sum += static_cast<double>(moment[2 + b]) * moment[2 + b];
+        }
       }
       sum_squares[chunk] = sum;
+      toward_squares[chunk] = toward_sum;
     });
-    double total = 0;
-    for (const double sum : sum_squares) total += sum;
-    const float rms = static_cast<float>(std::sqrt(total / std::max<int64_t>(1, 6 * n))) + 1e-12f;
+    const auto rms_of = [n](const std::vector<double>& sums, int64_t channels_per_row) {
+      double total = 0;
+      for (const double sum : sums) total += sum;
+      return static_cast<float>(std::sqrt(total / std::max<int64_t>(1, channels_per_row * n))) +
+             1e-12f;
+    };
+    const float rms = rms_of(sum_squares, 6);
     team.ParallelFor(n, [&](size_t begin, size_t end) {
       for (size_t r = begin; r < end; ++r) {
         for (int k = 0; k < 6; ++k) channels.Row(r)[k] /= rms;
       }
     });
+    if (with_moments) {
+      *moments = Matrix(input.NumCameras(), 5);
+      native::SegmentMean(row_moments, cameras, team, moments->View());
+      const float toward_rms = rms_of(toward_squares, 3);
+      for (int64_t j = 0; j < moments->rows; ++j) {
+        for (int k = 2; k < 5; ++k) moments->Row(j)[k] /= toward_rms;
+      }
+    }
     Matrix means(input.NumCameras(), 6);
     native::SegmentMean(channels, cameras, team, means.View());
     return means;
@@ -450,14 +477,20 @@ std::vector<float> OutlierLogits(const Layers& layers, int64_t width, Workspace&
 
 // Pose decoder on the camera means of the features (`pooled`, [M, w]).
 void DecodePoses(const Layers& layers, const ModelOptions& options, Matrix& pooled,
-                 const Matrix& camera_geometry, Matrix& gps, NativeOutput* output) {
+                 const Matrix& camera_geometry, const Matrix& camera_moments, Matrix& gps,
+                 NativeOutput* output) {
   const int64_t w = options.width, h = w / 2, geometry = options.GeometryChannels();
+  const int64_t moments = options.MomentChannels();
   const int64_t m = pooled.rows;
-  Matrix rotation_in(m, w + geometry), position_in(m, w + h);
+  Matrix rotation_in(m, options.RotationInputs()), position_in(m, w + h);
   for (int64_t j = 0; j < m; ++j) {
     std::copy_n(pooled.Row(j), w, rotation_in.Row(j));
     std::copy_n(pooled.Row(j), w, position_in.Row(j));
     if (geometry > 0) std::copy_n(camera_geometry.values.data() + j * geometry, geometry, rotation_in.Row(j) + w);
+    if (moments > 0) {
+      std::copy_n(camera_moments.values.data() + j * moments, moments,
+                  rotation_in.Row(j) + w + geometry);
+    }
   }
   output->quats = Mlp(rotation_in, layers.rot1, layers.rot2).values;
   // Hook of the 6-D rotation head (rotation_representation.h): its raw
@@ -493,7 +526,10 @@ NativeOutput NativeNetwork::Forward(const ClusterInput& input, int num_threads) 
     Matrix gps = NormalizedGps(input);
     work.Embed(input, layers.embed_des, layers.embed_gps, descriptor_scale_, gps);
     Matrix camera_geometry;  // [M, 6]: the camera mean of the view-geometry channels
-    if (options.GeometryChannels() > 0) camera_geometry = work.ViewGeometry(input, gps);
+    Matrix camera_moments;   // [M, 5] with camera_moments
+    if (options.GeometryChannels() > 0) {
+      camera_geometry = work.ViewGeometry(input, gps, &camera_moments);
+    }
     int64_t in = options.InputChannels();
     for (const ResidualBlock& block : layers.blocks) {
       work.Residual(block, in);
@@ -502,7 +538,7 @@ NativeOutput NativeNetwork::Forward(const ClusterInput& input, int num_threads) 
     Matrix pooled(input.NumCameras(), options.width);
     native::SegmentMean(work.x.Columns(0, options.width), work.cameras, team, pooled.View());
     output.logits = OutlierLogits(layers, options.width, work);
-    DecodePoses(layers, options, pooled, camera_geometry, gps, &output);
+    DecodePoses(layers, options, pooled, camera_geometry, camera_moments, gps, &output);
   }
   pool_->Release(std::move(buffers));
   return output;

@@ -52,6 +52,9 @@ int RunTrainCommand(int argc, char** argv) {
                  "SIFT descriptor input (0: ablation without it)");
   app.add_option("--use_view_geometry", options.model.use_view_geometry,
                  "View-geometry input features (0: the paper's inputs only)");
+  app.add_option("--camera_moments", options.model.camera_moments,
+                 "Rotation head also sees each camera's mean keypoint and ground vector (1) or "
+                 "not (0)");
   std::string rotation_output = RotationOutputName(options.model.rotation_output);
   app.add_option("--rotation_output", rotation_output,
                  "Rotation head: quaternion, or 6d (two columns of R, Gram-Schmidt)")

@@ -50,9 +50,17 @@ void SaveWeights(DeepAATModel model, const WeightsMetadata& metadata, const std:
 
 namespace {
 
+// A [out, in] weight of the model with the file's `out` rows and more
+// than its `in` columns.
+bool OnlyGainsInputColumns(c10::IntArrayRef model_shape, const std::vector<int64_t>& file_shape) {
+  return model_shape.size() == 2 && file_shape.size() == 2 && model_shape[0] == file_shape[0] &&
+         model_shape[1] > file_shape[1];
+}
+
 // Copies every tensor of `weights` whose name and shape match a parameter
-// of `model`; the others are listed in `left`, with why.
-WeightsTransfer CopyMatchingTensors(const WeightsFile& weights, DeepAATModel model) {
+// of `model` (with `widen`, also those that only gain input columns); the
+// others are listed in `left`, with why.
+WeightsTransfer CopyMatchingTensors(const WeightsFile& weights, DeepAATModel model, bool widen) {
   WeightsTransfer transfer;
   torch::NoGradGuard no_grad;
   for (auto& parameter : model->named_parameters()) {
@@ -60,6 +68,13 @@ WeightsTransfer CopyMatchingTensors(const WeightsFile& weights, DeepAATModel mod
     const c10::IntArrayRef shape = parameter.value().sizes();
     if (it == weights.tensors.end()) {
       transfer.left.push_back(parameter.key() + " (not in the file)");
+    } else if (widen && OnlyGainsInputColumns(shape, it->second.shape)) {
+      const std::vector<int64_t>& file_shape = it->second.shape;
+      parameter.value().zero_();
+      parameter.value().narrow(1, 0, file_shape[1]).copy_(torch::from_blob(
+          const_cast<float*>(it->second.values.data()), file_shape, torch::kFloat32));
+      transfer.widened.push_back(parameter.key() + " (" + c10::str(c10::IntArrayRef(file_shape)) +
+                                 " -> " + c10::str(shape) + ")");
     } else if (!(shape == c10::IntArrayRef(it->second.shape))) {
       transfer.left.push_back(parameter.key() + " (file " +
                               c10::str(c10::IntArrayRef(it->second.shape)) + ", model " +
@@ -80,7 +95,7 @@ DeepAATModel LoadWeights(const std::string& path, WeightsMetadata* metadata) {
   DeepAATModel model(weights.architecture);
   // ReadWeightsFile checked names and shapes against ParameterShapes; a
   // model that registers others is this build's bug, said as such.
-  const WeightsTransfer transfer = CopyMatchingTensors(weights, model);
+  const WeightsTransfer transfer = CopyMatchingTensors(weights, model, /*widen=*/false);
   if (!transfer.left.empty()) {
     throw Error(path + ": the libtorch model's parameter " + transfer.left.front() +
                 " is not in ParameterShapes (architecture.cc)");
@@ -91,7 +106,10 @@ DeepAATModel LoadWeights(const std::string& path, WeightsMetadata* metadata) {
 
 std::string WeightsTransfer::Describe() const {
   std::string line = "took " + std::to_string(taken.size()) + " of " +
-                     std::to_string(taken.size() + left.size()) + " tensors";
+                     std::to_string(taken.size() + widened.size() + left.size()) + " tensors";
+  for (size_t i = 0; i < widened.size(); ++i) {
+    line += (i == 0 ? "; widened, new input columns zero: " : ", ") + widened[i];
+  }
   if (left.empty()) return line + ", none left at initialisation";
   line += "; left at initialisation:";
   for (size_t i = 0; i < left.size(); ++i) line += (i == 0 ? " " : ", ") + left[i];
@@ -99,7 +117,7 @@ std::string WeightsTransfer::Describe() const {
 }
 
 WeightsTransfer InitializeFromWeights(const std::string& path, DeepAATModel model) {
-  return CopyMatchingTensors(ReadWeightsFile(path), model);
+  return CopyMatchingTensors(ReadWeightsFile(path), model, /*widen=*/true);
 }
 
 DeepAATModel LoadVersion2Weights(const std::string& path, WeightsMetadata* metadata) {

@@ -27,14 +27,20 @@ DeepAATModel LoadWeights(const std::string& path, WeightsMetadata* metadata = nu
 // What InitializeFromWeights took from a file.
 struct WeightsTransfer {
   std::vector<std::string> taken;
+  // Weight matrices the model has more input columns of: the file's values
+  // in the first columns, zeros in the new ones. When an option appends
+  // input channels (camera_moments) and every other tensor is taken, the
+  // start computes what the file does.
+  std::vector<std::string> widened;
   std::vector<std::string> left;  // "name (why)", kept at their initialisation
   std::string Describe() const;   // one line
 };
 
 // `deepaat train --init_weights`: copies into `model` every tensor of the
 // weights file at `path` whose name and shape match the model's (its
-// architecture may differ, e.g. a 6-D rotation head on quaternion weights);
-// the others keep their initialisation. A bad file is a deepaat::Error
+// architecture may differ, e.g. a 6-D rotation head on quaternion weights),
+// widens those that only gain input columns (WeightsTransfer::widened); the
+// others keep their initialisation. A bad file is a deepaat::Error
 // naming it (ReadWeightsFile's checks).
 WeightsTransfer InitializeFromWeights(const std::string& path, DeepAATModel model);
 

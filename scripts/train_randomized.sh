@@ -10,7 +10,8 @@
 # MAX_IMAGES (400) per training cluster, MAX_TRACKS (6000) per cluster,
 # LR (1e-3), LR_DECAY_STEPS (800), VAL_EVERY (100), NUM_THREADS (2), INIT_WEIGHTS (none: a
 # weights file to fine-tune, `deepaat train --init_weights`), TURN (1: each
-# training cluster's world turned by a random heading, `--turn_about_vertical`).
+# training cluster's world turned by a random heading, `--turn_about_vertical`),
+# CAMERA_MOMENTS (0; 1: `--camera_moments 1`).
 # CORPUS_DIR/manifest.tsv (scripts/build_training_corpus.sh): its blocks of
 # role train and status ok are added, each REAL_REPEAT (1) times (a block
 # listed k times is drawn k times as often); blocks of role val are never used.
@@ -22,7 +23,7 @@ USAGE="usage: scripts/train_randomized.sh [--corpus CORPUS_DIR] [--resume] WORK_
 corpus="" resume=""
 while [ $# -gt 0 ]; do
   case $1 in
-    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --corpus) [ $# -ge 2 ] || usage_error "--corpus needs a value"; corpus=$2; shift 2 ;;
     --resume) resume=--resume; shift ;;
     -*) usage_error "unknown option $1" ;;
@@ -74,5 +75,5 @@ nice -n 19 "$deepaat" train --train "${train[@]}" "${val_flags[@]}" "${init_flag
   --lr_decay_steps "${LR_DECAY_STEPS:-800}" \
   --min_images "${MIN_IMAGES:-30}" --max_images "${MAX_IMAGES:-400}" \
   --max_tracks_per_sample "${MAX_TRACKS:-6000}" --rotation_output "${ROTATION_OUTPUT:-6d}" \
-  --turn_about_vertical "${TURN:-1}" --width "${WIDTH:-64}" --depth 3 --pe_levels 4 --val_every "${VAL_EVERY:-100}" \
+  --turn_about_vertical "${TURN:-1}" --camera_moments "${CAMERA_MOMENTS:-0}" --width "${WIDTH:-64}" --depth 3 --pe_levels 4 --val_every "${VAL_EVERY:-100}" \
   --num_val_samples 8 --num_threads "${NUM_THREADS:-2}" --seed 1 $resume 2>&1 | tee -a "$work/train.log"

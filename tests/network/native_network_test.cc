@@ -163,6 +163,22 @@ TEST_F(NativeNetworkTest, SixDRotationHead) {
                    "synthetic " + options.Describe());
 }
 
+// The rotation head's camera moments (issue 20), with either head.
+TEST_F(NativeNetworkTest, CameraMoments) {
+  for (const RotationOutput rotation_output : {RotationOutput::kQuaternion, RotationOutput::kSixD}) {
+    ModelOptions options;
+    options.width = 48;
+    options.rotation_output = rotation_output;
+    options.camera_moments = true;
+    torch::manual_seed(349);
+    const std::string path = *temp_ / ("moments_" + RotationOutputName(rotation_output));
+    SaveWeights(DeepAATModel(options), WeightsMetadata(), path);
+    ExpectEquivalent(path, Cluster(*simulated_), "simulated " + options.Describe());
+    ExpectEquivalent(path, test::SyntheticSample(14, 900, 4, 3).input,
+                     "synthetic " + options.Describe(), 2);
+  }
+}
+
 TEST_F(NativeNetworkTest, ShippedWeights) {
   // Two threads: the chunked reductions (one thread is the other tests').
   ExpectEquivalent(DefaultWeightsPath(), Cluster(*simulated_), "shipped, simulated survey", 2);

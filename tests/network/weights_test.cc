@@ -177,11 +177,41 @@ TEST(NetworkWeights, InitializeFromWeightsTakesTheTensorsThatMatch) {
   const WeightsTransfer some = InitializeFromWeights(path, wider);
   EXPECT_FALSE(some.taken.empty());
   EXPECT_FALSE(some.left.empty());
-  EXPECT_EQ(some.taken.size() + some.left.size(), wider->named_parameters().size());
+  EXPECT_EQ(some.taken.size() + some.widened.size() + some.left.size(),
+            wider->named_parameters().size());
   for (const std::string& name : some.taken) {
     EXPECT_TRUE(torch::equal(*wider->named_parameters().find(name),
                              *source_parameters.find(name))) << name;
   }
+}
+
+// An option that appends input channels (the rotation head's camera
+// moments): its weight is widened with zero columns, every other tensor is
+// taken, so the new model starts as the file's.
+TEST(NetworkWeights, InitializeFromWeightsWidensNewInputColumnsWithZeros) {
+  test::TempDir dir;
+  torch::manual_seed(6);
+  DeepAATModel source(Options(16));
+  const std::string path = dir / "source.weights";
+  SaveWeights(source, WeightsMetadata(), path);
+  ModelOptions options = Options(16);
+  options.camera_moments = true;
+  DeepAATModel moments(options);
+  const WeightsTransfer transfer = InitializeFromWeights(path, moments);
+  EXPECT_TRUE(transfer.left.empty()) << transfer.Describe();
+  ASSERT_EQ(transfer.widened.size(), 1u) << transfer.Describe();
+  EXPECT_EQ(transfer.widened[0].rfind("rot1.weight", 0), 0u) << transfer.widened[0];
+  EXPECT_NE(transfer.Describe().find("widened, new input columns zero: rot1.weight"),
+            std::string::npos) << transfer.Describe();
+  const torch::Tensor widened = *moments->named_parameters().find("rot1.weight");
+  const torch::Tensor original = *source->named_parameters().find("rot1.weight");
+  EXPECT_TRUE(torch::equal(widened.narrow(1, 0, original.size(1)), original));
+  EXPECT_EQ(widened.narrow(1, original.size(1), 5).abs().max().item<float>(), 0.0f);
+  const TrainingSample sample = test::SyntheticSample(6, 50, 3, 8);
+  c10::InferenceMode guard;
+  const ModelInput input = ToModelInput(sample.input, kDefaultDescriptorScale);
+  EXPECT_TRUE(torch::allclose(source->forward(input).quats, moments->forward(input).quats));
+  EXPECT_TRUE(torch::equal(source->forward(input).logits, moments->forward(input).logits));
 }
 
 TEST(NetworkWeights, InitializeFromABadFileIsAnError) {
