@@ -113,6 +113,10 @@ void AddAdjustmentFlags(CLI::App* app, MapperFlags* f) {
   app->add_option("--DeepAAT.readmit_outliers", f->readmit_outliers,
                   "After the coarse BA, predicted outliers that fit the adjusted poses come back "
                   "(0: the network's decisions hold to the end)")->capture_default_str();
+  app->add_option("--DeepAAT.restart_classically", f->restart_classically,
+                  "A network start that leaves images unregistered is run again from "
+                  "gps_rotavg's start; the run registering more is kept (0/1)")
+      ->capture_default_str();
   app->add_option("--DeepAAT.ba_loss_function", f->loss_function,
                   "trivial, huber, cauchy, soft_l1")->capture_default_str();
   app->add_option("--DeepAAT.ba_trust_region", f->trust_region,
@@ -193,6 +197,7 @@ MapperOptions ResolveMapperFlags(const MapperFlags& flags) {
   ba.refine_extra_params = flags.refine_extra != 0;
   options.use_gps_prior = flags.use_gps_prior != 0;
   options.readmit_outliers = flags.readmit_outliers != 0;
+  options.restart_classically = flags.restart_classically != 0;
   options.refinement.triangulation.max_reproj_error_px = options.refinement.max_reproj_error_px;
   options.Propagate(flags.gps_prior_sigma_m);
   return options;

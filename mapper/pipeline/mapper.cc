@@ -240,6 +240,41 @@ SceneLoaderOptions Mapper::SceneOptions() const {
 
 MapperResult Mapper::Solve(const Scene& scene, const std::string& source) {
   CheckReconstructable(scene, source, options_.scene.min_num_matches);
+  MapperResult result = SolveOnce(scene);
+  if (ShouldRestartClassically(result)) {
+    Log("The network start left " +
+        std::to_string(result.report.num_images - result.report.NumRegisteredImages()) +
+        " images unregistered: the run again from GPS centres and averaged pair rotations");
+    MapperOptions classical_options = options_;
+    classical_options.pose_init.type = PoseInitType::kGpsRotationAveraging;
+    MapperResult classical = Mapper(classical_options).SolveOnce(scene);
+    const bool keep_classical =
+        classical.report.NumRegisteredImages() > result.report.NumRegisteredImages();
+    Log(std::string("  kept the ") + (keep_classical ? "classical" : "network") + " start's run (" +
+        std::to_string(classical.report.NumRegisteredImages()) + " against " +
+        std::to_string(result.report.NumRegisteredImages()) + " images registered)");
+    if (keep_classical) result = std::move(classical);
+    result.report.restarted_classically = true;
+    result.report.kept_classical = keep_classical;
+  }
+  if (result.models.empty()) {
+    throw Error("no model could be reconstructed from " + source +
+                " (every image failed; see the log)");
+  }
+  return result;
+}
+
+bool Mapper::ShouldRestartClassically(const MapperResult& result) const {
+  if (!options_.restart_classically || options_.mode != MapperMode::kMapper ||
+      options_.pose_init.type != PoseInitType::kNetwork) {
+    return false;
+  }
+  size_t initialised = 0;
+  for (const ClusterOutcome& cluster : result.report.clusters) initialised += cluster.num_initialised;
+  return result.report.NumRegisteredImages() < initialised;
+}
+
+MapperResult Mapper::SolveOnce(const Scene& scene) {
   MapperResult result;
   MapperReport& report = result.report;
   report.num_images = scene.images.size();
@@ -256,10 +291,6 @@ MapperResult Mapper::Solve(const Scene& scene, const std::string& source) {
   result.models =
       SplitModel(model, ToImageIds(scene, groups.components), options_.output.min_num_images);
   SettleImageOutcomes(result.models, &report.images);
-  if (result.models.empty()) {
-    throw Error("no model could be reconstructed from " + source +
-                " (every image failed; see the log)");
-  }
   for (const SparseModel& part : result.models) report.models.push_back(FiguresOf(part));
   return result;
 }

@@ -52,6 +52,12 @@ struct MapperOptions {
   // the adjusted poses (the re-triangulation's checks decide, as COLMAP's
   // filter would). false: the decisions hold to the end (the paper).
   bool readmit_outliers = true;
+  // A network start after which initialised images fail (the BA can slide
+  // from rotations a few degrees off into a bogus camera: every image lost,
+  // or a few and a worse model) is run again from gps_rotavg's start, and
+  // the run registering more images is kept (the network's on a tie). Costs
+  // a second run only then.
+  bool restart_classically = true;
   bool extract_colors = true;
   // Propagates to triangulation and BA; pose initialisation takes it per
   // run (InitializePoses).
@@ -90,6 +96,9 @@ class Mapper {
   MapperResult Solve(const Scene& scene, const std::string& source = "the scene");
 
  private:
+  // Solve without the classical restart; models may be empty.
+  MapperResult SolveOnce(const Scene& scene);
+  bool ShouldRestartClassically(const MapperResult& result) const;
   InitialPoses InitializeClusters(const Scene& scene,
                                   const std::vector<std::vector<uint32_t>>& clusters,
                                   MapperReport* report);

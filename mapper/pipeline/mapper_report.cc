@@ -160,7 +160,9 @@ std::string MapperReportJson(const MapperReport& report) {
                      {"num_points", total.num_points},
                      {"num_observations", total.num_observations},
                      {"mean_track_length", total.mean_track_length},
-                     {"mean_reprojection_error_px", total.mean_reprojection_error_px}};
+                     {"mean_reprojection_error_px", total.mean_reprojection_error_px},
+                     {"restarted_classically", report.restarted_classically},
+                     {"kept_classical", report.kept_classical}};
   json["timings"] = TimingsJson(report.timings);
   json["models"] = Json::array();
   for (const ModelFigures& model : report.models) json["models"].push_back(ModelJson(model));

@@ -73,6 +73,11 @@ struct MapperReport {
   std::vector<ModelFigures> models;  // OUT/0, OUT/1, ...
   std::vector<BundleAdjustmentSummary> adjustments;  // coarse + global, in order
   MapperTimings timings;
+  // The network start left initialised images unregistered, so the run was
+  // made again from the classical start (MapperOptions::restart_classically);
+  // kept_classical: this report is that second run's.
+  bool restarted_classically = false;
+  bool kept_classical = false;
 
   size_t NumRegisteredImages() const;
 };

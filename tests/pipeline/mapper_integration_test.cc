@@ -223,9 +223,10 @@ TEST_F(MapperIntegration, ClustersWhosePredictionThePairsContradictStartClassica
   EXPECT_NEAR(ours.mean_reprojection_error_px, theirs.mean_reprojection_error_px, 1e-4);
 
   // Trusted whatever the pairs say (>= 1), the scrambled prediction starts
-  // the BA (the guard swaps in pair rotations image by image, in its frame).
+  // the BA (the guard swaps in pair rotations image by image, in its frame)
+  // and, without the classical restart, loses images (measured: no model).
   options.pose_init.max_replaced_rotation_fraction = 1.0;
-  // Measured: no model at all.
+  options.restart_classically = false;
   testing::internal::CaptureStdout();
   std::string outcome;
   bool as_good = false;
@@ -243,6 +244,22 @@ TEST_F(MapperIntegration, ClustersWhosePredictionThePairsContradictStartClassica
   testing::internal::GetCapturedStdout();
   std::printf("[ figures  ] trusted scrambled rotations: %s\n", outcome.c_str());
   EXPECT_FALSE(as_good) << "the scrambled start did as well: the test shows nothing";
+
+  // With the restart (the default), the lost images send the run back to
+  // the classical start, whose model is kept and said to be.
+  options.restart_classically = true;
+  testing::internal::CaptureStdout();
+  const MapperResult restarted = Solve(options);
+  const std::string restart_log = testing::internal::GetCapturedStdout();
+  EXPECT_TRUE(restarted.report.restarted_classically);
+  EXPECT_TRUE(restarted.report.kept_classical);
+  EXPECT_NE(restart_log.find("kept the classical start's run"), std::string::npos) << restart_log;
+  ASSERT_EQ(restarted.report.models.size(), 1u);
+  EXPECT_EQ(restarted.report.models[0].num_images, theirs.num_images);
+  EXPECT_NEAR(restarted.report.models[0].mean_reprojection_error_px,
+              theirs.mean_reprojection_error_px, 1e-4);
+  // A run that lost nothing is not made again.
+  EXPECT_FALSE(network.report.restarted_classically);
 }
 
 TEST_F(MapperIntegration, NetworkRunNeverLoadsLibtorch) {
