@@ -2,7 +2,8 @@
 // used (seed 9001; training used 1001-1014 and 2001-2003): outlier F1 must
 // beat the trivial all-inlier classifier, rotations must be far better than
 // chance and the predicted camera centres must be closer to the truth than
-// the GPS. Bounds are conservative; the measured figures are printed.
+// the GPS. The bounds are the measured figures with a stated margin (below);
+// the figures are printed.
 #include <gtest/gtest.h>
 
 #include "colmap_ext/pose.h"
@@ -56,9 +57,13 @@ TEST(NetworkShippedWeights, BeatAllInlierBaselineOnHeldOutSurvey) {
               "rotation %.2f deg, position %.2f m (GPS %.2f m)\n",
               images.size(), sample.input.NumObservations(), f1, all_inlier_f1, rotation_error,
               position_error, gps_error);
-  EXPECT_GT(f1, all_inlier_f1 + 0.01);
-  EXPECT_LT(rotation_error, 15.0);
-  EXPECT_LT(position_error, gps_error);
+  // Measured with the shipped weights (2026-12-20): F1 0.9579 against all-inlier 0.9188,
+  // rotation 2.76 deg, position 4.62 m against the GPS' 4.71 m. The margins
+  // (F1 0.009, rotation 0.54 deg, position 1 %) leave room for another
+  // machine's rounding, not for other weights doing worse.
+  EXPECT_GT(f1, all_inlier_f1 + 0.03);
+  EXPECT_LT(rotation_error, 3.3);
+  EXPECT_LT(position_error, 0.99 * gps_error);
 }
 
 }  // namespace
