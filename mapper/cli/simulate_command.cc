@@ -168,6 +168,10 @@ void AddRandomizationFlags(CLI::App* app, bool* randomize,
       ->capture_default_str();
   app->add_option("--Sim.max_images", ranges->num_images.max, "with --Sim.randomize: most images")
       ->capture_default_str();
+  app->add_option("--Sim.oblique_probability", ranges->oblique_probability,
+                  "with --Sim.randomize: chance that a block flies a fixed camera tilt")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
 }
 
 // One line a user can check the drawn survey against.

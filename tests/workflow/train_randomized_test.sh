@@ -46,4 +46,18 @@ mkdir -p "$work/predict"
 expect_exit 0 "$log" "$DEEPAAT_BIN" predict --database_path "$work/blocks/val1/database.db" \
   --output_path "$work/predict" --DeepAAT.weights_path "$work/checkpoint.weights"
 check "deepaat predict ran the 6-D weights" test -f "$work/predict/0/images.bin"
+# --Sim.oblique_probability: every randomised block tilted at 1, none at 0,
+# a probability past 1 refused.
+for p in 0 1; do
+  expect_exit 0 "$log" "$DEEPAAT_BIN" simulate --output_path "$work/oblique$p" --seed 100001 \
+    --Sim.randomize 1 --num_images 20 --Sim.oblique_probability $p --write_plot 0
+done
+check "oblique probability 1 tilts the camera" json_true "$work/oblique1/simulation.json" '.flight.oblique_angle_deg > 0'
+check "oblique probability 0 does not" json_true "$work/oblique0/simulation.json" '.flight.oblique_angle_deg == 0'
+if "$DEEPAAT_BIN" simulate --output_path "$work/oblique2" --Sim.randomize 1 \
+    --Sim.oblique_probability 2 > "$log" 2>&1; then
+  fail "a probability past 1 was accepted"
+fi
+check "a probability past 1 is refused, naming the flag" contains "$log" "oblique_probability.*not in range"
+check "and nothing was simulated" test ! -e "$work/oblique2/database.db"
 finish
