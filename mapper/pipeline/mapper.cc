@@ -238,22 +238,43 @@ SceneLoaderOptions Mapper::SceneOptions() const {
   return scene;
 }
 
+namespace {
+
+size_t NumInitialisedImages(const MapperReport& report) {
+  size_t initialised = 0;
+  for (const ClusterOutcome& cluster : report.clusters) initialised += cluster.num_initialised;
+  return initialised;
+}
+
+// Both runs' stage times, so that the breakdown adds up to the run's total.
+void AddStageTimes(const MapperTimings& other, MapperTimings* timings) {
+  timings->clustering_s += other.clustering_s;
+  timings->network_s += other.network_s;
+  timings->triangulation_s += other.triangulation_s;
+  timings->ba_s += other.ba_s;
+  timings->checks_s += other.checks_s;
+}
+
+}  // namespace
+
 MapperResult Mapper::Solve(const Scene& scene, const std::string& source) {
   CheckReconstructable(scene, source, options_.scene.min_num_matches);
   MapperResult result = SolveOnce(scene);
   if (ShouldRestartClassically(result)) {
-    Log("The network start left " +
-        std::to_string(result.report.num_images - result.report.NumRegisteredImages()) +
-        " images unregistered: the run again from GPS centres and averaged pair rotations");
+    const size_t registered = result.report.NumRegisteredImages();
+    Log("The network start left " + std::to_string(NumInitialisedImages(result.report) - registered) +
+        " initialised images unregistered: running again from GPS centres and averaged pair "
+        "rotations");
     MapperOptions classical_options = options_;
     classical_options.pose_init.type = PoseInitType::kGpsRotationAveraging;
     MapperResult classical = Mapper(classical_options).SolveOnce(scene);
-    const bool keep_classical =
-        classical.report.NumRegisteredImages() > result.report.NumRegisteredImages();
+    const size_t classical_registered = classical.report.NumRegisteredImages();
+    const bool keep_classical = classical_registered > registered;
     Log(std::string("  kept the ") + (keep_classical ? "classical" : "network") + " start's run (" +
-        std::to_string(classical.report.NumRegisteredImages()) + " against " +
-        std::to_string(result.report.NumRegisteredImages()) + " images registered)");
-    if (keep_classical) result = std::move(classical);
+        std::to_string(classical_registered) + " against " + std::to_string(registered) +
+        " images registered)");
+    if (keep_classical) std::swap(result, classical);
+    AddStageTimes(classical.report.timings, &result.report.timings);
     result.report.restarted_classically = true;
     result.report.kept_classical = keep_classical;
   }
@@ -265,13 +286,9 @@ MapperResult Mapper::Solve(const Scene& scene, const std::string& source) {
 }
 
 bool Mapper::ShouldRestartClassically(const MapperResult& result) const {
-  if (!options_.restart_classically || options_.mode != MapperMode::kMapper ||
-      options_.pose_init.type != PoseInitType::kNetwork) {
-    return false;
-  }
-  size_t initialised = 0;
-  for (const ClusterOutcome& cluster : result.report.clusters) initialised += cluster.num_initialised;
-  return result.report.NumRegisteredImages() < initialised;
+  return options_.restart_classically && options_.mode == MapperMode::kMapper &&
+         options_.pose_init.type == PoseInitType::kNetwork &&
+         result.report.NumRegisteredImages() < NumInitialisedImages(result.report);
 }
 
 MapperResult Mapper::SolveOnce(const Scene& scene) {
