@@ -14,28 +14,20 @@ torch::Tensor PositionalEncoding(const torch::Tensor& x, int64_t levels) {
   return torch::cat(parts, 1);
 }
 
-namespace {
-
-// Per observation, the normalised GPS vector from its camera to the mean
-// GPS of the cameras that see its track: [nnz, 3].
 torch::Tensor TowardTrack(const torch::Tensor& gps, const SparseStructure& s) {
   const torch::Tensor camera_gps = s.cameras.Gather(gps);
   return s.points.Gather(s.points.Mean(camera_gps)) - camera_gps;
 }
 
-}  // namespace
-
-torch::Tensor ViewGeometryFeatures(const torch::Tensor& measurements, const torch::Tensor& gps,
-                                   const SparseStructure& s) {
-  const torch::Tensor toward_track = TowardTrack(gps, s);
+torch::Tensor ViewGeometryFeatures(const torch::Tensor& measurements,
+                                   const torch::Tensor& toward_track) {
   const torch::Tensor outer =
       (measurements.unsqueeze(2) * toward_track.unsqueeze(1)).reshape({-1, 6});
   return outer / (outer.square().mean().sqrt() + 1e-12);
 }
 
-torch::Tensor CameraMoments(const torch::Tensor& measurements, const torch::Tensor& gps,
+torch::Tensor CameraMoments(const torch::Tensor& measurements, const torch::Tensor& toward_track,
                             const SparseStructure& s) {
-  const torch::Tensor toward_track = TowardTrack(gps, s);
   const torch::Tensor rms = toward_track.square().mean().sqrt() + 1e-12;
   return torch::cat({s.cameras.Mean(measurements), s.cameras.Mean(toward_track) / rms}, 1);
 }
@@ -85,8 +77,7 @@ DeepAATModelImpl::DeepAATModelImpl(const ModelOptions& options) : options_(optio
   embed_gps_ = register_module("embed_gps", torch::nn::Linear(3 * pe, options.embed_width));
   embed_des_ = register_module("embed_des", torch::nn::Linear(128, options.embed_width));
   blocks_ = register_module("blocks", torch::nn::ModuleList());
-  const int64_t geometry = options.use_view_geometry ? 6 : 0;
-  int64_t in = options.embed_width + 2 * pe + geometry;
+  int64_t in = options.InputChannels();
   for (int64_t i = 0; i < options.depth; ++i) {
     blocks_->push_back(ResidualBlock(in, w));
     in = w;
@@ -124,9 +115,12 @@ ModelOutput DeepAATModelImpl::forward(const ModelInput& input) {
   }
   std::vector<torch::Tensor> features = {
       embed, PositionalEncoding(input.measurements, options_.pe_levels)};
+  // Both the view geometry and the camera moments use it: computed once.
+  torch::Tensor toward_track;
+  if (options_.use_view_geometry || options_.camera_moments) toward_track = TowardTrack(input.gps, s);
   torch::Tensor geometry;
   if (options_.use_view_geometry) {
-    geometry = ViewGeometryFeatures(input.measurements, input.gps, s);
+    geometry = ViewGeometryFeatures(input.measurements, toward_track);
     features.push_back(geometry);
   }
   torch::Tensor x = torch::cat(features, 1);
@@ -143,7 +137,7 @@ ModelOutput DeepAATModelImpl::forward(const ModelInput& input) {
   std::vector<torch::Tensor> rotation_parts = {pooled};
   if (geometry.defined()) rotation_parts.push_back(s.cameras.Mean(geometry));
   if (options_.camera_moments) {
-    rotation_parts.push_back(CameraMoments(input.measurements, input.gps, s));
+    rotation_parts.push_back(CameraMoments(input.measurements, toward_track, s));
   }
   const torch::Tensor rotation_in = torch::cat(rotation_parts, 1);
   const torch::Tensor rotation = rot2_(rot1_(rotation_in).relu_());

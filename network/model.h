@@ -28,19 +28,22 @@ struct ModelOutput {
   torch::Tensor offsets;    // [M, 3] normalised centre = gps + offset; mean-free
 };
 
-// Per observation, the outer product of its K^-1 coordinates (2) with the
-// normalised GPS vector from its camera to the mean GPS of the cameras that
-// see its track (3), divided by the cluster's RMS: [nnz, 6]. A camera's
+// Per observation, the normalised GPS vector from its camera to the mean
+// GPS of the cameras that see its track: [nnz, 3] (`gps` [M, 3]).
+torch::Tensor TowardTrack(const torch::Tensor& gps, const SparseStructure& s);
+
+// Per observation, the outer product of its K^-1 coordinates (2) with its
+// TowardTrack vector (3), divided by the cluster's RMS: [nnz, 6]. A camera's
 // mean of it regresses image offsets on ground offsets, i.e. it holds the
 // camera's heading and tilt, which a small ReLU net can hardly form from the
 // two inputs by itself.
-torch::Tensor ViewGeometryFeatures(const torch::Tensor& measurements, const torch::Tensor& gps,
-                                   const SparseStructure& s);
+torch::Tensor ViewGeometryFeatures(const torch::Tensor& measurements,
+                                   const torch::Tensor& toward_track);
 
-// Per camera, its observations' mean K^-1 coordinates (2) and mean GPS
-// vector towards their tracks (as above, over that vector's RMS in the
-// cluster; 3): [M, 5], for the rotation head (ModelOptions::camera_moments).
-torch::Tensor CameraMoments(const torch::Tensor& measurements, const torch::Tensor& gps,
+// Per camera, its observations' mean K^-1 coordinates (2) and mean
+// TowardTrack vector (over that vector's RMS in the cluster; 3): [M, 5], for
+// the rotation head (ModelOptions::camera_moments).
+torch::Tensor CameraMoments(const torch::Tensor& measurements, const torch::Tensor& toward_track,
                             const SparseStructure& s);
 
 // eps(x) = [x, sin(2^l pi x), cos(2^l pi x)]_{l<L} per column: [n, c(1+2L)].

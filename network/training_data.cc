@@ -209,6 +209,27 @@ std::vector<uint32_t> TrainingBlock::NearestByGps(uint32_t centre, size_t k) con
   return images;
 }
 
+namespace {
+
+// Camera j's targets: `rotation` as a unit quaternion with w >= 0 into
+// q[4j, 4j + 4), and `centre` as its normalised offset from camera j's GPS
+// into d[3j, 3j + 3).
+void WriteCameraTargets(const ClusterInput& input, size_t j, const Eigen::Matrix3d& rotation,
+                        const Eigen::Vector3d& centre, float* q, float* d) {
+  Eigen::Quaterniond quat(rotation);
+  quat.normalize();
+  if (quat.w() < 0) quat.coeffs() *= -1.0;
+  q[4 * j] = static_cast<float>(quat.w());
+  q[4 * j + 1] = static_cast<float>(quat.x());
+  q[4 * j + 2] = static_cast<float>(quat.y());
+  q[4 * j + 3] = static_cast<float>(quat.z());
+  const Eigen::Vector3d offset = input.gps_normalization.Normalize(centre) -
+                                 input.gps_normalization.Normalize(input.gps_enu[j]);
+  for (int c = 0; c < 3; ++c) d[3 * j + c] = static_cast<float>(offset[c]);
+}
+
+}  // namespace
+
 TrainingSample MakeSample(const TrainingBlock& block, ClusterInput input) {
   TrainingSample sample;
   const int64_t nnz = static_cast<int64_t>(input.NumObservations());
@@ -225,18 +246,8 @@ TrainingSample MakeSample(const TrainingBlock& block, ClusterInput input) {
   float* d = sample.target_offsets.data_ptr<float>();
   for (int64_t j = 0; j < m; ++j) {
     const uint32_t image = input.image_indices[j];
-    Eigen::Quaterniond quat(block.TargetRotation(image));
-    quat.normalize();
-    if (quat.w() < 0) quat.coeffs() *= -1.0;
-    q[4 * j] = static_cast<float>(quat.w());
-    q[4 * j + 1] = static_cast<float>(quat.x());
-    q[4 * j + 2] = static_cast<float>(quat.y());
-    q[4 * j + 3] = static_cast<float>(quat.z());
-    const Eigen::Vector3d& center = block.TargetCenter(image);
-    sample.target_centers.push_back(center);
-    const Eigen::Vector3d offset = input.gps_normalization.Normalize(center) -
-                                   input.gps_normalization.Normalize(input.gps_enu[j]);
-    for (int c = 0; c < 3; ++c) d[3 * j + c] = static_cast<float>(offset[c]);
+    sample.target_centers.push_back(block.TargetCenter(image));
+    WriteCameraTargets(input, j, block.TargetRotation(image), block.TargetCenter(image), q, d);
   }
   sample.input = std::move(input);
   return sample;
@@ -256,15 +267,8 @@ void TurnAboutVertical(double yaw, TrainingSample* sample) {
   float* d = sample->target_offsets.data_ptr<float>();
   for (size_t j = 0; j < input.NumCameras(); ++j) {
     const Eigen::Quaterniond target(q[4 * j], q[4 * j + 1], q[4 * j + 2], q[4 * j + 3]);
-    Eigen::Quaterniond quat(target.toRotationMatrix() * turn.transpose());
-    if (quat.w() < 0) quat.coeffs() *= -1.0;
-    q[4 * j] = static_cast<float>(quat.w());
-    q[4 * j + 1] = static_cast<float>(quat.x());
-    q[4 * j + 2] = static_cast<float>(quat.y());
-    q[4 * j + 3] = static_cast<float>(quat.z());
-    const Eigen::Vector3d offset = input.gps_normalization.Normalize(sample->target_centers[j]) -
-                                   input.gps_normalization.Normalize(input.gps_enu[j]);
-    for (int c = 0; c < 3; ++c) d[3 * j + c] = static_cast<float>(offset[c]);
+    WriteCameraTargets(input, j, target.toRotationMatrix() * turn.transpose(),
+                       sample->target_centers[j], q, d);
   }
 }
 

@@ -171,7 +171,7 @@ TEST(NetworkModel, ViewGeometryFeaturesHoldTheCameraHeading) {
   for (const Eigen::Vector2d& c : centres) gps.insert(gps.end(), {float(c.x()), float(c.y()), 0.f});
   const torch::Tensor features =
       ViewGeometryFeatures(torch::tensor(xy).reshape({nnz, 2}),
-                           torch::tensor(gps).reshape({int64_t(centres.size()), 3}), s);
+                           TowardTrack(torch::tensor(gps).reshape({int64_t(centres.size()), 3}), s));
   const torch::Tensor mean = s.cameras.Mean(features).to(torch::kFloat64).contiguous();
   const double* f = mean.data_ptr<double>();
   // Interior cameras (their tracks' mean GPS is not biased by the edge).
