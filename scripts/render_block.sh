@@ -14,20 +14,23 @@ Options (before OUTPUT):
   --num_images N     images (default 100)
   --seed S           simulation seed (default 1)
   --num_threads N    threads of every stage (default 2)
+  --max_num_features N  SIFT features per image (default 8192, COLMAP's; the
+                     shared sets' and the corpus' recipe is 2048)
   -h, --help         this text
 Photos are 1000x750 px (f = 850 px, SIMPLE_RADIAL k = -0.02) unless the trailing
 flags say otherwise; OUTPUT must not exist. Timings go to OUTPUT/timing.txt."
 
-num_images=100 seed=1 num_threads=2
+num_images=100 seed=1 num_threads=2 max_num_features=8192
 while [ $# -gt 0 ]; do
   case $1 in
     -h|--help) echo "$USAGE"; exit 0 ;;
-    --num_images|--seed|--num_threads)
+    --num_images|--seed|--num_threads|--max_num_features)
       [ $# -ge 2 ] || usage_error "$1 needs a value"
       case $1 in
         --num_images) num_images=$2 ;;
         --seed) seed=$2 ;;
         --num_threads) num_threads=$2 ;;
+        --max_num_features) max_num_features=$2 ;;
       esac
       shift 2 ;;
     -*) usage_error "unknown option $1" ;;
@@ -56,7 +59,7 @@ render_s=$(elapsed_s "$start")
 start=$(now_s)
 run_stage "[2/4] colmap feature_extractor" "$partial/logs/feature_extractor.log" \
   colmap feature_extractor --database_path "$partial/database.db" --image_path "$partial/images" \
-  --ImageReader.single_camera 1 \
+  --ImageReader.single_camera 1 --SiftExtraction.max_num_features "$max_num_features" \
   --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads "$num_threads"
 run_stage "[3/4] colmap spatial_matcher" "$partial/logs/spatial_matcher.log" \
   colmap spatial_matcher --database_path "$partial/database.db" \

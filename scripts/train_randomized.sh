@@ -11,7 +11,12 @@
 # LR (1e-3), LR_DECAY_STEPS (800), VAL_EVERY (100), NUM_THREADS (2), INIT_WEIGHTS (none: a
 # weights file to fine-tune, `deepaat train --init_weights`), TURN (1: each
 # training cluster's world turned by a random heading, `--turn_about_vertical`),
-# CAMERA_MOMENTS (0; 1: `--camera_moments 1`).
+# CAMERA_MOMENTS (0; 1: `--camera_moments 1`), NUM_TILTED (0) more training blocks of
+# seeds 110001.. that fly a camera tilt 9 times in 10 (`--Sim.oblique_probability 0.9`),
+# NUM_RENDERED (0) rendered training blocks of seeds 120001.. (scripts/render_block.sh:
+# randomised surveys photographed at <= 1200 px, real COLMAP SIFT with the corpus' 2,048
+# features per image, labels from the rendered depth) of RENDERED_IMAGES (80) images each,
+# in RENDERED_DIR (WORK_DIR/rendered; runs may share it), each listed RENDERED_REPEAT (1) times.
 # CORPUS_DIR/manifest.tsv (scripts/build_training_corpus.sh): its blocks of
 # role train and status ok are added, each REAL_REPEAT (1) times (a block
 # listed k times is drawn k times as often); blocks of role val are never used.
@@ -23,7 +28,7 @@ USAGE="usage: scripts/train_randomized.sh [--corpus CORPUS_DIR] [--resume] WORK_
 corpus="" resume=""
 while [ $# -gt 0 ]; do
   case $1 in
-    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --corpus) [ $# -ge 2 ] || usage_error "--corpus needs a value"; corpus=$2; shift 2 ;;
     --resume) resume=--resume; shift ;;
     -*) usage_error "unknown option $1" ;;
@@ -39,21 +44,43 @@ deepaat=${2:-$(find_deepaat)}
 export OMP_WAIT_POLICY=PASSIVE
 mkdir -p "$work/blocks"
 
-# simulate NAME SEED: a randomised block, skipped if already there.
+# simulate NAME SEED [FLAGS...]: a randomised block, skipped if already there.
 simulate() {
-  local dir=$work/blocks/$1
+  local dir=$work/blocks/$1 seed=$2
+  shift 2
   [ -f "$dir/database.db" ] && return 0
   rm -rf "$dir"
-  run_stage "simulate $1 (seed $2)" "$dir.log" nice -n 19 "$deepaat" simulate \
-    --output_path "$dir" --seed "$2" --Sim.randomize 1 --Sim.min_images "${MIN_BLOCK_IMAGES:-80}" \
+  run_stage "simulate $(basename "$dir") (seed $seed)" "$dir.log" nice -n 19 "$deepaat" simulate \
+    --output_path "$dir" --seed "$seed" --Sim.randomize 1 --Sim.min_images "${MIN_BLOCK_IMAGES:-80}" \
     --Sim.max_images "${MAX_BLOCK_IMAGES:-300}" \
-    --write_plot 0 --num_threads 2
+    --write_plot 0 --num_threads 2 "$@"
   grep -a '^simulate: randomised' "$dir.log" | sed 's/^/  /'
+}
+
+# render NAME SEED: a rendered randomised block, skipped if already there.
+rendered_dir=${RENDERED_DIR:-$work/rendered}
+render() {
+  local dir=$rendered_dir/$1
+  [ -f "$dir/labels.txt" ] && return 0
+  rm -rf "$dir"
+  mkdir -p "$rendered_dir"
+  DEEPAAT_BIN=$deepaat nice -n 19 "$(dirname "$0")/render_block.sh" --seed "$2" \
+    --num_images "${RENDERED_IMAGES:-80}" --max_num_features 2048 "$dir" \
+    --Sim.randomize 1 --Sim.max_image_size 1200 > "$dir.log" 2>&1 ||
+    die "rendering $1 (seed $2) failed; see $dir.log"
+  grep -a '^simulate: randomised\|^render_block:' "$dir.log" | sed 's/^/  /'
 }
 
 train=() val=()
 for ((i = 1; i <= ${NUM_BLOCKS:-40}; i++)); do
   simulate "train$i" $((100000 + i)); train+=("$work/blocks/train$i")
+done
+for ((i = 1; i <= ${NUM_TILTED:-0}; i++)); do
+  simulate "tilted$i" $((110000 + i)) --Sim.oblique_probability 0.9; train+=("$work/blocks/tilted$i")
+done
+for ((i = 1; i <= ${NUM_RENDERED:-0}; i++)); do
+  render "rendered$i" $((120000 + i))
+  for ((k = 0; k < ${RENDERED_REPEAT:-1}; k++)); do train+=("$rendered_dir/rendered$i"); done
 done
 for ((i = 1; i <= ${NUM_VAL:-4}; i++)); do
   simulate "val$i" $((200000 + i)); val+=("$work/blocks/val$i")

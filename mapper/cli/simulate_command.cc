@@ -172,6 +172,10 @@ void AddRandomizationFlags(CLI::App* app, bool* randomize,
                   "with --Sim.randomize: chance that a block flies a fixed camera tilt")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  app->add_option("--Sim.max_image_size", ranges->max_image_size,
+                  "with --Sim.randomize: longest image side; a larger drawn sensor is scaled "
+                  "down to it, field of view kept (0 = as drawn)")
+      ->capture_default_str();
 }
 
 // One line a user can check the drawn survey against.

@@ -1,5 +1,6 @@
 #include "mapper/sim/domain_randomization.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -56,10 +57,13 @@ void DrawFlight(const DomainRandomizationOptions& r, Draw& draw, FlightOptions* 
 
 void DrawCamera(const DomainRandomizationOptions& r, Draw& draw, CameraOptions* camera) {
   const SensorShape sensor = kSensors[draw.Index(kSensors.size())];
-  camera->width = sensor.width;
-  camera->height = sensor.height;
+  const int longest = std::max(sensor.width, sensor.height);
+  const double scale =
+      r.max_image_size > 0 && longest > r.max_image_size ? double(r.max_image_size) / longest : 1.0;
+  camera->width = static_cast<int>(std::lround(sensor.width * scale));
+  camera->height = static_cast<int>(std::lround(sensor.height * scale));
   const double fov = draw(r.horizontal_fov_deg) * M_PI / 180;
-  camera->focal_length_px = 0.5 * sensor.width / std::tan(0.5 * fov);
+  camera->focal_length_px = 0.5 * camera->width / std::tan(0.5 * fov);
   camera->radial_k = draw(r.radial_k);
 }
 
@@ -94,6 +98,9 @@ void DomainRandomizationOptions::Validate() const {
   CheckRange(altitude_agl_m, 10, 1e4, "altitude_agl_m");
   CheckRange(horizontal_fov_deg, 1, 170, "horizontal_fov_deg");
   CheckRange(radial_k, -0.199, 0.199, "radial_k");
+  if (max_image_size != 0 && max_image_size < 100) {
+    throw Error("domain randomisation: max_image_size must be 0 (the drawn sensor's) or >= 100");
+  }
   CheckRange(roll_pitch_jitter_deg, 0, 90, "roll_pitch_jitter_deg");
   CheckRange(yaw_jitter_deg, 0, 180, "yaw_jitter_deg");
   CheckProbability(oblique_probability, "oblique_probability");

@@ -38,6 +38,11 @@ struct DomainRandomizationOptions {
   // 1600x1200, 800x600), 3:2 (5472x3648) or 16:9 (2560x1440).
   Range horizontal_fov_deg{45, 95};
   Range radial_k{-0.08, 0.04};
+  // Longest image side, 0 = the drawn sensor's. A larger sensor is scaled
+  // down to it with its focal length (the field of view is kept): the corpus
+  // downscales photos to 1600 px, and rendering and SIFT at 5472 px would
+  // cost ~20x the time of a rendered block at 1200 px for the same geometry.
+  int max_image_size = 0;
   Range roll_pitch_jitter_deg{0.5, 6};
   Range yaw_jitter_deg{1, 8};
   double oblique_probability = 0.3;

@@ -6,6 +6,7 @@
 // survey simulates.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -145,6 +146,33 @@ TEST(DomainRandomization, SameSeedSameOptionsAndTheBaseKeepsTheRest) {
   const SimulationOptions fixed = sim::RandomizeSimulation(base, narrow, 5);
   EXPECT_EQ(fixed.num_images, 50);
   EXPECT_EQ(fixed.flight.altitude_agl_m, 77);
+}
+
+// A capped image size scales the drawn sensor down and keeps its shape and
+// field of view; the rest of the draw is the uncapped one's.
+TEST(DomainRandomization, CappedImageSizeKeepsTheFieldOfViewAndTheRestOfTheDraw) {
+  DomainRandomizationOptions capped;
+  capped.max_image_size = 1200;
+  int num_scaled = 0;
+  for (uint64_t seed = 1; seed <= 60; ++seed) {
+    const SimulationOptions full = sim::RandomizeSimulation(SimulationOptions(), {}, seed);
+    const SimulationOptions small = sim::RandomizeSimulation(SimulationOptions(), capped, seed);
+    EXPECT_LE(std::max(small.camera.width, small.camera.height), 1200) << seed;
+    const double fov_full = std::atan(0.5 * full.camera.width / full.camera.focal_length_px);
+    const double fov_small = std::atan(0.5 * small.camera.width / small.camera.focal_length_px);
+    EXPECT_NEAR(fov_small, fov_full, 1e-12) << seed;
+    EXPECT_NEAR(double(small.camera.width) / small.camera.height,
+                double(full.camera.width) / full.camera.height, 2e-3)
+        << seed;
+    num_scaled += small.camera.width < full.camera.width;
+    if (full.camera.width <= 1200) EXPECT_EQ(small.camera.width, full.camera.width) << seed;
+    SimulationOptions same = small;
+    same.camera = full.camera;
+    EXPECT_EQ(SimulationOptionsToJson(same), SimulationOptionsToJson(full)) << seed;
+  }
+  EXPECT_GT(num_scaled, 20);
+  capped.max_image_size = 50;
+  EXPECT_THROW(sim::RandomizeSimulation(SimulationOptions(), capped, 1), Error);
 }
 
 TEST(DomainRandomization, BadRangeIsNamed) {

@@ -46,6 +46,26 @@ mkdir -p "$work/predict"
 expect_exit 0 "$log" "$DEEPAAT_BIN" predict --database_path "$work/blocks/val1/database.db" \
   --output_path "$work/predict" --DeepAAT.weights_path "$work/checkpoint.weights"
 check "deepaat predict ran the 6-D weights" test -f "$work/predict/0/images.bin"
+# Tilted and rendered training blocks (NUM_TILTED, NUM_RENDERED): each made
+# once, the rendered one by scripts/render_block.sh (real SIFT, capped image size)
+# and listed RENDERED_REPEAT times.
+more=$WORK_DIR/train_randomized_more
+rm -rf "$more" && mkdir -p "$more" && ln -s "$work/blocks" "$more/blocks"
+expect_exit 0 "$log" env NUM_STEPS=1 NUM_TILTED=1 NUM_RENDERED=1 RENDERED_IMAGES=10 RENDERED_REPEAT=2 \
+  "$SOURCE_DIR/scripts/train_randomized.sh" "$more" "$DEEPAAT_BIN"
+check "a tilted block of seed 110001" json_true "$work/blocks/tilted1/simulation.json" \
+  '.seed == 110001 and .flight.oblique_angle_deg > 0'
+rendered=$more/rendered/rendered1
+check "a rendered block of seed 120001 and 10 images" json_true "$rendered/simulation.json" \
+  '.seed == 120001 and .num_images == 10'
+check "photographed at 1200 px at most" json_true "$rendered/simulation.json" \
+  '([.camera.width, .camera.height] | max) <= 1200'
+check "its photos and labels from the rendered depth" test -f "$rendered/labels.txt" -a \
+  "$(ls "$rendered/images" | grep -c 'JPG$')" -eq 10
+check "trained on 1 + 1 tilted + 2 x 1 rendered blocks" contains "$log" "^training on 4 blocks, validating on 1$"
+expect_exit 0 "$log" env NUM_STEPS=1 NUM_TILTED=1 NUM_RENDERED=1 RENDERED_IMAGES=10 \
+  "$SOURCE_DIR/scripts/train_randomized.sh" "$more" "$DEEPAAT_BIN"
+check "a second run renders nothing again" not_contains "$log" "simulate --Render.images"
 # --Sim.oblique_probability: every randomised block tilted at 1, none at 0,
 # a probability past 1 refused.
 for p in 0 1; do
