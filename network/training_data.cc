@@ -14,6 +14,7 @@
 #include "colmap_ext/sim3.h"
 #include "mapper/scene/enu_frame.h"
 #include "mapper/scene/scene_loader.h"
+#include "mapper/sfm/evaluation.h"
 
 namespace deepaat {
 
@@ -127,6 +128,33 @@ void LabelTrack(const Scene& scene, const SparseModel& reference,
   }
 }
 
+// Labels of every track observation from a block's labels.txt (the
+// simulator's or `deepaat label`'s exact labels). Throws if it leaves one
+// unlabelled: a stale file must not silently turn observations into outliers.
+void LabelFromFile(const Scene& scene, const std::string& path,
+                   const std::vector<size_t>& track_offsets, std::vector<uint8_t>* labels) {
+  std::unordered_map<uint64_t, bool> inlier_of;
+  for (const ObservationLabel& label : ReadObservationLabels(path)) {
+    inlier_of[(uint64_t{label.image_id} << 32) | label.point2D_idx] = label.inlier;
+  }
+  size_t num_missing = 0;
+  for (size_t t = 0; t < scene.tracks.size(); ++t) {
+    const std::vector<TrackObservation>& observations = scene.tracks[t].observations;
+    for (size_t k = 0; k < observations.size(); ++k) {
+      const uint64_t key =
+          (uint64_t{scene.images[observations[k].image_index].image_id} << 32) |
+          observations[k].point2D_idx;
+      const auto found = inlier_of.find(key);
+      num_missing += found == inlier_of.end();
+      (*labels)[track_offsets[t] + k] = found != inlier_of.end() && found->second ? 1 : 0;
+    }
+  }
+  if (num_missing > 0) {
+    throw Error(path + ": no label for " + std::to_string(num_missing) + " of " +
+                std::to_string(labels->size()) + " track observations of the database");
+  }
+}
+
 }  // namespace
 
 TrainingBlock::TrainingBlock(const std::string& dir, const TrainingBlockOptions& options)
@@ -170,9 +198,18 @@ TrainingBlock::TrainingBlock(const std::string& dir, const TrainingBlockOptions&
     track_offsets_[t + 1] = track_offsets_[t] + scene_.tracks[t].observations.size();
   }
   labels_.assign(track_offsets_.back(), 0);
-  for (size_t t = 0; t < scene_.tracks.size(); ++t) {
-    LabelTrack(scene_, reference, reference_of, scene_.tracks[t].observations,
-               options.max_reprojection_error, &labels_[track_offsets_[t]]);
+  const std::string labels_path = dir + "/labels.txt";
+  if (std::filesystem::exists(labels_path)) {
+    LabelFromFile(scene_, labels_path, track_offsets_, &labels_);
+  } else {
+    for (size_t t = 0; t < scene_.tracks.size(); ++t) {
+      LabelTrack(scene_, reference, reference_of, scene_.tracks[t].observations,
+                 options.max_reprojection_error, &labels_[track_offsets_[t]]);
+    }
+  }
+  if (std::find(labels_.begin(), labels_.end(), 1) == labels_.end()) {
+    throw Error(dir + ": no track observation is an inlier (a reference without 3D points "
+                "needs the block's labels.txt)");
   }
 
   gps_index_ = std::make_unique<GpsIndex>();

@@ -137,6 +137,10 @@ void AddAdjustmentFlags(CLI::App* app, MapperFlags* f) {
                 "1: no coarse BA rounds; the global BA starts from the initial triangulation",
                 "--DeepAAT.max_coarse_rounds", &o.initial.max_coarse_rounds,
                 "Coarse BA rounds from the initial poses");
+  app->add_option("--DeepAAT.coarse_hold_intrinsics_above", o.initial.hold_intrinsics_above_px,
+                  "px; a coarse round starting from a larger median error holds focal length and "
+                  "distortion (0: never)")
+      ->capture_default_str();
 }
 
 void AddCheckFlags(CLI::App* app, MapperFlags* f) {

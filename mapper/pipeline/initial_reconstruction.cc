@@ -57,6 +57,10 @@ SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& i
     BundleAdjustmentOptions ba = options.bundle_adjustment;
     ba.loss_scale_px =
         std::clamp(summary->final_median_error_px, 1.0, options.max_loss_scale_px);
+    if (options.hold_intrinsics_above_px > 0 &&
+        summary->final_median_error_px > options.hold_intrinsics_above_px) {
+      ba.refine_focal_length = ba.refine_extra_params = ba.refine_principal_point = false;
+    }
     start = std::chrono::steady_clock::now();
     const BundleAdjustmentSummary adjusted = BundleAdjust(ba, gps, &model);
     summary->adjustment_time_s += SecondsSince(start);

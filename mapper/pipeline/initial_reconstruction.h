@@ -31,6 +31,11 @@ struct InitialReconstructionOptions {
   double target_median_error_px = 1.5;
   double min_relative_improvement = 0.2;
   double max_loss_scale_px = 64.0;
+  // A round that starts from a median error above this holds the focal
+  // length and distortion (0 = never): from a start a few degrees off, free
+  // intrinsics can absorb the pose error and slide the block into a bogus
+  // distortion that later rounds do not leave.
+  double hold_intrinsics_above_px = 0.0;
 };
 
 struct InitialReconstructionSummary {

@@ -1,6 +1,6 @@
 // Cluster inputs and training blocks on a freshly simulated survey: GPS
 // normalisation from GPS only, targets in the scene's ENU frame, labels
-// consistent with the simulator's ground truth, FLANN neighbour sampling.
+// from labels.txt or, without one, consistent with the simulator's truth, FLANN sampling.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -131,7 +131,7 @@ TEST(NetworkGps, NormalizationIsNotDraggedByAGpsOutlier) {
   }
 }
 
-TEST_F(NetworkDataTest, TargetsAreInTheSceneEnuFrameAndLabelsMatchTheSimulator) {
+TEST_F(NetworkDataTest, TargetsAreInTheSceneEnuFrame) {
   const TrainingBlock block(Survey(), TrainingBlockOptions());
   ASSERT_TRUE(block.simulated());
   ASSERT_EQ(block.candidate_images().size(), 36u);
@@ -152,30 +152,107 @@ TEST_F(NetworkDataTest, TargetsAreInTheSceneEnuFrameAndLabelsMatchTheSimulator) 
     // Cameras look down: the optical axis (third row of R) points to -up.
     EXPECT_LT(block.TargetRotation(i).row(2).z(), -0.9);
   }
+}
 
-  // labels.txt: "image_id keypoint_index inlier".
-  std::map<std::pair<uint32_t, uint32_t>, int> truth;
-  std::ifstream labels_file(Survey() + "/labels.txt");
+// labels.txt ("image_id keypoint_index inlier") as a map.
+std::map<std::pair<uint32_t, uint32_t>, int> ReadLabelsFile(const std::string& path) {
+  std::map<std::pair<uint32_t, uint32_t>, int> labels;
+  std::ifstream file(path);
   uint32_t image_id, keypoint;
   int inlier;
-  while (labels_file >> image_id >> keypoint >> inlier) truth[{image_id, keypoint}] = inlier;
-  size_t agree = 0, total = 0, outliers = 0;
+  while (file >> image_id >> keypoint >> inlier) labels[{image_id, keypoint}] = inlier;
+  return labels;
+}
+
+// The block's label of every track observation against a labels map:
+// {observations labelled in the map, of them agreeing, block outliers}.
+struct LabelAgreement {
+  size_t total = 0, agree = 0, outliers = 0;
+};
+LabelAgreement CompareLabels(const TrainingBlock& block,
+                             const std::map<std::pair<uint32_t, uint32_t>, int>& truth) {
+  LabelAgreement result;
   const Scene& scene = block.scene();
   for (size_t t = 0; t < scene.tracks.size(); ++t) {
     for (size_t k = 0; k < scene.tracks[t].observations.size(); ++k) {
       const TrackObservation& obs = scene.tracks[t].observations[k];
       const auto it = truth.find({scene.images[obs.image_index].image_id, obs.point2D_idx});
       if (it == truth.end()) continue;
-      ++total;
-      agree += (it->second != 0) == block.Label(t, k);
-      outliers += !block.Label(t, k);
+      ++result.total;
+      result.agree += (it->second != 0) == block.Label(t, k);
+      result.outliers += !block.Label(t, k);
     }
   }
-  std::printf("labels: %zu observations, %.2f%% agree with labels.txt, %.1f%% outliers\n", total,
-              100.0 * agree / total, 100.0 * outliers / total);
-  ASSERT_GT(total, 1000u);
-  EXPECT_GT(static_cast<double>(agree) / total, 0.9);
-  EXPECT_GT(outliers, total / 50);  // the survey has outliers, and they are found
+  return result;
+}
+
+// A copy of the survey without labels.txt: labels from the reference's
+// tracks, as for a real block.
+TEST_F(NetworkDataTest, ReferenceLabelsOfABlockWithoutLabelsFileMatchTheSimulator) {
+  const std::string copy = *dir_ / "without_labels";
+  fs::remove_all(copy);
+  fs::copy(Survey(), copy, fs::copy_options::recursive);
+  fs::remove(copy + "/labels.txt");
+  const TrainingBlock block(copy, TrainingBlockOptions());
+  const LabelAgreement labels = CompareLabels(block, ReadLabelsFile(Survey() + "/labels.txt"));
+  std::printf("reference labels: %zu observations, %.2f%% agree with labels.txt, %.1f%% outliers\n",
+              labels.total, 100.0 * labels.agree / labels.total,
+              100.0 * labels.outliers / labels.total);
+  ASSERT_GT(labels.total, 1000u);
+  EXPECT_GT(static_cast<double>(labels.agree) / labels.total, 0.9);
+  EXPECT_GT(labels.outliers, labels.total / 50);  // the survey has outliers, and they are found
+}
+
+// A rendered block's reference has cameras but no 3D points: its labels must
+// come from labels.txt (once they silently came out all outliers), exactly,
+// and a labels file that leaves observations out is refused.
+TEST_F(NetworkDataTest, LabelsFileDecidesAndAReferenceWithoutPointsNeedsOne) {
+  const std::string copy = *dir_ / "rendered_like";
+  fs::remove_all(copy);
+  fs::copy(Survey(), copy, fs::copy_options::recursive);
+  SparseModel reference = ReadModel(copy + "/reference");
+  reference.points3D.clear();
+  for (ModelImage& image : reference.images) {
+    for (ModelPoint2D& point : image.points2D) point.point3D_id = kInvalidPoint3DId;
+  }
+  WriteModel(reference, copy + "/reference", ModelFormat::kBinary);
+
+  // Flip the first label in the file: the block follows it.
+  std::map<std::pair<uint32_t, uint32_t>, int> truth = ReadLabelsFile(copy + "/labels.txt");
+  truth.begin()->second = 1 - truth.begin()->second;
+  {
+    std::ofstream file(copy + "/labels.txt");
+    for (const auto& [key, inlier] : truth) file << key.first << " " << key.second << " " << inlier << "\n";
+  }
+  const LabelAgreement labels = CompareLabels(TrainingBlock(copy, TrainingBlockOptions()), truth);
+  ASSERT_GT(labels.total, 1000u);
+  EXPECT_EQ(labels.agree, labels.total);
+  EXPECT_LT(labels.outliers, labels.total / 2);
+
+  // Without the file: an error naming it, not a block of outliers.
+  fs::rename(copy + "/labels.txt", copy + "/labels.full");
+  try {
+    TrainingBlock block(copy, TrainingBlockOptions());
+    FAIL() << "a reference without points and no labels.txt was accepted";
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find("labels.txt"), std::string::npos) << error.what();
+  }
+  // A file that leaves out observations: an error naming the file.
+  {
+    std::ifstream full(copy + "/labels.full");
+    std::ofstream half(copy + "/labels.txt");
+    std::string line;
+    for (int n = 0; std::getline(full, line); ++n) {
+      if (n % 2 == 0) half << line << "\n";
+    }
+  }
+  try {
+    TrainingBlock block(copy, TrainingBlockOptions());
+    FAIL() << "a labels file missing observations was accepted";
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find("labels.txt: no label for"), std::string::npos)
+        << error.what();
+  }
 }
 
 TEST_F(NetworkDataTest, InputsDependOnGpsOnlyNotOnReferencePoses) {

@@ -63,6 +63,9 @@ check "photographed at 1200 px at most" json_true "$rendered/simulation.json" \
 check "its photos and labels from the rendered depth" test -f "$rendered/labels.txt" -a \
   "$(ls "$rendered/images" | grep -c 'JPG$')" -eq 10
 check "trained on 1 + 1 tilted + 2 x 1 rendered blocks" contains "$log" "^training on 4 blocks, validating on 1$"
+rendered_inliers=$(sed -n 's|^train block .*/rendered1: .*, \([0-9.]*\)% inlier observations.*|\1|p' "$log" | head -1)
+check "the rendered block is labelled from its labels.txt (${rendered_inliers:-no}% inliers)" \
+  awk -v p="${rendered_inliers:-0}" 'BEGIN { exit !(p > 50) }'
 expect_exit 0 "$log" env NUM_STEPS=1 NUM_TILTED=1 NUM_RENDERED=1 RENDERED_IMAGES=10 \
   "$SOURCE_DIR/scripts/train_randomized.sh" "$more" "$DEEPAAT_BIN"
 check "a second run renders nothing again" not_contains "$log" "simulate --Render.images"
