@@ -491,6 +491,32 @@ TEST(InitialReconstruction, CoarseRoundsRunUnlessSkippedEitherWay) {
   EXPECT_EQ(coarse_rounds(zero_rounds), 0u);
 }
 
+// --DeepAAT.coarse_hold_intrinsics_above: a round starting above it keeps
+// the camera as it came; without it the rounds refine focal and distortion.
+TEST(InitialReconstruction, RoundsStartingAboveTheHoldThresholdKeepTheIntrinsics) {
+  const test::SyntheticScene synthetic = SmallBlock(10.0);
+  InitialPoses initial;
+  initial.poses = synthetic.poses;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  for (ImagePose& pose : initial.poses) pose.t += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  for (const Track& track : synthetic.scene.tracks) {
+    initial.keep.emplace_back(track.observations.size(), 1);
+  }
+  auto adjusted_camera = [&](double hold_above_px) {
+    InitialReconstructionOptions options;
+    options.hold_intrinsics_above_px = hold_above_px;
+    InitialReconstructionSummary summary;
+    const SparseModel model =
+        BuildInitialReconstruction(synthetic.scene, initial, options, nullptr, &summary);
+    EXPECT_GE(summary.coarse_adjustments.size(), 1u);
+    return model.cameras.at(0).params;
+  };
+  const std::vector<double> start = synthetic.scene.cameras.at(0).params;
+  EXPECT_EQ(adjusted_camera(1e-3), start);  // every round starts above 1e-3 px
+  EXPECT_NE(adjusted_camera(0.0), start);
+}
+
 TEST(ImageChecks, RemovingAnImageDropsPointsLeftWithOneView) {
   SparseModel model = TwoComponentModel();
   RemoveImages({2, 5}, &model);
