@@ -5,7 +5,8 @@
 # the reference, in the layout `deepaat train` reads:
 #   CORPUS_DIR/BLOCK/{database.db, reference/, images/, logs/}
 #   CORPUS_DIR/manifest.tsv   block role licence images registered points mean_error_px status
-# A source that already is a block (database.db + reference/) is linked, not
+# A source that already is a block (database.db + reference/, and labels.txt
+# when it has one) is linked, not
 # recomputed. Finished blocks are skipped on a re-run; an interrupted block
 # resumes from its last finished stage (CORPUS_DIR/BLOCK.partial). Blocks
 # where `colmap mapper` fails or registers too few images are named and left
@@ -278,6 +279,8 @@ for i in $order; do
       ln -sfn "${paths[$i]}/database.db" "$block.partial/database.db"
       ln -sfn "${paths[$i]}/reference" "$block.partial/reference"
       [ -d "${paths[$i]}/images" ] && ln -sfn "${paths[$i]}/images" "$block.partial/images"
+      # A simulated or rendered block's exact labels (a rendered reference has no points).
+      [ -f "${paths[$i]}/labels.txt" ] && ln -sfn "${paths[$i]}/labels.txt" "$block.partial/labels.txt"
       mv "$block.partial" "$block"
     fi
     echo "  linked (an existing block is reused, not recomputed)"

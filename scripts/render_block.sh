@@ -16,21 +16,27 @@ Options (before OUTPUT):
   --num_threads N    threads of every stage (default 2)
   --max_num_features N  SIFT features per image (default 8192, COLMAP's; the
                      shared sets' and the corpus' recipe is 2048)
+  --max_num_neighbors N, --max_distance M
+                     spatial matcher neighbours and radius in metres (default 20 and
+                     150; the corpus' recipe is 30 and 300, which a block flown
+                     above ~150 m needs to match across its strips)
   -h, --help         this text
 Photos are 1000x750 px (f = 850 px, SIMPLE_RADIAL k = -0.02) unless the trailing
 flags say otherwise; OUTPUT must not exist. Timings go to OUTPUT/timing.txt."
 
-num_images=100 seed=1 num_threads=2 max_num_features=8192
+num_images=100 seed=1 num_threads=2 max_num_features=8192 max_num_neighbors=20 max_distance=150
 while [ $# -gt 0 ]; do
   case $1 in
     -h|--help) echo "$USAGE"; exit 0 ;;
-    --num_images|--seed|--num_threads|--max_num_features)
+    --num_images|--seed|--num_threads|--max_num_features|--max_num_neighbors|--max_distance)
       [ $# -ge 2 ] || usage_error "$1 needs a value"
       case $1 in
         --num_images) num_images=$2 ;;
         --seed) seed=$2 ;;
         --num_threads) num_threads=$2 ;;
         --max_num_features) max_num_features=$2 ;;
+        --max_num_neighbors) max_num_neighbors=$2 ;;
+        --max_distance) max_distance=$2 ;;
       esac
       shift 2 ;;
     -*) usage_error "unknown option $1" ;;
@@ -64,7 +70,7 @@ run_stage "[2/4] colmap feature_extractor" "$partial/logs/feature_extractor.log"
 run_stage "[3/4] colmap spatial_matcher" "$partial/logs/spatial_matcher.log" \
   colmap spatial_matcher --database_path "$partial/database.db" \
   --SiftMatching.use_gpu 0 --SiftMatching.num_threads "$num_threads" \
-  --SpatialMatching.max_num_neighbors 20 --SpatialMatching.max_distance 150
+  --SpatialMatching.max_num_neighbors "$max_num_neighbors" --SpatialMatching.max_distance "$max_distance"
 colmap_s=$(elapsed_s "$start")
 start=$(now_s)
 run_stage "[4/4] deepaat label" "$partial/logs/label.log" \

@@ -14,8 +14,8 @@
 # CAMERA_MOMENTS (0; 1: `--camera_moments 1`), NUM_TILTED (0) more training blocks of
 # seeds 110001.. that fly a camera tilt 9 times in 10 (`--Sim.oblique_probability 0.9`),
 # NUM_RENDERED (0) rendered training blocks of seeds 120001.. (scripts/render_block.sh:
-# randomised surveys photographed at <= 1200 px, real COLMAP SIFT with the corpus' 2,048
-# features per image, labels from the rendered depth) of RENDERED_IMAGES (80) images each,
+# randomised surveys photographed at <= 1200 px, real COLMAP SIFT and spatial matching with
+# the corpus' recipe, labels from the rendered depth) of RENDERED_IMAGES (80) images each,
 # in RENDERED_DIR (WORK_DIR/rendered; runs may share it), each listed RENDERED_REPEAT (1) times.
 # CORPUS_DIR/manifest.tsv (scripts/build_training_corpus.sh): its blocks of
 # role train and status ok are added, each REAL_REPEAT (1) times (a block
@@ -65,7 +65,8 @@ render() {
   rm -rf "$dir"
   mkdir -p "$rendered_dir"
   DEEPAAT_BIN=$deepaat nice -n 19 "$(dirname "$0")/render_block.sh" --seed "$2" \
-    --num_images "${RENDERED_IMAGES:-80}" --max_num_features 2048 "$dir" \
+    --num_images "${RENDERED_IMAGES:-80}" --max_num_features 2048 --max_num_neighbors 30 \
+    --max_distance 300 "$dir" \
     --Sim.randomize 1 --Sim.max_image_size 1200 > "$dir.log" 2>&1 ||
     die "rendering $1 (seed $2) failed; see $dir.log"
   grep -a '^simulate: randomised\|^render_block:' "$dir.log" | sed 's/^/  /'

@@ -124,4 +124,12 @@ check "re-run runs no stage" not_contains "$log" "(log: "
 check "re-run leaves the database as it was" test "$(sha256sum < "$block/database.db")" = "$database_before"
 check "an existing block is linked" test "$(readlink "$corpus/again/database.db")" = "$block/database.db"
 check "the linked block is in the manifest" contains "$corpus/manifest.tsv" "^again	train	BSD-2-Clause	$images	$registered	$points	"
+# A simulated / rendered block's labels.txt is linked with it (training reads it).
+labelled=$work/labelled_source
+mkdir -p "$labelled" && cp -r "$block/reference" "$labelled/" && ln -sfn "$block/database.db" "$labelled/database.db"
+echo "1 0 1" > "$labelled/labels.txt"
+printf 'labelled val simulated %s\n' "$labelled" >> "$work/sources.txt"
+expect_exit 0 "$log" "$build" "${small[@]}" "$work/sources.txt" "$corpus"
+check "a block's labels.txt is linked" test "$(readlink "$corpus/labelled/labels.txt")" = "$labelled/labels.txt"
+check "a block without one gets none" test ! -e "$corpus/again/labels.txt"
 finish
