@@ -462,11 +462,9 @@ TEST(PoseInitialisation, GpsRotationAveragingGivesTheSameClustersOnOneOrTwoThrea
   }
 }
 
-TEST(InitialReconstruction, CoarseRoundsRunUnlessSkippedEitherWay) {
-  // Initial poses a few pixels off: the median error is above the target,
-  // so coarse rounds run, unless the stage is skipped (flag or the
-  // deprecated zero round count).
-  const test::SyntheticScene synthetic = SmallBlock(10.0);
+// The true poses with centres moved by 0.3 m (a few pixels), every
+// observation kept.
+InitialPoses PosesAFewPixelsOff(const test::SyntheticScene& synthetic) {
   InitialPoses initial;
   initial.poses = synthetic.poses;
   std::mt19937_64 rng(3);
@@ -475,6 +473,15 @@ TEST(InitialReconstruction, CoarseRoundsRunUnlessSkippedEitherWay) {
   for (const Track& track : synthetic.scene.tracks) {
     initial.keep.emplace_back(track.observations.size(), 1);
   }
+  return initial;
+}
+
+TEST(InitialReconstruction, CoarseRoundsRunUnlessSkippedEitherWay) {
+  // Initial poses a few pixels off: the median error is above the target,
+  // so coarse rounds run, unless the stage is skipped (flag or the
+  // deprecated zero round count).
+  const test::SyntheticScene synthetic = SmallBlock(10.0);
+  const InitialPoses initial = PosesAFewPixelsOff(synthetic);
   auto coarse_rounds = [&](const InitialReconstructionOptions& options) {
     InitialReconstructionSummary summary;
     BuildInitialReconstruction(synthetic.scene, initial, options, nullptr, &summary);
@@ -495,14 +502,7 @@ TEST(InitialReconstruction, CoarseRoundsRunUnlessSkippedEitherWay) {
 // the camera as it came; without it the rounds refine focal and distortion.
 TEST(InitialReconstruction, RoundsStartingAboveTheHoldThresholdKeepTheIntrinsics) {
   const test::SyntheticScene synthetic = SmallBlock(10.0);
-  InitialPoses initial;
-  initial.poses = synthetic.poses;
-  std::mt19937_64 rng(3);
-  std::normal_distribution<double> noise(0.0, 0.3);
-  for (ImagePose& pose : initial.poses) pose.t += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-  for (const Track& track : synthetic.scene.tracks) {
-    initial.keep.emplace_back(track.observations.size(), 1);
-  }
+  const InitialPoses initial = PosesAFewPixelsOff(synthetic);
   auto adjusted_camera = [&](double hold_above_px) {
     InitialReconstructionOptions options;
     options.hold_intrinsics_above_px = hold_above_px;
