@@ -165,7 +165,9 @@ TEST(DomainRandomization, CappedImageSizeKeepsTheFieldOfViewAndTheRestOfTheDraw)
                 double(full.camera.width) / full.camera.height, 2e-3)
         << seed;
     num_scaled += small.camera.width < full.camera.width;
-    if (full.camera.width <= 1200) EXPECT_EQ(small.camera.width, full.camera.width) << seed;
+    if (full.camera.width <= 1200) {
+      EXPECT_EQ(small.camera.width, full.camera.width) << seed;
+    }
     SimulationOptions same = small;
     same.camera = full.camera;
     EXPECT_EQ(SimulationOptionsToJson(same), SimulationOptionsToJson(full)) << seed;
