@@ -133,18 +133,20 @@ void LabelTrack(const Scene& scene, const SparseModel& reference,
 // unlabelled: a stale file must not silently turn observations into outliers.
 void LabelFromFile(const Scene& scene, const std::string& path,
                    const std::vector<size_t>& track_offsets, std::vector<uint8_t>* labels) {
+  const auto key = [](uint32_t image_id, uint32_t point2D_idx) {
+    return (uint64_t{image_id} << 32) | point2D_idx;
+  };
   std::unordered_map<uint64_t, bool> inlier_of;
   for (const ObservationLabel& label : ReadObservationLabels(path)) {
-    inlier_of[(uint64_t{label.image_id} << 32) | label.point2D_idx] = label.inlier;
+    inlier_of[key(label.image_id, label.point2D_idx)] = label.inlier;
   }
   size_t num_missing = 0;
   for (size_t t = 0; t < scene.tracks.size(); ++t) {
     const std::vector<TrackObservation>& observations = scene.tracks[t].observations;
     for (size_t k = 0; k < observations.size(); ++k) {
-      const uint64_t key =
-          (uint64_t{scene.images[observations[k].image_index].image_id} << 32) |
-          observations[k].point2D_idx;
-      const auto found = inlier_of.find(key);
+      const TrackObservation& obs = observations[k];
+      const auto found =
+          inlier_of.find(key(scene.images[obs.image_index].image_id, obs.point2D_idx));
       num_missing += found == inlier_of.end();
       (*labels)[track_offsets[t] + k] = found != inlier_of.end() && found->second ? 1 : 0;
     }

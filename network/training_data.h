@@ -4,8 +4,9 @@
 // ENU around DIR/reference/origin.txt) or a real one (COLMAP reference in an
 // arbitrary frame, similarity-aligned to the GPS). Labels: DIR/labels.txt when
 // the block has one (simulated and rendered blocks: exact), else from the
-// reference's tracks. The block's Scene, labels and pose targets are computed once; samples are then drawn per step as the
-// paper does (random centre image, its N_c nearest neighbours by GPS).
+// reference's tracks. The block's Scene, labels and pose targets are computed
+// once; samples are then drawn per step as the paper does (random centre
+// image, its N_c nearest neighbours by GPS).
 #include <Eigen/Core>
 #include <memory>
 #include <random>

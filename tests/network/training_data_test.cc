@@ -13,6 +13,7 @@
 #include "colmap_ext/database.h"
 #include "colmap_ext/error.h"
 #include "colmap_ext/model_io.h"
+#include "mapper/sfm/evaluation.h"
 #include "network/training_data.h"
 #include "tests/test_util.h"
 
@@ -157,10 +158,9 @@ TEST_F(NetworkDataTest, TargetsAreInTheSceneEnuFrame) {
 // labels.txt ("image_id keypoint_index inlier") as a map.
 std::map<std::pair<uint32_t, uint32_t>, int> ReadLabelsFile(const std::string& path) {
   std::map<std::pair<uint32_t, uint32_t>, int> labels;
-  std::ifstream file(path);
-  uint32_t image_id, keypoint;
-  int inlier;
-  while (file >> image_id >> keypoint >> inlier) labels[{image_id, keypoint}] = inlier;
+  for (const ObservationLabel& label : ReadObservationLabels(path)) {
+    labels[{label.image_id, label.point2D_idx}] = label.inlier ? 1 : 0;
+  }
   return labels;
 }
 
