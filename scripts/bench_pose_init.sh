@@ -4,11 +4,13 @@
 # followed by the same triangulation + BA -- final reprojection error,
 # registered images, BA iterations and time, and camera centres / rotations
 # against the reference model (`deepaat evaluate`, sim3-aligned).
-#   scripts/bench_pose_init.sh [--deepaat BIN] [--work DIR] [--weights W] [--variants RE] DIR...
+#   scripts/bench_pose_init.sh [--deepaat BIN] [--work DIR] [--weights W] [--variants RE]
+#                              [--mapper_flags "FLAGS"] DIR...
 # Each DIR holds database.db, images/ (optional) and reference/ (a COLMAP
 # model or a simulated survey's truth): e.g. ../shared/data/testerarm.
 # --weights: the network's weights file (default: the shipped one);
-# --variants: only the starts whose name matches the extended regex RE.
+# --variants: only the starts whose name matches the extended regex RE;
+# --mapper_flags: added to every `deepaat mapper` run (e.g. a flag under test).
 # "guard / rejected": from the run report (--report_path), the rotations the
 # guard replaced of those the network predicted, and the observations it
 # rejected of those it scored.
@@ -16,18 +18,19 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 deepaat=$root/build/mapper/cli/deepaat
 work=$(mktemp -d /tmp/bench_pose_init.XXXXXX)
-weights_flags=() variants_re=.
+weights_flags=() variants_re=. mapper_flags=()
 while [ $# -gt 0 ]; do
   case $1 in
     --deepaat) deepaat=$2; shift 2 ;;
     --work) work=$2; mkdir -p "$work"; shift 2 ;;
     --weights) weights_flags=(--DeepAAT.weights_path "$2"); shift 2 ;;
     --variants) variants_re=$2; shift 2 ;;
+    --mapper_flags) read -r -a mapper_flags <<< "$2"; shift 2 ;;
     -*) echo "unknown option $1" >&2; exit 1 ;;
     *) break ;;
   esac
 done
-[ $# -gt 0 ] || { echo "usage: scripts/bench_pose_init.sh [--deepaat BIN] [--work DIR] [--weights W] [--variants RE] DIR..." >&2; exit 1; }
+[ $# -gt 0 ] || { echo "usage: scripts/bench_pose_init.sh [--deepaat BIN] [--work DIR] [--weights W] [--variants RE] [--mapper_flags FLAGS] DIR..." >&2; exit 1; }
 export OMP_WAIT_POLICY=PASSIVE
 
 # name | mapper flags
@@ -56,7 +59,7 @@ for dir in "$@"; do
     [ -d "$dir/images" ] && images=(--image_path "$dir/images")
     # shellcheck disable=SC2086
     if ! "$deepaat" mapper --database_path "$dir/database.db" "${images[@]}" \
-        --output_path "$out" --report_path "$out.report.json" "${weights_flags[@]}" $flags \
+        --output_path "$out" --report_path "$out.report.json" "${weights_flags[@]}" $flags "${mapper_flags[@]}" \
         > "$log" 2>&1 || [ ! -d "$out/0" ]; then
       echo "| $set_name | $name | failed: $(grep -m1 -i error "$log" || tail -1 "$log") | | | | | | | |"
       continue

@@ -24,6 +24,7 @@
 # and the checkpoint WORK_DIR/checkpoint.weights; never the shipped weights.
 set -euo pipefail
 source "$(dirname "$0")/lib/workflow.sh"
+source "$(dirname "$0")/lib/randomized_blocks.sh"
 USAGE="usage: scripts/train_randomized.sh [--corpus CORPUS_DIR] [--resume] WORK_DIR [DEEPAAT_BINARY]"
 corpus="" resume=""
 while [ $# -gt 0 ]; do
@@ -44,32 +45,12 @@ deepaat=${2:-$(find_deepaat)}
 export OMP_WAIT_POLICY=PASSIVE
 mkdir -p "$work/blocks"
 
-# simulate NAME SEED [FLAGS...]: a randomised block, skipped if already there.
-simulate() {
-  local dir=$work/blocks/$1 seed=$2
-  shift 2
-  [ -f "$dir/database.db" ] && return 0
-  rm -rf "$dir"
-  run_stage "simulate $(basename "$dir") (seed $seed)" "$dir.log" nice -n 19 "$deepaat" simulate \
-    --output_path "$dir" --seed "$seed" --Sim.randomize 1 --Sim.min_images "${MIN_BLOCK_IMAGES:-80}" \
-    --Sim.max_images "${MAX_BLOCK_IMAGES:-300}" \
-    --write_plot 0 --num_threads 2 "$@"
-  grep -a '^simulate: randomised' "$dir.log" | sed 's/^/  /'
-}
-
-# render NAME SEED: a rendered randomised block, skipped if already there.
 rendered_dir=${RENDERED_DIR:-$work/rendered}
-render() {
-  local dir=$rendered_dir/$1
-  [ -f "$dir/labels.txt" ] && return 0
-  rm -rf "$dir"
-  mkdir -p "$rendered_dir"
-  DEEPAAT_BIN=$deepaat nice -n 19 "$(dirname "$0")/render_block.sh" --seed "$2" \
-    --num_images "${RENDERED_IMAGES:-80}" --max_num_features 2048 --max_num_neighbors 30 \
-    --max_distance 300 "$dir" \
-    --Sim.randomize 1 --Sim.max_image_size 1200 > "$dir.log" 2>&1 ||
-    die "rendering $1 (seed $2) failed; see $dir.log"
-  grep -a '^simulate: randomised\|^render_block:' "$dir.log" | sed 's/^/  /'
+simulate() {  # simulate NAME SEED [FLAGS...]: a randomised block of WORK_DIR/blocks
+  local name=$1 seed=$2
+  shift 2
+  simulate_randomized "$deepaat" "$work/blocks/$name" "$seed" \
+    --Sim.min_images "${MIN_BLOCK_IMAGES:-80}" --Sim.max_images "${MAX_BLOCK_IMAGES:-300}" "$@"
 }
 
 train=() val=()
@@ -80,7 +61,7 @@ for ((i = 1; i <= ${NUM_TILTED:-0}; i++)); do
   simulate "tilted$i" $((110000 + i)) --Sim.oblique_probability 0.9; train+=("$work/blocks/tilted$i")
 done
 for ((i = 1; i <= ${NUM_RENDERED:-0}; i++)); do
-  render "rendered$i" $((120000 + i))
+  render_randomized "$deepaat" "$rendered_dir/rendered$i" $((120000 + i)) "${RENDERED_IMAGES:-80}"
   for ((k = 0; k < ${RENDERED_REPEAT:-1}; k++)); do train+=("$rendered_dir/rendered$i"); done
 done
 for ((i = 1; i <= ${NUM_VAL:-4}; i++)); do

@@ -23,3 +23,4 @@ deepaat_add_script_test(workflow_fetch_corpus_sources fetch_sources_test.sh)
 deepaat_add_script_test(workflow_notorch_build notorch_build_test.sh
                         FIXTURES_REQUIRED sample_workspace SKIP_RETURN_CODE 77 TIMEOUT 900)
 deepaat_add_script_test(workflow_train_randomized train_randomized_test.sh)
+deepaat_add_script_test(workflow_validation_surveys validation_surveys_test.sh)
