@@ -117,6 +117,11 @@ void AddAdjustmentFlags(CLI::App* app, MapperFlags* f) {
                   "A network start that leaves images unregistered is run again from "
                   "gps_rotavg's start; the run registering more is kept (0/1)")
       ->capture_default_str();
+  app->add_option("--DeepAAT.calibrate_distortion", f->calibrate_distortion,
+                  "A run registering under 90% of its initialised images is made again through "
+                  "cameras whose radial distortion (0 in the database) is fitted to their pairs; "
+                  "the run registering more is kept (0/1)")
+      ->capture_default_str();
   app->add_option("--DeepAAT.ba_loss_function", f->loss_function,
                   "trivial, huber, cauchy, soft_l1")->capture_default_str();
   app->add_option("--DeepAAT.ba_trust_region", f->trust_region,
@@ -202,6 +207,7 @@ MapperOptions ResolveMapperFlags(const MapperFlags& flags) {
   options.use_gps_prior = flags.use_gps_prior != 0;
   options.readmit_outliers = flags.readmit_outliers != 0;
   options.restart_classically = flags.restart_classically != 0;
+  options.calibration.skip = flags.calibrate_distortion == 0;
   options.refinement.triangulation.max_reproj_error_px = options.refinement.max_reproj_error_px;
   options.Propagate(flags.gps_prior_sigma_m);
   return options;

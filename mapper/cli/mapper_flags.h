@@ -25,6 +25,7 @@ struct MapperFlags {
   double gps_prior_sigma_m;
   int refine_focal = 1, refine_principal = 0, refine_extra = 1;
   int use_gps_prior = 1, readmit_outliers = 1, restart_classically = 1, write_rigs_frames = 0;
+  int calibrate_distortion = 1;
 };
 
 // Declares every flag on `app`, bound to `flags` (which must outlive it).

@@ -78,12 +78,12 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
   Mapper mapper(options);
   Log("Pose initialisation: " + mapper.DescribePoseInitialization());
   double read_s = 0.0;
-  const Scene scene = ReadScene(paths.database_path, mapper.SceneOptions(), &read_s);
+  Scene scene = ReadScene(paths.database_path, mapper.SceneOptions(), &read_s);
   CheckOutputOptions(options.output, scene.enu_frame);
   const std::unique_ptr<PointColorReader> colors =
       StartColorReader(options, paths.image_path, scene);
 
-  MapperResult result = mapper.Solve(scene, "database " + paths.database_path);
+  MapperResult result = mapper.Solve(&scene, "database " + paths.database_path);
   MapperReport& report = result.report;
   report.timings.read_s = read_s;
   if (colors != nullptr) {

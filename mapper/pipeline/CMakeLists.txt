@@ -3,6 +3,7 @@ add_library(deepaat_pipeline
   clustering.cc
   pose_initializer.cc
   gps_pose_initializer.cc
+  camera_calibration.cc
   relative_pose.cc
   rotation_averaging.cc
   rotation_guard.cc

@@ -7,6 +7,20 @@
 namespace deepaat {
 namespace {
 
+// The median error above which a coarse round holds the intrinsics: the
+// lower of the set thresholds (0 = none).
+double HoldIntrinsicsAbove(const Scene& scene, const InitialReconstructionOptions& options) {
+  double threshold = options.hold_intrinsics_above_px;
+  const bool recalibrated = std::any_of(scene.cameras_recalibrated.begin(),
+                                        scene.cameras_recalibrated.end(),
+                                        [](char flag) { return flag != 0; });
+  if (recalibrated && options.hold_recalibrated_intrinsics_above_px > 0) {
+    const double other = options.hold_recalibrated_intrinsics_above_px;
+    threshold = threshold > 0 ? std::min(threshold, other) : other;
+  }
+  return threshold;
+}
+
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -57,8 +71,8 @@ SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& i
     BundleAdjustmentOptions ba = options.bundle_adjustment;
     ba.loss_scale_px =
         std::clamp(summary->final_median_error_px, 1.0, options.max_loss_scale_px);
-    if (options.hold_intrinsics_above_px > 0 &&
-        summary->final_median_error_px > options.hold_intrinsics_above_px) {
+    const double hold_above = HoldIntrinsicsAbove(scene, options);
+    if (hold_above > 0 && summary->final_median_error_px > hold_above) {
       ba.refine_focal_length = ba.refine_extra_params = ba.refine_principal_point = false;
     }
     start = std::chrono::steady_clock::now();

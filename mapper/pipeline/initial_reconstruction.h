@@ -36,6 +36,12 @@ struct InitialReconstructionOptions {
   // intrinsics can absorb the pose error and slide the block into a bogus
   // distortion that later rounds do not leave.
   double hold_intrinsics_above_px = 0.0;
+  // The same for a scene whose cameras the pairs calibrated
+  // (camera_calibration.h): those intrinsics already fit the images, and
+  // from a start a few degrees off the coarse rounds traded them for the
+  // pose errors (a 90-degree survey: focal length 402 -> 204 px, centres 27 m
+  // off; held, 0.77 px and 1.1 m, as colmap mapper).
+  double hold_recalibrated_intrinsics_above_px = 16.0;
 };
 
 struct InitialReconstructionSummary {

@@ -206,6 +206,7 @@ MapperOptions::MapperOptions() {
 }
 
 void MapperOptions::Propagate(double gps_prior_sigma_m) {
+  calibration.num_threads = num_threads;
   checks.num_threads = num_threads;
   checks.pairs = pose_init.rotation_averaging.relative_pose;
   initial.triangulation.num_threads = num_threads;
@@ -257,32 +258,84 @@ void AddStageTimes(const MapperTimings& other, MapperTimings* timings) {
 
 }  // namespace
 
-MapperResult Mapper::Solve(const Scene& scene, const std::string& source) {
-  CheckReconstructable(scene, source, options_.scene.min_num_matches);
-  MapperResult result = SolveOnce(scene);
-  if (ShouldRestartClassically(result)) {
-    const size_t registered = result.report.NumRegisteredImages();
-    Log("The network start left " + std::to_string(NumInitialisedImages(result.report) - registered) +
-        " initialised images unregistered: running again from GPS centres and averaged pair "
-        "rotations");
-    MapperOptions classical_options = options_;
-    classical_options.pose_init.type = PoseInitType::kGpsRotationAveraging;
-    MapperResult classical = Mapper(classical_options).SolveOnce(scene);
-    const size_t classical_registered = classical.report.NumRegisteredImages();
-    const bool keep_classical = classical_registered > registered;
-    Log(std::string("  kept the ") + (keep_classical ? "classical" : "network") + " start's run (" +
-        std::to_string(classical_registered) + " against " + std::to_string(registered) +
-        " images registered)");
-    if (keep_classical) std::swap(result, classical);
-    AddStageTimes(classical.report.timings, &result.report.timings);
-    result.report.restarted_classically = true;
-    result.report.kept_classical = keep_classical;
-  }
+MapperResult Mapper::Solve(Scene* scene, const std::string& source) {
+  CheckReconstructable(*scene, source, options_.scene.min_num_matches);
+  MapperResult result = SolveWithRestart(*scene);
+  if (ShouldRecalibrate(result)) RecalibrateAndSolve(scene, &result);
   if (result.models.empty()) {
     throw Error("no model could be reconstructed from " + source +
                 " (every image failed; see the log)");
   }
   return result;
+}
+
+MapperResult Mapper::SolveWithRestart(const Scene& scene) {
+  MapperResult result = SolveOnce(scene);
+  if (!ShouldRestartClassically(result)) return result;
+  const size_t registered = result.report.NumRegisteredImages();
+  Log("The network start left " + std::to_string(NumInitialisedImages(result.report) - registered) +
+      " initialised images unregistered: running again from GPS centres and averaged pair "
+      "rotations");
+  MapperOptions classical_options = options_;
+  classical_options.pose_init.type = PoseInitType::kGpsRotationAveraging;
+  MapperResult classical = Mapper(classical_options).SolveOnce(scene);
+  const size_t classical_registered = classical.report.NumRegisteredImages();
+  const bool keep_classical = classical_registered > registered;
+  Log(std::string("  kept the ") + (keep_classical ? "classical" : "network") + " start's run (" +
+      std::to_string(classical_registered) + " against " + std::to_string(registered) +
+      " images registered)");
+  if (keep_classical) std::swap(result, classical);
+  AddStageTimes(classical.report.timings, &result.report.timings);
+  result.report.restarted_classically = true;
+  result.report.kept_classical = keep_classical;
+  return result;
+}
+
+bool Mapper::ShouldRecalibrate(const MapperResult& result) const {
+  if (options_.calibration.skip || options_.mode != MapperMode::kMapper ||
+      !options_.refinement.bundle_adjustment.refine_extra_params) {
+    return false;
+  }
+  const size_t initialised = NumInitialisedImages(result.report);
+  return double(result.report.NumRegisteredImages()) <
+         options_.calibration.min_registered_fraction * double(initialised);
+}
+
+void Mapper::RecalibrateAndSolve(Scene* scene, MapperResult* result) {
+  const std::vector<Camera> database_cameras = scene->cameras;
+  const std::vector<char> database_flags = scene->cameras_recalibrated;
+  double calibration_s = 0.0;
+  std::vector<CameraCalibration> calibrations;
+  {
+    StageTimer timer(&calibration_s);
+    Log("Only " + std::to_string(result->report.NumRegisteredImages()) + " of " +
+        std::to_string(NumInitialisedImages(result->report)) +
+        " initialised images registered: calibrating the cameras' radial distortion from "
+        "their pairs");
+    calibrations = CalibrateRadialDistortion(options_.calibration, scene);
+    for (const CameraCalibration& c : calibrations) Log("  " + FormatCameraCalibration(c));
+  }
+  const bool calibrated = std::any_of(calibrations.begin(), calibrations.end(),
+                                      [](const CameraCalibration& c) { return c.applied; });
+  if (calibrated) {
+    Log("  running again through the calibrated cameras");
+    MapperResult recalibrated = SolveWithRestart(*scene);
+    const size_t before = result->report.NumRegisteredImages();
+    const size_t after = recalibrated.report.NumRegisteredImages();
+    const bool keep = after > before;
+    Log(std::string("  kept the ") + (keep ? "calibrated" : "database") + " cameras' run (" +
+        std::to_string(after) + " against " + std::to_string(before) + " images registered)");
+    if (keep) {
+      std::swap(*result, recalibrated);
+    } else {
+      scene->cameras = database_cameras;
+      scene->cameras_recalibrated = database_flags;
+    }
+    AddStageTimes(recalibrated.report.timings, &result->report.timings);
+    result->report.kept_recalibrated = keep;
+  }
+  result->report.timings.calibration_s += calibration_s;
+  result->report.camera_calibrations = calibrations;
 }
 
 bool Mapper::ShouldRestartClassically(const MapperResult& result) const {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "mapper/pipeline/camera_calibration.h"
 #include "mapper/pipeline/clustering.h"
 #include "mapper/pipeline/gps_outliers.h"
 #include "mapper/pipeline/image_checks.h"
@@ -39,6 +40,10 @@ struct MapperOptions {
   MapperOptions();
   MapperMode mode = MapperMode::kMapper;
   SceneLoaderOptions scene;
+  // A run that lost most of its images is made again through cameras
+  // calibrated from their pairs; skipped when the BA holds the extra params
+  // (the user's camera).
+  CameraCalibrationOptions calibration;
   ClusteringOptions clustering;
   PoseInitOptions pose_init;
   InitialReconstructionOptions initial;
@@ -90,12 +95,24 @@ class Mapper {
   // network only).
   SceneLoaderOptions SceneOptions() const;
 
-  // Reconstructs `scene`, progress on stdout. Throws deepaat::Error if the
-  // scene cannot be reconstructed (fewer than 2 images, no verified pair) or
-  // no model survives; `source` names the scene in those messages.
-  MapperResult Solve(const Scene& scene, const std::string& source = "the scene");
+  // Reconstructs `scene`, progress on stdout; after a run that lost most
+  // images its uncalibrated cameras may take the radial distortion their
+  // pairs show (camera_calibration.h; `scene` keeps them then). Throws
+  // deepaat::Error if the scene cannot be reconstructed (fewer than 2
+  // images, no verified pair) or no model survives; `source` names the
+  // scene in those messages.
+  MapperResult Solve(Scene* scene, const std::string& source = "the scene");
 
  private:
+  // SolveOnce, and for a network start that lost initialised images the
+  // classical restart (restart_classically).
+  MapperResult SolveWithRestart(const Scene& scene);
+  // A run that registered fewer than calibration.min_registered_fraction of
+  // its initialised images is made again through cameras calibrated from
+  // their pairs (camera_calibration.h); the run registering more is kept,
+  // and with it the calibrated cameras (else `scene` gets its own back).
+  bool ShouldRecalibrate(const MapperResult& result) const;
+  void RecalibrateAndSolve(Scene* scene, MapperResult* result);
   // Solve without the classical restart; models may be empty.
   MapperResult SolveOnce(const Scene& scene);
   bool ShouldRestartClassically(const MapperResult& result) const;

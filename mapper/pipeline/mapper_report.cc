@@ -17,6 +17,7 @@ using Json = nlohmann::ordered_json;
 
 Json TimingsJson(const MapperTimings& t) {
   return {{"read_s", t.read_s},
+          {"camera_calibration_s", t.calibration_s},
           {"clustering_s", t.clustering_s},
           {"pose_init_s", t.network_s},
           {"triangulation_s", t.triangulation_s},
@@ -116,7 +117,8 @@ std::string FormatMapperReport(const MapperReport& report) {
   char line[160];
   out << "Timing:\n";
   const std::pair<const char*, double> rows[] = {
-      {"read + tracks", t.read_s},   {"clustering", t.clustering_s},
+      {"read + tracks", t.read_s},   {"camera calibration", t.calibration_s},
+      {"clustering", t.clustering_s},
       {"network / pose init", t.network_s}, {"triangulation", t.triangulation_s},
       {"bundle adjustment", t.ba_s}, {"image checks", t.checks_s},
       {"point colours", t.colors_s}, {"write", t.write_s},
@@ -162,7 +164,8 @@ std::string MapperReportJson(const MapperReport& report) {
                      {"mean_track_length", total.mean_track_length},
                      {"mean_reprojection_error_px", total.mean_reprojection_error_px},
                      {"restarted_classically", report.restarted_classically},
-                     {"kept_classical", report.kept_classical}};
+                     {"kept_classical", report.kept_classical},
+                     {"kept_recalibrated", report.kept_recalibrated}};
   json["timings"] = TimingsJson(report.timings);
   json["models"] = Json::array();
   for (const ModelFigures& model : report.models) json["models"].push_back(ModelJson(model));
@@ -171,6 +174,15 @@ std::string MapperReportJson(const MapperReport& report) {
   json["clusters"] = Json::array();
   for (const ClusterOutcome& cluster : report.clusters) {
     json["clusters"].push_back(ClusterJson(cluster));
+  }
+  json["camera_calibrations"] = Json::array();
+  for (const CameraCalibration& c : report.camera_calibrations) {
+    json["camera_calibrations"].push_back({{"camera_id", c.camera_id},
+                                           {"num_pairs", c.num_pairs},
+                                           {"k_estimated", c.k_estimated},
+                                           {"median_sampson_px_k0", c.median_error_px_before},
+                                           {"median_sampson_px_estimated", c.median_error_px_after},
+                                           {"applied", c.applied}});
   }
   json["gps_outliers"] = Json::array();
   for (const GpsOutlier& outlier : report.gps_outliers) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "colmap_ext/model.h"
+#include "mapper/pipeline/camera_calibration.h"
 #include "mapper/sfm/bundle_adjustment.h"
 
 namespace deepaat {
@@ -16,7 +17,7 @@ namespace deepaat {
 // Seconds per stage. Mapper::Solve fills the stages it runs; the caller
 // that reads and writes (the CLI) adds read, colours, write and total.
 struct MapperTimings {
-  double read_s = 0, clustering_s = 0, network_s = 0, triangulation_s = 0, ba_s = 0,
+  double read_s = 0, calibration_s = 0, clustering_s = 0, network_s = 0, triangulation_s = 0, ba_s = 0,
          checks_s = 0, colors_s = 0, write_s = 0, total_s = 0;
 };
 
@@ -70,6 +71,7 @@ struct MapperReport {
   std::vector<ImageOutcome> images;      // every scene image, in scene order
   std::vector<ClusterOutcome> clusters;  // in clustering order
   std::vector<GpsOutlier> gps_outliers;
+  std::vector<CameraCalibration> camera_calibrations;  // cameras the calibration stage judged
   std::vector<ModelFigures> models;  // OUT/0, OUT/1, ...
   std::vector<BundleAdjustmentSummary> adjustments;  // coarse + global, in order
   MapperTimings timings;
@@ -78,6 +80,10 @@ struct MapperReport {
   // kept_classical: this report is that second run's.
   bool restarted_classically = false;
   bool kept_classical = false;
+  // A run that lost most images was made again through cameras calibrated
+  // from their pairs (camera_calibrations non-empty); kept_recalibrated:
+  // this report is that run's.
+  bool kept_recalibrated = false;
 
   size_t NumRegisteredImages() const;
 };

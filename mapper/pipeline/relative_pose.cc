@@ -97,16 +97,6 @@ bool StoredPlanarPose(const Eigen::Matrix3d& H_pixels, const Camera& camera1,
   return PoseFromHomography(H_cv, points1, points2, mask, pose);
 }
 
-// The Sampson distance of x2^T E x1 = 0 as numerator / sqrt(denominator):
-// x2^T E x1 and the squared norm of its gradient in the two image points.
-template <typename T>
-void SampsonTerms(const Eigen::Matrix<T, 3, 3>& E, const Eigen::Matrix<T, 3, 1>& x1,
-                  const Eigen::Matrix<T, 3, 1>& x2, T* numerator, T* denominator) {
-  const Eigen::Matrix<T, 3, 1> Ex1 = E * x1, Etx2 = E.transpose() * x2;
-  *numerator = x2.dot(Ex1);
-  *denominator = Ex1.template head<2>().squaredNorm() + Etx2.template head<2>().squaredNorm();
-}
-
 // Correspondences with a Sampson distance to E below threshold (normalised
 // image units): those the cheirality check counts.
 std::vector<char> SampsonInlierMask(const Eigen::Matrix3d& E, const Points& points1,
@@ -169,17 +159,9 @@ bool RansacPose(const Points& points1, const Points& points2, double threshold,
 void PairCorrespondences(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
                          uint32_t image1, uint32_t image2, const Camera& camera1,
                          const Camera& camera2, Points* points1, Points* points2) {
-  const auto& tracks1 = image_tracks[image1];
-  const auto& tracks2 = image_tracks[image2];
-  std::vector<uint32_t> common;
-  std::set_intersection(tracks1.begin(), tracks1.end(), tracks2.begin(), tracks2.end(),
-                        std::back_inserter(common));
-  points1->clear();
-  points2->clear();
-  for (uint32_t track : common) {
-    points1->push_back(camera1.ImageToCam(Keypoint(scene, track, image1)));
-    points2->push_back(camera2.ImageToCam(Keypoint(scene, track, image2)));
-  }
+  PairKeypoints(scene, image_tracks, image1, image2, points1, points2);
+  for (Eigen::Vector2d& point : *points1) point = camera1.ImageToCam(point);
+  for (Eigen::Vector2d& point : *points2) point = camera2.ImageToCam(point);
 }
 
 bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
@@ -219,6 +201,12 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   pose->R_ij = estimate.R;
   pose->t_ij = estimate.t.normalized();
   pose->num_inliers = estimate.num_inliers;
+  // A stored geometry through cameras recalibrated since only starts the fit.
+  const bool stored = use_H || use_E;
+  if (stored && (scene.Recalibrated(scene.images[image1]) ||
+                 scene.Recalibrated(scene.images[image2]))) {
+    return RefitRelativePose(scene, image_tracks, image1, image2, camera1, camera2, options, pose);
+  }
   return true;
 }
 
@@ -229,13 +217,7 @@ struct SampsonCost {
 
   template <typename T>
   bool operator()(const T* quaternion, const T* translation, T* residual) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> q(quaternion);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
-    const Eigen::Matrix<T, 3, 3> E = CrossProductMatrix(t) * q.toRotationMatrix();
-    T numerator, denominator;
-    SampsonTerms<T>(E, x1_.cast<T>(), x2_.cast<T>(), &numerator, &denominator);
-    using std::sqrt;
-    residual[0] = T(focal_) * numerator / sqrt(denominator + T(1e-30));
+    residual[0] = SampsonDistancePx<T>(quaternion, translation, x1_.cast<T>(), x2_.cast<T>(), focal_);
     return true;
   }
 
@@ -369,6 +351,22 @@ bool RefitRelativePose(const Scene& scene, const std::vector<std::vector<uint32_
   pose->t_ij = cheiral_t;
   pose->num_inliers = num_inliers;
   return true;
+}
+
+void PairKeypoints(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+                   uint32_t image1, uint32_t image2, std::vector<Eigen::Vector2d>* pixels1,
+                   std::vector<Eigen::Vector2d>* pixels2) {
+  const auto& tracks1 = image_tracks[image1];
+  const auto& tracks2 = image_tracks[image2];
+  std::vector<uint32_t> common;
+  std::set_intersection(tracks1.begin(), tracks1.end(), tracks2.begin(), tracks2.end(),
+                        std::back_inserter(common));
+  pixels1->clear();
+  pixels2->clear();
+  for (uint32_t track : common) {
+    pixels1->push_back(Keypoint(scene, track, image1));
+    pixels2->push_back(Keypoint(scene, track, image2));
+  }
 }
 
 std::vector<std::vector<uint32_t>> BuildImageTrackIndex(const Scene& scene) {

@@ -5,9 +5,11 @@
 // correspondences (cheirality as recoverPose), or the homography's
 // decomposition for planar pairs.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
 
+#include "colmap_ext/pose.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {
@@ -36,6 +38,36 @@ struct RelativePoseOptions {
 // Per-image index of the tracks an image sees (track index, sorted), built
 // once per scene and shared by all clusters.
 std::vector<std::vector<uint32_t>> BuildImageTrackIndex(const Scene& scene);
+
+// The keypoints (pixels) of the tracks two scene images share, in track order.
+void PairKeypoints(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+                   uint32_t image1, uint32_t image2, std::vector<Eigen::Vector2d>* pixels1,
+                   std::vector<Eigen::Vector2d>* pixels2);
+
+// The Sampson distance of x2^T E x1 = 0 (homogeneous normalised points) as
+// numerator / sqrt(denominator): x2^T E x1 and the squared norm of its
+// gradient in the two image points. Usable with ceres::Jet.
+template <typename T>
+void SampsonTerms(const Eigen::Matrix<T, 3, 3>& E, const Eigen::Matrix<T, 3, 1>& x1,
+                  const Eigen::Matrix<T, 3, 1>& x2, T* numerator, T* denominator) {
+  const Eigen::Matrix<T, 3, 1> Ex1 = E * x1, Etx2 = E.transpose() * x2;
+  *numerator = x2.dot(Ex1);
+  *denominator = Ex1.template head<2>().squaredNorm() + Etx2.template head<2>().squaredNorm();
+}
+
+// The Sampson distance in pixels (focal x normalised units) of x1 <-> x2 to
+// E = [t]x R(q); `quaternion` holds an Eigen quaternion's coefficients.
+template <typename T>
+T SampsonDistancePx(const T* quaternion, const T* translation, const Eigen::Matrix<T, 3, 1>& x1,
+                    const Eigen::Matrix<T, 3, 1>& x2, double focal) {
+  const Eigen::Map<const Eigen::Quaternion<T>> q(quaternion);
+  const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
+  const Eigen::Matrix<T, 3, 3> E = CrossProductMatrix(t) * q.toRotationMatrix();
+  T numerator, denominator;
+  SampsonTerms<T>(E, x1, x2, &numerator, &denominator);
+  using std::sqrt;
+  return T(focal) * numerator / sqrt(denominator + T(1e-30));
+}
 
 // Relative pose of two images of a cluster from their common tracks.
 struct RelativePose {

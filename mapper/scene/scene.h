@@ -61,6 +61,10 @@ Eigen::Matrix3d GpsSqrtInformation(const Eigen::Matrix3d& covariance);
 
 struct Scene {
   std::vector<Camera> cameras;
+  // Per camera, nonzero once its params are no longer the database's (the
+  // pairs' calibration): the matcher's stored two-view geometry came through
+  // the old ones. Empty: none changed.
+  std::vector<char> cameras_recalibrated;
   std::vector<SceneImage> images;  // sorted by image_id
   std::vector<ImagePair> image_pairs;
   std::vector<Track> tracks;
@@ -73,6 +77,10 @@ struct Scene {
   std::vector<std::vector<uint32_t>> descriptor_rows;
 
   const Camera& CameraOf(const SceneImage& image) const { return cameras[image.camera_index]; }
+  bool Recalibrated(const SceneImage& image) const {
+    return image.camera_index < cameras_recalibrated.size() &&
+           cameras_recalibrated[image.camera_index] != 0;
+  }
   size_t NumObservations() const;
 };
 

@@ -5,6 +5,7 @@ deepaat_add_test(pipeline_unit_test
 # End-to-end tests run the `deepaat` binary (and the real `colmap`).
 deepaat_add_test(pipeline_mapper_test
   SOURCES mapper_integration_test.cc mapper_bad_input_test.cc real_data_test.cc
+          camera_calibration_test.cc
   LIBS deepaat_pipeline deepaat_sfm deepaat_sim colmap_ext nlohmann_json::nlohmann_json)
 add_dependencies(pipeline_mapper_test deepaat)
 deepaat_add_test(pipeline_gps_outlier_test
