@@ -14,9 +14,8 @@
 //
 // A camera whose radial terms are all 0 (SIMPLE_RADIAL or RADIAL) takes the
 // k1 that best fits the epipolar geometry of its strongest pairs (robust
-// Sampson distance, each pair's relative pose refitted with it), when that
-// fits clearly better than k = 0; any other camera is kept as the database
-// has it. Focal length and principal point stay: pairs of a near-nadir
+// Sampson distance, each pair's relative pose refitted with it), unless it
+// fits worse than k = 0; any other camera is kept as the database has it. Focal length and principal point stay: pairs of a near-nadir
 // survey hardly fix them, and the BA refines all three.
 #include <cstdint>
 #include <string>
