@@ -15,8 +15,9 @@
 // A camera whose radial terms are all 0 (SIMPLE_RADIAL or RADIAL) takes the
 // k1 that best fits the epipolar geometry of its strongest pairs (robust
 // Sampson distance, each pair's relative pose refitted with it), unless it
-// fits worse than k = 0; any other camera is kept as the database has it. Focal length and principal point stay: pairs of a near-nadir
-// survey hardly fix them, and the BA refines all three.
+// fits worse than k = 0; any other camera is kept as the database has it.
+// Focal length and principal point stay: pairs of a near-nadir survey hardly
+// fix them, and the BA refines all three.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -54,8 +55,8 @@ struct CameraCalibration {
 std::string FormatCameraCalibration(const CameraCalibration& calibration);
 
 // Calibrates the eligible cameras of `scene` in place (and marks them in
-// Scene::cameras_recalibrated); one entry per
-// camera that was eligible and had enough pairs.
+// Scene::cameras_recalibrated); one entry per camera that was eligible and
+// had enough pairs.
 std::vector<CameraCalibration> CalibrateRadialDistortion(const CameraCalibrationOptions& options,
                                                          Scene* scene);
 

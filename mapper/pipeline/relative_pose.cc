@@ -164,6 +164,61 @@ void PairCorrespondences(const Scene& scene, const std::vector<std::vector<uint3
   for (Eigen::Vector2d& point : *points2) point = camera2.ImageToCam(point);
 }
 
+// Sampson distance of one correspondence to E = [t]x R, scaled to pixels.
+struct SampsonCost {
+  SampsonCost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double focal)
+      : x1_(x1.homogeneous()), x2_(x2.homogeneous()), focal_(focal) {}
+
+  template <typename T>
+  bool operator()(const T* quaternion, const T* translation, T* residual) const {
+    residual[0] = SampsonDistancePx<T>(quaternion, translation, x1_.cast<T>(), x2_.cast<T>(), focal_);
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d x1_, x2_;
+  double focal_;
+};
+
+// RefitRelativePose on the pair's normalised correspondences.
+bool RefitPoseToPoints(const Points& points1, const Points& points2, double focal,
+                       const RelativePoseOptions& options, RelativePose* pose) {
+  Eigen::Quaterniond q(pose->R_ij);
+  Eigen::Vector3d t = pose->t_ij.normalized();
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ceres::EigenQuaternionManifold quaternion_manifold;
+  ceres::SphereManifold<3> sphere_manifold;
+  problem.AddParameterBlock(q.coeffs().data(), 4, &quaternion_manifold);
+  problem.AddParameterBlock(t.data(), 3, &sphere_manifold);
+  for (size_t k = 0; k < points1.size(); ++k) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<SampsonCost, 1, 4, 3>(
+            new SampsonCost(points1[k], points2[k], focal)),
+        new ceres::CauchyLoss(options.ransac_threshold_px), q.coeffs().data(), t.data());
+  }
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.max_num_iterations = 50;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  if (!summary.IsSolutionUsable() || !q.coeffs().allFinite() || !t.allFinite()) return false;
+  // The sign of t the points' depths choose (a Sampson fit cannot tell).
+  const Eigen::Matrix3d E = EssentialMatrixFromPose(q.normalized().toRotationMatrix(), t);
+  const std::vector<char> mask =
+      SampsonInlierMask(E, points1, points2, options.ransac_threshold_px / focal);
+  Eigen::Matrix3d cheiral_R;
+  Eigen::Vector3d cheiral_t;
+  const int num_inliers = PoseFromEssentialMatrix(E, points1, points2, mask, &cheiral_R, &cheiral_t);
+  if (num_inliers < options.min_pair_inliers) return false;
+  pose->R_ij = cheiral_R;
+  pose->t_ij = cheiral_t;
+  pose->num_inliers = num_inliers;
+  return true;
+}
+
 bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
                           uint32_t image1, uint32_t image2, const ImagePair& pair,
                           const RelativePoseOptions& options, RelativePose* pose) {
@@ -205,26 +260,10 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   const bool stored = use_H || use_E;
   if (stored && (scene.Recalibrated(scene.images[image1]) ||
                  scene.Recalibrated(scene.images[image2]))) {
-    return RefitRelativePose(scene, image_tracks, image1, image2, camera1, camera2, options, pose);
+    return RefitPoseToPoints(points1, points2, focal, options, pose);
   }
   return true;
 }
-
-// Sampson distance of one correspondence to E = [t]x R, scaled to pixels.
-struct SampsonCost {
-  SampsonCost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double focal)
-      : x1_(x1.homogeneous()), x2_(x2.homogeneous()), focal_(focal) {}
-
-  template <typename T>
-  bool operator()(const T* quaternion, const T* translation, T* residual) const {
-    residual[0] = SampsonDistancePx<T>(quaternion, translation, x1_.cast<T>(), x2_.cast<T>(), focal_);
-    return true;
-  }
-
- private:
-  Eigen::Vector3d x1_, x2_;
-  double focal_;
-};
 
 // A cluster pair: cluster-local indices i < j and the scene's pair.
 struct SelectedPair {
@@ -317,40 +356,7 @@ bool RefitRelativePose(const Scene& scene, const std::vector<std::vector<uint32_
   PairCorrespondences(scene, image_tracks, image1, image2, camera1, camera2, &points1, &points2);
   if (points1.size() < size_t(options.min_pair_inliers)) return false;
   const double focal = 0.5 * (camera1.MeanFocalLength() + camera2.MeanFocalLength());
-  Eigen::Quaterniond q(pose->R_ij);
-  Eigen::Vector3d t = pose->t_ij.normalized();
-  ceres::Problem::Options problem_options;
-  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  ceres::EigenQuaternionManifold quaternion_manifold;
-  ceres::SphereManifold<3> sphere_manifold;
-  problem.AddParameterBlock(q.coeffs().data(), 4, &quaternion_manifold);
-  problem.AddParameterBlock(t.data(), 3, &sphere_manifold);
-  for (size_t k = 0; k < points1.size(); ++k) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<SampsonCost, 1, 4, 3>(
-            new SampsonCost(points1[k], points2[k], focal)),
-        new ceres::CauchyLoss(options.ransac_threshold_px), q.coeffs().data(), t.data());
-  }
-  ceres::Solver::Options solver;
-  solver.linear_solver_type = ceres::DENSE_QR;
-  solver.max_num_iterations = 50;
-  solver.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem, &summary);
-  if (!summary.IsSolutionUsable() || !q.coeffs().allFinite() || !t.allFinite()) return false;
-  // The sign of t the points' depths choose (a Sampson fit cannot tell).
-  const Eigen::Matrix3d E = EssentialMatrixFromPose(q.normalized().toRotationMatrix(), t);
-  const std::vector<char> mask =
-      SampsonInlierMask(E, points1, points2, options.ransac_threshold_px / focal);
-  Eigen::Matrix3d cheiral_R;
-  Eigen::Vector3d cheiral_t;
-  const int num_inliers = PoseFromEssentialMatrix(E, points1, points2, mask, &cheiral_R, &cheiral_t);
-  if (num_inliers < options.min_pair_inliers) return false;
-  pose->R_ij = cheiral_R;
-  pose->t_ij = cheiral_t;
-  pose->num_inliers = num_inliers;
-  return true;
+  return RefitPoseToPoints(points1, points2, focal, options, pose);
 }
 
 void PairKeypoints(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
