@@ -32,6 +32,7 @@ find_path(OPENBLAS_INCLUDE_DIR cblas.h
   PATHS /usr/include/x86_64-linux-gnu/openblas-pthread /usr/include/openblas REQUIRED NO_DEFAULT_PATH)
 find_library(OPENBLAS_LIBRARY NAMES openblas
   PATHS /usr/lib/x86_64-linux-gnu/openblas-pthread REQUIRED)
+find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)

@@ -1,3 +1,5 @@
+add_subdirectory(util)
+
 add_library(colmap_ext
   camera_models.cc
   database.cc
@@ -9,4 +11,4 @@ add_library(colmap_ext
   model_io_text.cc
   rigs_frames_io.cc
 )
-target_link_libraries(colmap_ext PUBLIC Eigen3::Eigen SQLite::SQLite3)
+target_link_libraries(colmap_ext PUBLIC deepaat_util Eigen3::Eigen SQLite::SQLite3)

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat::binary {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {

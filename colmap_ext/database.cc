@@ -9,7 +9,7 @@
 #include <map>
 #include <set>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/sqlite_util.h"
 
 namespace deepaat {

@@ -11,7 +11,7 @@
 #include <set>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/sqlite_util.h"
 
 namespace deepaat {

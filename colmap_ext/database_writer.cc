@@ -6,7 +6,7 @@
 #include <Eigen/LU>
 #include <filesystem>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/sqlite_util.h"
 
 namespace deepaat {

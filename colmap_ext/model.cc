@@ -5,7 +5,7 @@
 #include <limits>
 #include <vector>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 

@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "colmap_ext/binary_io.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io_binary.h"
 #include "colmap_ext/model_io_text.h"
 #include "colmap_ext/rigs_frames_io.h"

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {

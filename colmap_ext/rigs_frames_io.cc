@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "colmap_ext/binary_io.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {

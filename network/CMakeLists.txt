@@ -40,7 +40,7 @@ add_library(deepaat_network
   weights.cc
 )
 target_link_libraries(deepaat_network PUBLIC
-  deepaat_network_api deepaat_sfm ${TORCH_LIBRARIES} PkgConfig::FLANN nlohmann_json::nlohmann_json)
+  deepaat_network_api deepaat_sfm deepaat_io ${TORCH_LIBRARIES} PkgConfig::FLANN nlohmann_json::nlohmann_json)
 
 # The run-time module `deepaat` loads (torch_module.h). Only its entry point
 # is exported; the static libraries inside stay private to it.

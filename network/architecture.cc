@@ -4,7 +4,7 @@
 #include <set>
 #include <sstream>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {

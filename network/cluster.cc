@@ -6,19 +6,13 @@
 #include <random>
 #include <string>
 
-#include "colmap_ext/error.h"
-#include "mapper/sfm/parallel.h"
+#include "colmap_ext/util/error.h"
+#include "colmap_ext/util/threading.h"
+#include "colmap_ext/util/math.h"
 
 namespace deepaat {
 
 namespace {
-
-double Median(std::vector<double> values) {
-  const size_t middle = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + middle, values.end());
-  if (values.size() % 2 == 1) return values[middle];
-  return 0.5 * (values[middle] + *std::max_element(values.begin(), values.begin() + middle));
-}
 
 // The positions that are not gross GPS outliers: at most
 // kMaxDistanceOverMedian times the median distance from the coordinate-wise

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <mutex>
 
-#include "colmap_ext/error.h"
-#include "mapper/sfm/parallel.h"
+#include "colmap_ext/util/error.h"
+#include "colmap_ext/util/threading.h"
 #include "network/blas_threads.h"
 #include "network/native_ops.h"
 

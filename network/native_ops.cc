@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "colmap_ext/error.h"
-#include "mapper/sfm/parallel.h"
+#include "colmap_ext/util/error.h"
+#include "colmap_ext/util/threading.h"
 
 namespace deepaat::native {
 namespace {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "mapper/sfm/parallel.h"
+#include "colmap_ext/util/threading.h"
 #include "network/weights_file.h"
 
 namespace deepaat::native {

@@ -2,7 +2,7 @@
 
 #include <Eigen/Geometry>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {

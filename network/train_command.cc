@@ -3,7 +3,7 @@
 // Part of the torch module: `deepaat` reaches it through TorchModule::run_train.
 #include <CLI/CLI.hpp>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "network/train_command.h"
 #include "network/training.h"
 

@@ -1,17 +1,17 @@
 #include "network/training.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "network/cpu_threads.h"
 #include "network/rotation_tensors.h"
 #include "network/tensors.h"
 #include "network/weights.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 
@@ -133,7 +133,7 @@ std::vector<std::unique_ptr<TrainingBlock>> LoadBlocks(const std::vector<std::st
                                                        const char* what) {
   std::vector<std::unique_ptr<TrainingBlock>> blocks;
   for (const std::string& dir : dirs) {
-    const auto start = std::chrono::steady_clock::now();
+    const Timer timer;
     blocks.push_back(std::make_unique<TrainingBlock>(dir, options));
     const TrainingBlock& block = *blocks.back();
     std::printf("%s block %s: %zu images (%zu with reference), %zu tracks, %.1f%% inlier "
@@ -141,7 +141,7 @@ std::vector<std::unique_ptr<TrainingBlock>> LoadBlocks(const std::vector<std::st
                 what, dir.c_str(), block.scene().images.size(), block.candidate_images().size(),
                 block.scene().tracks.size(), 100.0 * block.InlierFraction(),
                 block.simulated() ? "ENU" : "GPS-aligned",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+                timer.ElapsedSeconds());
     std::fflush(stdout);
   }
   return blocks;
@@ -241,13 +241,13 @@ double SetLearningRate(const TrainOptions& options, int step, torch::optim::Adam
 double TrainStep(const TrainOptions& options, int step,
                  const std::vector<std::unique_ptr<TrainingBlock>>& train_blocks,
                  std::mt19937_64* rng, DeepAATModel model, torch::optim::Adam* optimizer) {
-  const auto start = std::chrono::steady_clock::now();
+  const Timer timer;
   const double lr = SetLearningRate(options, step, optimizer);
   const TrainingBlock& block =
       *train_blocks[std::uniform_int_distribution<size_t>(0, train_blocks.size() - 1)(*rng)];
   const TrainingSample sample = DrawSample(block, options.sample, rng);
   const double sample_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      timer.ElapsedSeconds();
   model->train();
   const ModelOutput output = model->forward(SampleInput(sample, options.measurement_noise));
   const LossTerms loss = ComputeLoss(output, sample, options.loss);
@@ -260,7 +260,7 @@ double TrainStep(const TrainOptions& options, int step,
   Metrics metrics;
   metrics.Add(output, sample);
   const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      timer.ElapsedSeconds();
   std::printf("step %d/%d loss %.4f (bce %.4f rot %.4f pos %.4f) F1 %.3f (all-inlier %.3f) "
               "rot %.2f deg pos %.2f m (gps %.2f m) M %zu nnz %zu lr %.2e %.2f s/step "
               "(sample %.2f s)\n",

@@ -9,12 +9,12 @@
 #include <unordered_map>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
-#include "colmap_ext/sim3.h"
+#include "colmap_ext/geometry/sim3.h"
 #include "mapper/scene/enu_frame.h"
 #include "mapper/scene/scene_loader.h"
-#include "mapper/sfm/evaluation.h"
+#include "mapper/io/observation_labels.h"
 
 namespace deepaat {
 

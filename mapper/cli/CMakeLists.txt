@@ -1,6 +1,6 @@
 # The mapper's flags, apart so that tests parse them in-process.
 add_library(deepaat_mapper_flags mapper_flags.cc)
-target_link_libraries(deepaat_mapper_flags PUBLIC deepaat_pipeline CLI11::CLI11)
+target_link_libraries(deepaat_mapper_flags PUBLIC deepaat_pipeline deepaat_io CLI11::CLI11)
 
 add_executable(deepaat
   main.cc
@@ -14,7 +14,7 @@ add_executable(deepaat
   bundle_adjuster_command.cc
   train_command.cc
 )
-target_link_libraries(deepaat PRIVATE deepaat_mapper_flags colmap_ext deepaat_scene deepaat_sfm deepaat_pipeline deepaat_sim deepaat_network_api CLI11::CLI11 ${TCMALLOC_LIBRARY})
+target_link_libraries(deepaat PRIVATE deepaat_mapper_flags colmap_ext deepaat_scene deepaat_sfm deepaat_pipeline deepaat_sim deepaat_io deepaat_network_api CLI11::CLI11 ${TCMALLOC_LIBRARY})
 # `train` and `convert_weights` run from the torch module, loaded at run time.
 if(DEEPAAT_WITH_TORCH)
   add_dependencies(deepaat deepaat_torch)

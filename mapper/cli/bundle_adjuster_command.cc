@@ -3,15 +3,15 @@
 // them), so BA can be run and timed on any COLMAP model.
 #include <CLI/CLI.hpp>
 
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <string>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/cli/commands.h"
-#include "mapper/sfm/global_refinement.h"
+#include "mapper/pipeline/global_refinement.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 namespace {
@@ -126,10 +126,10 @@ int RunBundleAdjuster(int argc, char** argv) {
   std::cout << "Model: " << model.images.size() << " images, " << model.points3D.size()
             << " points, " << model.NumObservations() << " observations, mean reprojection "
             << "error " << model.MeanReprojectionError() << " px" << std::endl;
-  const auto start = std::chrono::steady_clock::now();
+  const Timer timer;
   Adjust(flags, &model);
   const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      timer.ElapsedSeconds();
   std::cout << "Bundle adjustment: " << seconds << " s; " << model.images.size() << " images, "
             << model.points3D.size() << " points, mean reprojection error "
             << model.MeanReprojectionError() << " px" << std::endl;

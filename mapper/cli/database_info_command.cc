@@ -2,7 +2,6 @@
 // completely (read-only) and prints what the mapper will work with.
 #include <CLI/CLI.hpp>
 
-#include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <iostream>
@@ -11,6 +10,7 @@
 
 #include "colmap_ext/database.h"
 #include "mapper/cli/commands.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 namespace {
@@ -95,11 +95,11 @@ int RunDatabaseInfo(int argc, char** argv) {
 
   // Wall and process CPU time: on a busy machine the wall time mostly
   // measures waiting for a core.
-  const auto start = std::chrono::steady_clock::now();
+  const Timer timer;
   const std::clock_t cpu_start = std::clock();
   const DatabaseSummary summary = ReadEverything(database_path);
   const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      timer.ElapsedSeconds();
   const double cpu_seconds = double(std::clock() - cpu_start) / CLOCKS_PER_SEC;
 
   std::cout << "database: " << database_path << "\n";

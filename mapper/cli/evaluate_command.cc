@@ -7,11 +7,11 @@
 #include <string>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/cli/commands.h"
 #include "mapper/scene/scene_loader.h"
-#include "mapper/sfm/evaluation.h"
+#include "mapper/pipeline/evaluation.h"
 
 namespace deepaat {
 namespace {

@@ -11,7 +11,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/cli/commands.h"
 #include "mapper/sim/photo_labels.h"

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/cli/commands.h"
 
 namespace {

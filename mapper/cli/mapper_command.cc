@@ -30,7 +30,7 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
     std::printf("note: predict with --DeepAAT.pose_init %s writes the baseline's poses\n",
                 flags.pose_init.c_str());
   }
-  const MapperReport report = RunMapperPipeline(options, flags.paths);
+  const MapperReport report = RunMapperPipeline(options, ResolveWriterFlags(flags), flags.paths);
   std::cout << FormatMapperReport(report) << std::flush;
   return 0;
 }

@@ -2,7 +2,7 @@
 
 #include <fstream>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "network/pose_network.h"
 
 namespace deepaat {
@@ -191,12 +191,17 @@ void AddMapperFlags(CLI::App* app, MapperFlags* flags) {
   AddCheckFlags(app, flags);
 }
 
+ModelWriterOptions ResolveWriterFlags(const MapperFlags& flags) {
+  ModelWriterOptions writer;
+  writer.format = ParseModelFormat(flags.output_type);
+  writer.frame = OutputFrameFromName(flags.output_frame);
+  writer.write_rigs_and_frames = flags.write_rigs_frames != 0;
+  return writer;
+}
+
 MapperOptions ResolveMapperFlags(const MapperFlags& flags) {
   MapperOptions options = flags.options;
   if (!flags.image_list_path.empty()) options.scene.image_names = ReadImageList(flags.image_list_path);
-  options.output.format = ParseModelFormat(flags.output_type);
-  options.output.frame = OutputFrameFromName(flags.output_frame);
-  options.output.write_rigs_and_frames = flags.write_rigs_frames != 0;
   options.pose_init.type = PoseInitTypeFromName(flags.pose_init);
   BundleAdjustmentOptions& ba = options.refinement.bundle_adjustment;
   ba.loss_function = LossFunctionTypeFromName(flags.loss_function);

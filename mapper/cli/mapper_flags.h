@@ -36,6 +36,9 @@ void AddMapperFlags(CLI::App* app, MapperFlags* flags);
 // a bad name or list.
 MapperOptions ResolveMapperFlags(const MapperFlags& flags);
 
+// The model writer's options the flags ask for; deepaat::Error on a bad name.
+ModelWriterOptions ResolveWriterFlags(const MapperFlags& flags);
+
 // Parses the flags, runs the pipeline in `mode`, prints the report.
 int RunMapperCommand(int argc, char** argv, MapperMode mode);
 

@@ -1,23 +1,17 @@
 #include "mapper/cli/mapper_run.h"
 
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/error.h"
-#include "mapper/pipeline/point_colors.h"
+#include "colmap_ext/util/error.h"
+#include "mapper/io/point_colors.h"
 #include "network/blas_threads.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 void Log(const std::string& line) {
   std::printf("%s\n", line.c_str());
@@ -35,11 +29,11 @@ void CheckReportPath(const std::string& path) {
 
 Scene ReadScene(const std::string& database_path, const SceneLoaderOptions& options,
                 double* seconds) {
-  const auto start = Clock::now();
+  const Timer timer;
   Log("Reading database " + database_path);
   const Database database(database_path);
   Scene scene = LoadScene(database, options);
-  *seconds = SecondsSince(start);
+  *seconds = timer.ElapsedSeconds();
   const Eigen::Vector3d origin = scene.enu_frame.origin_wgs84();
   char line[256];
   std::snprintf(line, sizeof(line),
@@ -68,8 +62,9 @@ std::unique_ptr<PointColorReader> StartColorReader(const MapperOptions& options,
 
 }  // namespace
 
-MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& paths) {
-  const auto start = Clock::now();
+MapperReport RunMapperPipeline(const MapperOptions& options, const ModelWriterOptions& writer,
+                               const MapperPaths& paths) {
+  const Timer timer;
   CheckOutputPath(paths.output_path);
   CheckReportPath(paths.report_path);
   UseSingleThreadedBlas();  // whichever pose initialisation runs (network/blas_threads.h)
@@ -79,7 +74,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
   Log("Pose initialisation: " + mapper.DescribePoseInitialization());
   double read_s = 0.0;
   Scene scene = ReadScene(paths.database_path, mapper.SceneOptions(), &read_s);
-  CheckOutputOptions(options.output, scene.enu_frame);
+  CheckModelWriterOptions(writer, scene.enu_frame);
   const std::unique_ptr<PointColorReader> colors =
       StartColorReader(options, paths.image_path, scene);
 
@@ -87,20 +82,20 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& 
   MapperReport& report = result.report;
   report.timings.read_s = read_s;
   if (colors != nullptr) {
-    const auto colors_start = Clock::now();  // what is left of the background reading
+    const Timer colors_timer;
     for (SparseModel& model : result.models) colors->Apply(&model);
-    report.timings.colors_s = SecondsSince(colors_start);
+    report.timings.colors_s = colors_timer.ElapsedSeconds();
   }
-  const auto write_start = Clock::now();
+  const Timer write_timer;
   for (SparseModel& part : result.models) SetFramesFromScene(scene, &part);
   const std::vector<std::string> written =
-      WriteModels(result.models, scene.enu_frame, paths.output_path, options.output);
+      WriteModels(result.models, scene.enu_frame, paths.output_path, writer);
   for (size_t k = 0; k < written.size(); ++k) {
     report.models[k].path = written[k];
     Log("Wrote " + written[k] + ": " + FormatModelFigures(report.models[k]));
   }
-  report.timings.write_s = SecondsSince(write_start);
-  report.timings.total_s = SecondsSince(start);
+  report.timings.write_s = write_timer.ElapsedSeconds();
+  report.timings.total_s = timer.ElapsedSeconds();
   if (!paths.report_path.empty()) WriteMapperReport(report, paths.report_path);
   return report;
 }

@@ -3,6 +3,7 @@
 // colours the points from the images, writes the models and the report.
 #include <string>
 
+#include "mapper/io/model_writer.h"
 #include "mapper/pipeline/mapper.h"
 
 namespace deepaat {
@@ -16,6 +17,7 @@ struct MapperPaths {
 
 // Runs everything and writes the models; progress goes to stdout.
 // Throws deepaat::Error on bad input before anything is written.
-MapperReport RunMapperPipeline(const MapperOptions& options, const MapperPaths& paths);
+MapperReport RunMapperPipeline(const MapperOptions& options, const ModelWriterOptions& writer,
+                               const MapperPaths& paths);
 
 }  // namespace deepaat

@@ -1,22 +1,20 @@
+# Controllers: the stages of Mapper::Solve that run the estimators of
+# mapper/sfm and the network on the scene, and the run report.
 add_library(deepaat_pipeline
-  image_graph.cc
-  clustering.cc
-  pose_initializer.cc
-  gps_pose_initializer.cc
-  camera_calibration.cc
-  relative_pose.cc
-  rotation_averaging.cc
-  rotation_guard.cc
-  network_pose_initializer.cc
-  initial_reconstruction.cc
-  image_checks.cc
-  resection.cc
+  evaluation.cc
+  global_refinement.cc
   gps_outliers.cc
-  point_colors.cc
-  model_output.cc
+  gps_pose_initializer.cc
+  image_checks.cc
+  initial_reconstruction.cc
   mapper.cc
   mapper_report.cc
+  model_split.cc
+  network_pose_initializer.cc
+  pose_initializer.cc
+  rotation_guard.cc
 )
 target_link_libraries(deepaat_pipeline PUBLIC
-  deepaat_scene deepaat_sfm deepaat_network_api Eigen3::Eigen opencv_core opencv_imgcodecs opencv_calib3d
+  deepaat_io
+  deepaat_scene deepaat_sfm deepaat_network_api Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json)

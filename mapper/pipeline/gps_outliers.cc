@@ -5,18 +5,13 @@
 #include <cstdio>
 #include <unordered_map>
 
-#include "mapper/pipeline/relative_pose.h"
-#include "mapper/sfm/parallel.h"
+#include "colmap_ext/util/math.h"
+#include "mapper/sfm/relative_pose.h"
+#include "colmap_ext/util/threading.h"
 #include "mapper/sfm/similarity_alignment.h"
 
 namespace deepaat {
 namespace {
-
-double Median(std::vector<double> values) {
-  const auto middle = values.begin() + values.size() / 2;
-  std::nth_element(values.begin(), middle, values.end());
-  return *middle;
-}
 
 // The model images with a prior in `gps`, resected.
 struct ResectedImages {

@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "mapper/pipeline/mapper_report.h"
-#include "mapper/pipeline/resection.h"
+#include "mapper/sfm/resection.h"
 #include "mapper/scene/scene.h"
-#include "mapper/sfm/global_refinement.h"
+#include "mapper/pipeline/global_refinement.h"
 #include "mapper/sfm/similarity_alignment.h"
 
 namespace deepaat {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include "colmap_ext/util/math.h"
 
 namespace deepaat {
 namespace {
@@ -24,9 +25,7 @@ std::vector<Eigen::Vector3d> EstimateFlightDirections(const Scene& scene) {
   for (size_t i = 0; i + 1 < n; ++i) {
     steps.push_back(Horizontal(scene.images[i + 1].gps_enu - scene.images[i].gps_enu).norm());
   }
-  std::vector<double> sorted = steps;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double max_step = 3.0 * std::max(sorted[sorted.size() / 2], 1e-3);
+  const double max_step = 3.0 * std::max(Median(steps), 1e-3);
 
   std::vector<bool> known(n, false);
   for (size_t i = 0; i < n; ++i) {

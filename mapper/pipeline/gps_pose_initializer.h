@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "mapper/pipeline/pose_initializer.h"
-#include "mapper/pipeline/rotation_averaging.h"
+#include "mapper/sfm/rotation_averaging.h"
 
 namespace deepaat {
 

@@ -9,7 +9,7 @@
 #include <unordered_set>
 
 #include "mapper/pipeline/rotation_guard.h"
-#include "mapper/sfm/parallel.h"
+#include "colmap_ext/util/threading.h"
 
 namespace deepaat {
 namespace {

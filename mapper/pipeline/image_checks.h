@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "colmap_ext/model.h"
-#include "mapper/pipeline/relative_pose.h"
+#include "mapper/sfm/relative_pose.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {

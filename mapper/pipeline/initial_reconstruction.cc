@@ -1,8 +1,9 @@
 #include "mapper/pipeline/initial_reconstruction.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
+#include "colmap_ext/util/math.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 namespace {
@@ -19,10 +20,6 @@ double HoldIntrinsicsAbove(const Scene& scene, const InitialReconstructionOption
     threshold = threshold > 0 ? std::min(threshold, other) : other;
   }
   return threshold;
-}
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace
@@ -47,18 +44,17 @@ double MedianPointError(const SparseModel& model) {
   errors.reserve(model.points3D.size());
   for (const ModelPoint3D& point : model.points3D) errors.push_back(point.error);
   if (errors.empty()) return 0.0;
-  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
-  return errors[errors.size() / 2];
+  return Median(std::move(errors));
 }
 
 SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& initial,
                                        const InitialReconstructionOptions& options,
                                        const GpsPriors* gps,
                                        InitialReconstructionSummary* summary) {
-  auto start = std::chrono::steady_clock::now();
+  Timer timer;
   SparseModel model = TriangulateScene(scene, initial.poses, &initial.keep, options.triangulation,
                                        &summary->triangulation);
-  summary->triangulation_time_s += SecondsSince(start);
+  summary->triangulation_time_s += timer.ElapsedSeconds();
   summary->initial_median_error_px = summary->final_median_error_px = MedianPointError(model);
   std::printf("  initial triangulation: %zu points, %zu observations, median error %.2f px\n",
               summary->triangulation.num_points, summary->triangulation.num_observations,
@@ -75,13 +71,13 @@ SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& i
     if (hold_above > 0 && summary->final_median_error_px > hold_above) {
       ba.refine_focal_length = ba.refine_extra_params = ba.refine_principal_point = false;
     }
-    start = std::chrono::steady_clock::now();
+    timer.Restart();
     const BundleAdjustmentSummary adjusted = BundleAdjust(ba, gps, &model);
-    summary->adjustment_time_s += SecondsSince(start);
+    summary->adjustment_time_s += timer.ElapsedSeconds();
     summary->coarse_adjustments.push_back(adjusted);
-    start = std::chrono::steady_clock::now();
+    timer.Restart();
     RetriangulateScene(scene, &initial.keep, options.triangulation, &model);
-    summary->triangulation_time_s += SecondsSince(start);
+    summary->triangulation_time_s += timer.ElapsedSeconds();
     const double previous = summary->final_median_error_px;
     summary->final_median_error_px = MedianPointError(model);
     std::printf("  coarse BA round %d (loss scale %.1f px): %s; median error %.2f px\n", round + 1,

@@ -1,30 +1,16 @@
 #include "mapper/pipeline/mapper.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <unordered_map>
 #include <unordered_set>
 
-#include "colmap_ext/error.h"
-#include "mapper/pipeline/image_graph.h"
+#include "colmap_ext/util/error.h"
+#include "mapper/sfm/image_graph.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 namespace {
-
-// Adds the scope's wall time to a stage's total.
-class StageTimer {
- public:
-  explicit StageTimer(double* total) : total_(total), start_(std::chrono::steady_clock::now()) {}
-  ~StageTimer() { *total_ += Seconds(); }
-  double Seconds() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
-
- private:
-  double* total_;
-  std::chrono::steady_clock::time_point start_;
-};
 
 void Log(const std::string& line) {
   std::printf("%s\n", line.c_str());
@@ -72,7 +58,7 @@ struct ImageGroups {
 // Components too small to be written leave their images unregistered with
 // the reason logged here.
 ImageGroups GroupImages(const Scene& scene, const MapperOptions& options, MapperReport* report) {
-  StageTimer timer(&report->timings.clustering_s);
+  ScopedTimer timer(&report->timings.clustering_s);
   ImageGroups groups;
   const ImageGraph graph = BuildImageGraph(scene);
   groups.components = ConnectedComponents(graph);
@@ -86,7 +72,7 @@ ImageGroups GroupImages(const Scene& scene, const MapperOptions& options, Mapper
                 "cut weight %.0f (%.3f s)",
                 groups.components.size(), groups.clusters.size(),
                 options.clustering.max_cluster_size, stats.num_bisections, stats.cut_weight,
-                timer.Seconds());
+                timer.ElapsedSeconds());
   Log(line);
   return groups;
 }
@@ -175,7 +161,7 @@ void SettleImageOutcomes(const std::vector<SparseModel>& models,
 void RemoveGpsOutliersOf(const MapperOptions& options, const Scene& scene,
                          const InitialPoses& initial, GpsPriors* gps, MapperReport* report,
                          SparseModel* model) {
-  StageTimer timer(&report->timings.ba_s);
+  ScopedTimer timer(&report->timings.ba_s);
   GlobalRefinementOptions refinement = options.refinement;
   refinement.log_adjustments = true;
   const GpsOutlierSummary outliers =
@@ -190,7 +176,7 @@ void RemoveGpsOutliersOf(const MapperOptions& options, const Scene& scene,
                 "  %zu GPS outliers (GPS vs resected centres: median %.2f m, MAD %.2f m, "
                 "threshold %.1f m; %.2f s)",
                 outliers.outliers.size(), last.median_m, last.mad_m, last.threshold_m,
-                timer.Seconds());
+                timer.ElapsedSeconds());
   Log(line);
 }
 
@@ -307,7 +293,7 @@ void Mapper::RecalibrateAndSolve(Scene* scene, MapperResult* result) {
   double calibration_s = 0.0;
   std::vector<CameraCalibration> calibrations;
   {
-    StageTimer timer(&calibration_s);
+    ScopedTimer timer(&calibration_s);
     Log("Only " + std::to_string(result->report.NumRegisteredImages()) + " of " +
         std::to_string(NumInitialisedImages(result->report)) +
         " initialised images registered: calibrating the cameras' radial distortion from "
@@ -351,7 +337,7 @@ MapperResult Mapper::SolveOnce(const Scene& scene) {
   report.num_tracks = scene.tracks.size();
   const ImageGroups groups = GroupImages(scene, options_, &report);
   report.images = UnsettledImageOutcomes(scene);
-  ReportIsolatedImages(groups, options_.output.min_num_images, &report.images);
+  ReportIsolatedImages(groups, options_.min_model_size, &report.images);
 
   const InitialPoses initial = InitializeClusters(scene, groups.clusters, &report);
   AddRejectedObservations(scene, initial.keep, &report.images);
@@ -359,7 +345,7 @@ MapperResult Mapper::SolveOnce(const Scene& scene) {
 
   SparseModel model = Reconstruct(scene, initial, groups.clusters, &report);
   result.models =
-      SplitModel(model, ToImageIds(scene, groups.components), options_.output.min_num_images);
+      SplitModel(model, ToImageIds(scene, groups.components), options_.min_model_size);
   SettleImageOutcomes(result.models, &report.images);
   for (const SparseModel& part : result.models) report.models.push_back(FiguresOf(part));
   return result;
@@ -368,12 +354,12 @@ MapperResult Mapper::SolveOnce(const Scene& scene) {
 InitialPoses Mapper::InitializeClusters(const Scene& scene,
                                         const std::vector<std::vector<uint32_t>>& clusters,
                                         MapperReport* report) {
-  StageTimer timer(&report->timings.network_s);
+  ScopedTimer timer(&report->timings.network_s);
   Log("Pose initialisation of " + std::to_string(clusters.size()) + " clusters");
   InitialPoses initial = InitializePoses(scene, clusters, options_.num_threads, initializer_.get());
   char line[160];
   std::snprintf(line, sizeof(line), "  %zu of %zu scored observations predicted outliers (%.2f s)",
-                initial.num_outliers, initial.num_scored_observations, timer.Seconds());
+                initial.num_outliers, initial.num_scored_observations, timer.ElapsedSeconds());
   Log(line);
   return initial;
 }
@@ -403,7 +389,7 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
     RemoveGpsOutliersOf(options_, scene, initial, &gps, report, &model);
   }
 
-  StageTimer timer(&time.checks_s);
+  ScopedTimer timer(&time.checks_s);
   Log("Checking images");
   const std::vector<ImageCheckResult> failed =
       CheckImages(options_.checks, scene, ToImageIds(scene, clusters), &model);
@@ -420,7 +406,7 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
 void Mapper::RefineModel(const Scene& scene, const InitialPoses& initial, const GpsPriors* gps,
                          MapperReport* report, SparseModel* model) const {
   Log("Global bundle adjustment over all " + std::to_string(model->images.size()) + " images");
-  StageTimer timer(&report->timings.ba_s);
+  ScopedTimer timer(&report->timings.ba_s);
   GlobalRefinementOptions refinement = options_.refinement;
   refinement.log_adjustments = true;
   // With readmit_outliers the re-triangulation sees every observation and

@@ -6,11 +6,11 @@
 //   -> pose initialisation per cluster     pose_initializer.h (network | GPS)
 //   -> drop predicted outliers, triangulate every track, coarse BA rounds
 //                                          initial_reconstruction.h
-//   -> one global BA (+ filter, re-triangulate, adjust)  mapper/sfm/global_refinement.h
+//   -> one global BA (+ filter, re-triangulate, adjust)  mapper/pipeline/global_refinement.h
 //   -> GPS outliers found from the images, re-placed, adjusted again
 //                                          gps_outliers.h
 //   -> per-image checks                    image_checks.h
-//   -> one model per component             model_output.h
+//   -> one model per component             model_split.h
 // The caller reads the database, colours the points and writes the models
 // (mapper/cli/mapper_run.h). `deepaat predict` runs the same chain up to the
 // initial triangulation (the network's raw result, no BA).
@@ -18,16 +18,16 @@
 #include <string>
 #include <vector>
 
-#include "mapper/pipeline/camera_calibration.h"
-#include "mapper/pipeline/clustering.h"
+#include "mapper/sfm/camera_calibration.h"
+#include "mapper/sfm/clustering.h"
 #include "mapper/pipeline/gps_outliers.h"
 #include "mapper/pipeline/image_checks.h"
 #include "mapper/pipeline/initial_reconstruction.h"
 #include "mapper/pipeline/mapper_report.h"
-#include "mapper/pipeline/model_output.h"
+#include "mapper/pipeline/model_split.h"
 #include "mapper/pipeline/pose_initializer.h"
 #include "mapper/scene/scene_loader.h"
-#include "mapper/sfm/global_refinement.h"
+#include "mapper/pipeline/global_refinement.h"
 
 namespace deepaat {
 
@@ -50,7 +50,7 @@ struct MapperOptions {
   GlobalRefinementOptions refinement;
   GpsOutlierOptions gps_outliers;
   ImageCheckOptions checks;
-  ModelOutputOptions output;
+  size_t min_model_size = 2;  // components with fewer registered images are not output
   bool use_gps_prior = true;  // GPS prior on camera centres in every BA
   // The network's outlier decisions clean the initial triangulation and the
   // coarse BA; afterwards a rejected observation may come back if it fits
@@ -76,7 +76,7 @@ struct MapperOptions {
 
 struct MapperResult {
   // One model per connected component with at least
-  // output.min_num_images registered images, largest first, in the
+  // min_model_size registered images, largest first, in the
   // scene's ENU frame, points uncoloured.
   std::vector<SparseModel> models;
   MapperReport report;  // models' paths and I/O timings left to the caller

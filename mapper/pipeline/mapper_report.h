@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "colmap_ext/model.h"
-#include "mapper/pipeline/camera_calibration.h"
+#include "mapper/sfm/camera_calibration.h"
 #include "mapper/sfm/bundle_adjustment.h"
 
 namespace deepaat {

@@ -2,15 +2,15 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <mutex>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/network_pose_initializer.h"
-#include "mapper/sfm/parallel.h"
+#include "colmap_ext/util/threading.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 
@@ -64,7 +64,7 @@ InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<u
   std::atomic<bool> failed{false};  // the clusters not yet started are skipped
   ParallelForEach(clusters.size(), static_cast<int>(num_workers), [&](size_t c) {
     if (failed) return;
-    const auto start = std::chrono::steady_clock::now();
+    const Timer timer;
     ClusterInitialization result;
     try {
       result = initializer->InitializeCluster(scene, clusters[c], threads_per_cluster);
@@ -75,7 +75,7 @@ InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<u
       return;
     }
     const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        timer.ElapsedSeconds();
     std::lock_guard<std::mutex> lock(mutex);
     for (size_t k = 0; k < result.images.size(); ++k) {
       initial.poses[result.images[k]] = result.poses[k];

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "mapper/pipeline/rotation_averaging.h"
+#include "mapper/sfm/rotation_averaging.h"
 #include "mapper/scene/scene.h"
 #include "mapper/sfm/triangulation.h"
 

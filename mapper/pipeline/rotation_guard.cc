@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "colmap_ext/pose.h"
+#include "colmap_ext/geometry/pose.h"
 
 namespace deepaat {
 

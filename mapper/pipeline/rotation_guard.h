@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "mapper/pipeline/relative_pose.h"
-#include "mapper/pipeline/rotation_averaging.h"
+#include "mapper/sfm/relative_pose.h"
+#include "mapper/sfm/rotation_averaging.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {

@@ -8,7 +8,7 @@
 #include <iomanip>
 #include <string>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {

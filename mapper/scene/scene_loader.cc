@@ -7,7 +7,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/scene/tracks.h"
 
 namespace deepaat {

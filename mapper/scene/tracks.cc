@@ -7,7 +7,7 @@
 #include <string>
 #include <unordered_map>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/scene/union_find.h"
 
 namespace deepaat {

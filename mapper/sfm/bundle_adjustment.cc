@@ -6,26 +6,22 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cstdio>
 #include <cmath>
 #include <memory>
 #include <numeric>
 #include <sstream>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/sfm/bundle_adjustment_subset.h"
-#include "mapper/sfm/parallel.h"
+#include "colmap_ext/util/threading.h"
 #include "mapper/sfm/reprojection_cost.h"
+#include "colmap_ext/util/math.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 using PoseBlock = std::array<double, kPoseSize>;
 
@@ -105,11 +101,11 @@ class ProgressCallback : public ceres::IterationCallback {
   ProgressCallback(size_t num_residuals, double interval_s)
       : num_residuals_(num_residuals), interval_s_(interval_s) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
-    if (Seconds(last_) >= interval_s_) {
+    if (since_last_.ElapsedSeconds() >= interval_s_) {
       std::printf("    BA iteration %d: RMS %.4g px (robust cost), %.1f s\n", summary.iteration,
-                  RmsFromCost(summary.cost, num_residuals_), Seconds(start_));
+                  RmsFromCost(summary.cost, num_residuals_), solve_.ElapsedSeconds());
       std::fflush(stdout);
-      last_ = Clock::now();
+      since_last_.Restart();
     }
     return ceres::SOLVER_CONTINUE;
   }
@@ -117,7 +113,7 @@ class ProgressCallback : public ceres::IterationCallback {
  private:
   size_t num_residuals_;
   double interval_s_;
-  Clock::time_point start_ = Clock::now(), last_ = start_;
+  Timer solve_, since_last_;
 };
 
 // Views of one model point, for point-wise work with cameras fixed.
@@ -169,9 +165,7 @@ double ProblemMedianError(const SparseModel& model,
     errors.push_back(std::sqrt(
         reprojection.Squared(obs.image, obs.point2D_idx, model.points3D[obs.point].xyz)));
   }
-  const auto middle = errors.begin() + errors.size() / 2;
-  std::nth_element(errors.begin(), middle, errors.end());
-  return *middle;
+  return Median(std::move(errors));
 }
 
 // One adjustment's Ceres problem over a model: poses in Ceres' blocks
@@ -399,7 +393,7 @@ void RefinePointsWithFixedCameras(const BundleAdjustmentOptions& options,
 
 BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
                                      const GpsPriors* gps, SparseModel* model) {
-  const auto start = Clock::now();
+  const Timer timer;
   BundleAdjustmentSummary summary;
   model->RebuildIndex();
   if (model->images.size() < 2 || model->points3D.empty()) {
@@ -425,15 +419,15 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
   summary.final_median_error_px = ProblemMedianError(*model, observations);
 
   if (options.refine_other_points && summary.num_other_points > 0) {
-    const auto refine_start = Clock::now();
+    const Timer refine_timer;
     RefinePointsWithFixedCameras(options, &refine_alone, model);
-    summary.point_refinement_time_s = Seconds(refine_start);
+    summary.point_refinement_time_s = refine_timer.ElapsedSeconds();
   }
   if (options.update_point_errors) {
     model->UpdatePointErrors();
     summary.final_mean_error_px = model->MeanReprojectionError();
   }
-  summary.time_s = Seconds(start);
+  summary.time_s = timer.ElapsedSeconds();
   return summary;
 }
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cctype>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 

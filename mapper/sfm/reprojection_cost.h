@@ -14,7 +14,7 @@
 #include <Eigen/Core>
 
 #include "colmap_ext/camera_models.h"
-#include "colmap_ext/pose.h"
+#include "colmap_ext/geometry/pose.h"
 
 namespace deepaat {
 

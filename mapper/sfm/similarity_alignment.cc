@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 #include <unordered_map>
+#include "colmap_ext/util/math.h"
 
 namespace deepaat {
 namespace {
@@ -26,12 +27,6 @@ void Residuals(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen:
                const Sim3& sim3, std::vector<double>* residuals) {
   residuals->resize(src.size());
   for (size_t i = 0; i < src.size(); ++i) (*residuals)[i] = (dst[i] - sim3.Apply(src[i])).norm();
-}
-
-double Median(std::vector<double> values) {
-  const size_t mid = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + mid, values.end());
-  return values[mid];
 }
 
 // Trials for `confidence` that a 3-point sample is all inliers at this

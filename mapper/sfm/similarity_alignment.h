@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "colmap_ext/model.h"
-#include "colmap_ext/sim3.h"
+#include "colmap_ext/geometry/sim3.h"
 
 namespace deepaat {
 

@@ -10,8 +10,8 @@
 #include <memory>
 #include <unordered_map>
 
-#include "colmap_ext/error.h"
-#include "mapper/sfm/parallel.h"
+#include "colmap_ext/util/error.h"
+#include "colmap_ext/util/threading.h"
 
 namespace deepaat {
 namespace {

@@ -4,7 +4,7 @@
 #include <array>
 #include <cmath>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/sim/random.h"
 
 namespace deepaat::sim {

@@ -6,7 +6,7 @@
 
 #include <exiv2/exiv2.hpp>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat::sim {
 namespace {

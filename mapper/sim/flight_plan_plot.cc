@@ -6,7 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat::sim {
 namespace {

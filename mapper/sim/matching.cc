@@ -4,7 +4,7 @@
 #include <cmath>
 #include <functional>
 
-#include "colmap_ext/pose.h"
+#include "colmap_ext/geometry/pose.h"
 #include "mapper/sim/random.h"
 
 namespace deepaat::sim {

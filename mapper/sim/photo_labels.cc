@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <map>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/scene/tracks.h"
 
 namespace deepaat::sim {

@@ -1,7 +1,6 @@
 #include "mapper/sim/rendered_survey_writer.h"
 
 #include <atomic>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,11 +9,12 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/sim/drone_exif.h"
 #include "mapper/sim/renderer.h"
 #include "mapper/sim/simulation_options_io.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat::sim {
 namespace fs = std::filesystem;
@@ -104,7 +104,7 @@ void WriteRenderedSurvey(const SimulatedSurvey& survey, const std::string& dir_s
     if (!file) throw Error("cannot write " + (dir / "simulation.json").string());
   }
 
-  const auto start = std::chrono::steady_clock::now();
+  const Timer timer;
   const SurveyRenderer renderer(survey);
   const size_t n = survey.images.size();
   std::atomic<size_t> next{0}, done{0};
@@ -124,7 +124,7 @@ void WriteRenderedSurvey(const SimulatedSurvey& survey, const std::string& dir_s
       if (survey.options.verbose && (count % 20 == 0 || count == n)) {
         const std::lock_guard<std::mutex> lock(mutex);
         const double seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            timer.ElapsedSeconds();
         std::printf("simulate: rendered %zu/%zu images (%.2f s per image per thread)\n", count, n,
                     seconds * std::max(1, survey.options.num_threads) / count);
         std::fflush(stdout);

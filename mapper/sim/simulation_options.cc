@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {

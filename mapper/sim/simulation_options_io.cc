@@ -2,7 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 

@@ -1,7 +1,6 @@
 #include "mapper/sim/survey.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -15,14 +14,15 @@
 #include "mapper/sim/matching.h"
 #include "mapper/sim/observations.h"
 #include "mapper/sim/random.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat::sim {
 namespace {
 
 class Progress {
  public:
-  explicit Progress(bool verbose) : verbose_(verbose), start_(Clock::now()) {}
-  double Seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  explicit Progress(bool verbose) : verbose_(verbose) {}
+  double Seconds() const { return timer_.ElapsedSeconds(); }
   void Print(const std::string& message) const {
     if (!verbose_) return;
     char time[32];
@@ -31,9 +31,8 @@ class Progress {
   }
 
  private:
-  using Clock = std::chrono::steady_clock;
   bool verbose_;
-  Clock::time_point start_;
+  Timer timer_;
 };
 
 void MakeCameras(const CameraOptions& options, std::mt19937_64& rng, Camera* camera,

@@ -8,7 +8,7 @@
 #include <unistd.h>
 
 #include "colmap_ext/database_writer.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/sim/descriptors.h"
 #include "mapper/sim/flight_plan_plot.h"

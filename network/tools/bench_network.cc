@@ -12,7 +12,7 @@
 #include <memory>
 #include <random>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "network/cpu_threads.h"
 #include "network/inference.h"
 #include "network/native_network.h"
@@ -20,6 +20,7 @@
 #include "network/tensors.h"
 #include "network/training.h"
 #include "network/weights.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 namespace {
@@ -44,9 +45,6 @@ double CpuSeconds() {
          1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
-double Seconds(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // Metrics of a prediction (scores, centres, rotations) against a sample.
 Metrics Score(const ClusterPrediction& prediction, const TrainingSample& sample) {
@@ -89,10 +87,10 @@ void BenchBlock(const PoseNetwork& network, int num_threads, const std::string& 
     const TrainingSample sample = DrawSample(block, sample_options, &rng);
     ResetPeakRss();
     const double rss_before = PeakRssMb();
-    const auto start = std::chrono::steady_clock::now();
+    const Timer timer;
     const double cpu_start = CpuSeconds();
     const ClusterPrediction prediction = network.Predict(sample.input, num_threads);
-    const double seconds = Seconds(start);
+    const double seconds = timer.ElapsedSeconds();
     const double cpu = CpuSeconds() - cpu_start;
     const double rss = PeakRssMb() - rss_before;
     const Metrics metrics = Score(prediction, sample);
@@ -156,10 +154,10 @@ void TimePredict(const PoseNetwork& network, const ClusterInput& input, int num_
                  Timing* timing) {
   ResetPeakRss();
   const double rss_before = PeakRssMb();
-  const auto start = std::chrono::steady_clock::now();
+  const Timer timer;
   const double cpu_start = CpuSeconds();
   network.Predict(input, num_threads);
-  const double seconds = Seconds(start);
+  const double seconds = timer.ElapsedSeconds();
   timing->cpu_best = std::min(timing->cpu_best, CpuSeconds() - cpu_start);
   timing->best = std::min(timing->best, seconds);
   timing->sum += seconds;

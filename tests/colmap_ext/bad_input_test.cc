@@ -6,7 +6,7 @@
 #include <functional>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "tests/colmap_ext/colmap_ext_test_util.h"
 

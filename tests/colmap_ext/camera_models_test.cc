@@ -6,7 +6,7 @@
 #include <random>
 
 #include "colmap_ext/camera_models.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {

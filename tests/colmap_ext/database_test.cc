@@ -12,7 +12,7 @@
 
 #include "colmap_ext/database.h"
 #include "colmap_ext/database_writer.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "tests/colmap_ext/colmap_ext_test_util.h"
 
 namespace deepaat {

@@ -8,8 +8,8 @@
 #include <limits>
 
 #include "colmap_ext/camera_models.h"
-#include "colmap_ext/pose.h"
-#include "colmap_ext/sim3.h"
+#include "colmap_ext/geometry/pose.h"
+#include "colmap_ext/geometry/sim3.h"
 
 namespace deepaat {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "tests/test_util.h"
 

@@ -11,8 +11,8 @@
 #include <cmath>
 #include <random>
 
-#include "colmap_ext/error.h"
-#include "colmap_ext/pose.h"
+#include "colmap_ext/util/error.h"
+#include "colmap_ext/geometry/pose.h"
 #include "network/cpu_threads.h"
 #include "network/inference.h"
 #include "network/model.h"

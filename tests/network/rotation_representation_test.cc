@@ -9,8 +9,8 @@
 #include <cmath>
 #include <random>
 
-#include "colmap_ext/error.h"
-#include "colmap_ext/pose.h"
+#include "colmap_ext/util/error.h"
+#include "colmap_ext/geometry/pose.h"
 #include "network/rotation_representation.h"
 
 namespace deepaat {

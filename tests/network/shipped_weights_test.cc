@@ -6,7 +6,7 @@
 // the figures are printed.
 #include <gtest/gtest.h>
 
-#include "colmap_ext/pose.h"
+#include "colmap_ext/geometry/pose.h"
 #include "network/inference.h"
 #include "network/training.h"
 #include "tests/test_util.h"

@@ -11,9 +11,9 @@
 #include <random>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
-#include "mapper/sfm/evaluation.h"
+#include "mapper/io/observation_labels.h"
 #include "network/training_data.h"
 #include "tests/test_util.h"
 

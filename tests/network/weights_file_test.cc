@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "network/weights_file.h"
 #include "tests/test_util.h"
 

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <map>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "network/inference.h"
 #include "network/tensors.h"
 #include "network/weights.h"

@@ -1,7 +1,8 @@
 deepaat_add_test(pipeline_unit_test
   SOURCES clustering_test.cc pipeline_stages_test.cc gps_outliers_test.cc mapper_flags_test.cc
+          evaluation_test.cc
           ../sfm/synthetic_scene.cc
-  LIBS deepaat_pipeline deepaat_mapper_flags)
+  LIBS deepaat_pipeline deepaat_io deepaat_mapper_flags nlohmann_json::nlohmann_json)
 # End-to-end tests run the `deepaat` binary (and the real `colmap`).
 deepaat_add_test(pipeline_mapper_test
   SOURCES mapper_integration_test.cc mapper_bad_input_test.cc real_data_test.cc

@@ -11,9 +11,9 @@
 
 #include "colmap_ext/database.h"
 #include "colmap_ext/model_io.h"
-#include "mapper/pipeline/camera_calibration.h"
+#include "mapper/sfm/camera_calibration.h"
 #include "mapper/pipeline/mapper.h"
-#include "mapper/sfm/evaluation.h"
+#include "mapper/pipeline/evaluation.h"
 #include "mapper/sim/domain_randomization.h"
 #include "mapper/sim/survey.h"
 #include "mapper/sim/survey_writer.h"

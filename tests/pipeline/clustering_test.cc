@@ -6,9 +6,9 @@
 #include <random>
 #include <set>
 
-#include "colmap_ext/error.h"
-#include "mapper/pipeline/clustering.h"
-#include "mapper/pipeline/image_graph.h"
+#include "colmap_ext/util/error.h"
+#include "mapper/sfm/clustering.h"
+#include "mapper/sfm/image_graph.h"
 
 namespace deepaat {
 namespace {

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "mapper/pipeline/gps_outliers.h"
-#include "mapper/pipeline/resection.h"
+#include "mapper/sfm/resection.h"
 #include "mapper/sfm/similarity_alignment.h"
 #include "tests/sfm/synthetic_scene.h"
 

@@ -14,10 +14,10 @@
 #include <sstream>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/pipeline/mapper.h"
-#include "mapper/sfm/evaluation.h"
+#include "mapper/pipeline/evaluation.h"
 #include "mapper/sim/survey.h"
 #include "mapper/sim/survey_writer.h"
 #include "network/pose_network.h"

@@ -19,16 +19,17 @@
 #include <random>
 #include <thread>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
-#include "colmap_ext/pose.h"
+#include "colmap_ext/geometry/pose.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/image_checks.h"
 #include "mapper/pipeline/initial_reconstruction.h"
-#include "mapper/pipeline/model_output.h"
-#include "mapper/pipeline/point_colors.h"
+#include "mapper/io/model_writer.h"
+#include "mapper/pipeline/model_split.h"
+#include "mapper/io/point_colors.h"
 #include "mapper/pipeline/pose_initializer.h"
-#include "mapper/pipeline/relative_pose.h"
+#include "mapper/sfm/relative_pose.h"
 #include "mapper/pipeline/rotation_guard.h"
 #include "tests/sfm/synthetic_scene.h"
 #include "tests/test_util.h"
@@ -630,7 +631,7 @@ TEST(ModelOutput, WritesEveryComponentWithOriginAndNoStagingLeft) {
   const auto parts = SplitModel(TwoComponentModel(), {{1, 2}, {3, 4, 5}}, 2);
   const EnuFrame frame(47.0, 8.0, 400.0);
   CheckOutputPath(temp.path().string());
-  const auto written = WriteModels(parts, frame, temp.path().string(), ModelOutputOptions());
+  const auto written = WriteModels(parts, frame, temp.path().string(), ModelWriterOptions());
   ASSERT_EQ(written.size(), 2u);
   size_t entries = 0;
   for (const auto& entry : fs::directory_iterator(temp.path())) {
@@ -642,7 +643,7 @@ TEST(ModelOutput, WritesEveryComponentWithOriginAndNoStagingLeft) {
   EXPECT_NEAR(EnuFrame::Read(temp / "1/origin.txt").origin_wgs84().x(), 47.0, 1e-9);
   // A second run must not overwrite: checked up front, and at the rename.
   EXPECT_THROW(CheckOutputPath(temp.path().string()), Error);
-  EXPECT_THROW(WriteModels(parts, frame, temp.path().string(), ModelOutputOptions()), Error);
+  EXPECT_THROW(WriteModels(parts, frame, temp.path().string(), ModelWriterOptions()), Error);
   EXPECT_EQ(std::distance(fs::directory_iterator(temp.path()), fs::directory_iterator()), 2)
       << "a failed write left a staging folder behind";
 }
@@ -659,7 +660,7 @@ TEST(ModelOutput, RemovesTheStagingFolderOfAKilledRunButNotOfALiveOne) {
   fs::create_directories(killed / "0");
   fs::create_directories(alive / "0");
   const auto parts = SplitModel(TwoComponentModel(), {{1, 2}, {3, 4, 5}}, 2);
-  WriteModels(parts, EnuFrame(47.0, 8.0, 400.0), temp.path().string(), ModelOutputOptions());
+  WriteModels(parts, EnuFrame(47.0, 8.0, 400.0), temp.path().string(), ModelWriterOptions());
   EXPECT_FALSE(fs::exists(killed));
   EXPECT_TRUE(fs::exists(alive)) << "another running mapper's staging folder was removed";
   EXPECT_TRUE(fs::exists(temp / "0") && fs::exists(temp / "1"));

@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "colmap_ext/model_io.h"
-#include "mapper/sfm/evaluation.h"
+#include "mapper/pipeline/evaluation.h"
 #include "network/pose_network.h"
 #include "tests/pipeline/pipeline_test_util.h"
 

@@ -4,7 +4,7 @@
 
 #include <fstream>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "tests/test_util.h"
 
 namespace deepaat {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "colmap_ext/database_writer.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "tests/test_util.h"
 
 namespace deepaat {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {

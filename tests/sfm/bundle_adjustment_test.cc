@@ -1,5 +1,5 @@
 #include "mapper/sfm/bundle_adjustment.h"
-#include "mapper/sfm/global_refinement.h"
+#include "mapper/pipeline/global_refinement.h"
 #include "mapper/sfm/observation_filters.h"
 
 #include <gtest/gtest.h>
@@ -8,9 +8,9 @@
 #include <cmath>
 #include <regex>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
-#include "mapper/sfm/evaluation.h"
+#include "mapper/pipeline/evaluation.h"
 #include "mapper/sfm/similarity_alignment.h"
 #include "tests/sfm/synthetic_scene.h"
 #include "tests/test_util.h"

@@ -1,4 +1,4 @@
-#include "mapper/sfm/parallel.h"
+#include "colmap_ext/util/threading.h"
 
 #include <gtest/gtest.h>
 

@@ -12,7 +12,7 @@
 #include <map>
 #include <set>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/sim/domain_randomization.h"
 #include "mapper/sim/flight_plan.h"
 #include "mapper/sim/simulation_options_io.h"

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/sim/descriptors.h"
 #include "mapper/sim/survey_writer.h"

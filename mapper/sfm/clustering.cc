@@ -1,4 +1,4 @@
-#include "mapper/pipeline/clustering.h"
+#include "mapper/sfm/clustering.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -7,7 +7,7 @@
 #include <random>
 #include <unordered_map>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "mapper/pipeline/image_graph.h"
+#include "mapper/sfm/image_graph.h"
 
 namespace deepaat {
 

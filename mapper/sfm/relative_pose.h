@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "colmap_ext/pose.h"
+#include "colmap_ext/geometry/pose.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {

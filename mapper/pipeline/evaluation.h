@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "colmap_ext/model.h"
+#include "mapper/io/observation_labels.h"
 #include "mapper/sfm/similarity_alignment.h"
 
 namespace deepaat {
@@ -27,16 +28,6 @@ struct InlierClassification {
   size_t true_negatives = 0, false_negatives = 0;
   double accuracy = 0.0, precision = 0.0, recall = 0.0, f1 = 0.0;
 };
-
-// One line of the simulator's labels.txt: `image_id keypoint_index inlier(0|1)`.
-struct ObservationLabel {
-  uint32_t image_id = 0;
-  uint32_t point2D_idx = 0;
-  bool inlier = false;
-};
-// Reads a labels file (blank lines and '#' comments skipped); throws
-// deepaat::Error naming the file and line on malformed input.
-std::vector<ObservationLabel> ReadObservationLabels(const std::string& path);
 
 // A labelled observation is a predicted inlier when the model keeps it in
 // a point3D track (its points2D entry has a valid point3D_id). Labels of

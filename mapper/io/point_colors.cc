@@ -1,4 +1,4 @@
-#include "mapper/pipeline/point_colors.h"
+#include "mapper/io/point_colors.h"
 
 #include <sys/resource.h>
 #include <sys/syscall.h>

@@ -1,4 +1,4 @@
-#include "mapper/pipeline/model_output.h"
+#include "mapper/io/model_writer.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -7,9 +7,8 @@
 #include <cerrno>
 #include <filesystem>
 #include <unordered_map>
-#include <unordered_set>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/sfm/similarity_alignment.h"
 
 namespace deepaat {
@@ -32,7 +31,7 @@ void CheckOutputPath(const std::string& output_path) {
   }
 }
 
-void CheckOutputOptions(const ModelOutputOptions& options, const EnuFrame& frame) {
+void CheckModelWriterOptions(const ModelWriterOptions& options, const EnuFrame& frame) {
   if (options.frame == OutputFrame::kEcef && frame.is_cartesian()) {
     throw Error("--DeepAAT.output_frame ECEF: the GPS priors are CARTESIAN (the database's own "
                 "frame, no geodetic origin); write the model in that frame (ENU) instead");
@@ -52,42 +51,6 @@ void SetFramesFromScene(const Scene& scene, SparseModel* model) {
     image.frame_id = it->second->frame_id;
     image.rig_id = it->second->rig_id;
   }
-}
-
-std::vector<SparseModel> SplitModel(const SparseModel& model,
-                                    const std::vector<std::vector<uint32_t>>& image_id_groups,
-                                    size_t min_num_images) {
-  std::unordered_map<uint32_t, size_t> group_of;
-  for (size_t g = 0; g < image_id_groups.size(); ++g) {
-    for (uint32_t id : image_id_groups[g]) group_of[id] = g;
-  }
-  std::vector<SparseModel> parts(image_id_groups.size());
-  std::vector<std::unordered_set<uint32_t>> camera_ids(parts.size());
-  for (const ModelImage& image : model.images) {
-    const auto it = group_of.find(image.image_id);
-    if (it == group_of.end()) continue;
-    parts[it->second].images.push_back(image);
-    camera_ids[it->second].insert(image.camera_id);
-  }
-  for (const ModelPoint3D& point : model.points3D) {
-    const auto it = group_of.find(point.track.front().image_id);
-    if (it != group_of.end()) parts[it->second].points3D.push_back(point);
-  }
-  for (size_t g = 0; g < parts.size(); ++g) {
-    for (const Camera& camera : model.cameras) {
-      if (camera_ids[g].count(camera.camera_id)) parts[g].cameras.push_back(camera);
-    }
-  }
-  std::vector<SparseModel> kept;
-  for (SparseModel& part : parts) {
-    if (part.images.size() < std::max<size_t>(min_num_images, 1) || part.points3D.empty()) continue;
-    part.RebuildIndex();
-    kept.push_back(std::move(part));
-  }
-  std::stable_sort(kept.begin(), kept.end(), [](const SparseModel& a, const SparseModel& b) {
-    return a.images.size() > b.images.size();
-  });
-  return kept;
 }
 
 namespace {
@@ -112,7 +75,7 @@ void RemoveStaleStagingFolders(const fs::path& output_path) {
 
 std::vector<std::string> WriteModels(const std::vector<SparseModel>& models,
                                      const EnuFrame& frame, const std::string& output_path,
-                                     const ModelOutputOptions& options) {
+                                     const ModelWriterOptions& options) {
   RemoveStaleStagingFolders(output_path);
   const fs::path staging = fs::path(output_path) / (kStagingPrefix + std::to_string(::getpid()));
   std::error_code ec;

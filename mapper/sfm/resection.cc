@@ -1,4 +1,4 @@
-#include "mapper/pipeline/resection.h"
+#include "mapper/sfm/resection.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

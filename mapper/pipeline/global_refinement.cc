@@ -1,17 +1,17 @@
-#include "mapper/sfm/global_refinement.h"
+#include "mapper/pipeline/global_refinement.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 
 #include "mapper/sfm/observation_filters.h"
+#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 
 GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
                                        const Scene* scene, const ObservationMask* keep,
                                        const GpsPriors* gps, SparseModel* model) {
-  const auto start = std::chrono::steady_clock::now();
+  const Timer timer;
   GlobalRefinementSummary summary;
   TriangulationOptions triangulation = options.triangulation;
   triangulation.max_reproj_error_px = options.max_reproj_error_px;
@@ -51,7 +51,7 @@ GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
   adjust(final_adjustment);
   filter();
   summary.time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      timer.ElapsedSeconds();
   return summary;
 }
 

@@ -1,9 +1,9 @@
-#include "mapper/pipeline/image_graph.h"
+#include "mapper/sfm/image_graph.h"
 
 #include <algorithm>
 #include <numeric>
 
-#include "colmap_ext/error.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 

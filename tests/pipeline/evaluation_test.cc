@@ -1,4 +1,4 @@
-#include "mapper/sfm/evaluation.h"
+#include "mapper/pipeline/evaluation.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 #pragma once
-// Writing the mapper's result as COLMAP does: one model per connected
-// component of the match graph, OUT/0 the largest, then OUT/1, ... Models
+// Writing the mapper's models as COLMAP does: OUT/0 the largest, then
+// OUT/1, ... (split by mapper/pipeline/model_split.h). Models
 // are in local ENU metres with the geodetic origin in OUT/k/origin.txt
 // (EnuFrame side file; CARTESIAN for the priors' own frame), or in ECEF on
 // request. Every model folder is
@@ -19,10 +19,9 @@ namespace deepaat {
 enum class OutputFrame { kEnu, kEcef };
 OutputFrame OutputFrameFromName(const std::string& name);  // "ENU" / "ECEF"
 
-struct ModelOutputOptions {
+struct ModelWriterOptions {
   ModelFormat format = ModelFormat::kBinary;
   OutputFrame frame = OutputFrame::kEnu;
-  size_t min_num_images = 2;  // smaller components are not written
   // Also rigs.bin and frames.bin as COLMAP 4.1.1 writes them (binary only);
   // COLMAP 4 reads the models without them too.
   bool write_rigs_and_frames = false;
@@ -30,7 +29,7 @@ struct ModelOutputOptions {
 
 // ECEF output needs a geodetic origin, which CARTESIAN priors lack; rigs
 // and frames are binary files. deepaat::Error before any work otherwise.
-void CheckOutputOptions(const ModelOutputOptions& options, const EnuFrame& frame);
+void CheckModelWriterOptions(const ModelWriterOptions& options, const EnuFrame& frame);
 
 // The database's frame and rig of each image (for rigs.bin / frames.bin).
 void SetFramesFromScene(const Scene& scene, SparseModel* model);
@@ -39,20 +38,12 @@ void SetFramesFromScene(const Scene& scene, SparseModel* model);
 // folder OUT/0 (checked before any work, so nothing is computed in vain).
 void CheckOutputPath(const std::string& output_path);
 
-// One model per group of image ids (the connected components), ordered by
-// registered images, largest first; groups with fewer than min_num_images
-// registered images, or without points, are dropped. Points follow their images (a track
-// never crosses components).
-std::vector<SparseModel> SplitModel(const SparseModel& model,
-                                    const std::vector<std::vector<uint32_t>>& image_id_groups,
-                                    size_t min_num_images);
-
 // Writes models[k] to OUT/k (converted to ECEF if asked), plus origin.txt:
 // all of them in the staging folder OUT/.deepaat_partial_PID, then renamed
 // into place. Staging folders left by killed runs (their PID gone) are
 // removed first. Returns the folders written.
 std::vector<std::string> WriteModels(const std::vector<SparseModel>& models,
                                      const EnuFrame& frame, const std::string& output_path,
-                                     const ModelOutputOptions& options);
+                                     const ModelWriterOptions& options);
 
 }  // namespace deepaat

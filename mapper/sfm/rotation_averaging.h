@@ -8,8 +8,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "colmap_ext/pose.h"
-#include "mapper/pipeline/relative_pose.h"
+#include "colmap_ext/geometry/pose.h"
+#include "mapper/sfm/relative_pose.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {

@@ -1,4 +1,4 @@
-#include "mapper/pipeline/relative_pose.h"
+#include "mapper/sfm/relative_pose.h"
 
 #include <ceres/ceres.h>
 
@@ -10,8 +10,8 @@
 #include <opencv2/core/eigen.hpp>
 #include <unordered_map>
 
-#include "colmap_ext/pose.h"
-#include "mapper/sfm/parallel.h"
+#include "colmap_ext/geometry/pose.h"
+#include "colmap_ext/util/threading.h"
 
 namespace deepaat {
 namespace {

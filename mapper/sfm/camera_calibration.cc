@@ -1,4 +1,4 @@
-#include "mapper/pipeline/camera_calibration.h"
+#include "mapper/sfm/camera_calibration.h"
 
 #include <ceres/ceres.h>
 
@@ -8,7 +8,8 @@
 #include <cstdio>
 #include <memory>
 
-#include "mapper/pipeline/relative_pose.h"
+#include "mapper/sfm/relative_pose.h"
+#include "colmap_ext/util/math.h"
 
 namespace deepaat {
 namespace {
@@ -106,8 +107,7 @@ double MedianError(const std::vector<PairFit>& pairs, double k, double focal) {
     }
   }
   if (errors.empty()) return 0.0;
-  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
-  return errors[errors.size() / 2];
+  return Median(std::move(errors));
 }
 
 // Refits every pair's pose, and k unless hold_k, under the Cauchy loss.

@@ -1,9 +1,9 @@
-#include "mapper/pipeline/rotation_averaging.h"
+#include "mapper/sfm/rotation_averaging.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "colmap_ext/pose.h"
+#include "colmap_ext/geometry/pose.h"
 
 namespace deepaat {
 namespace {
