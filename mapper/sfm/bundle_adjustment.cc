@@ -218,7 +218,7 @@ void AdjustmentProblem::CopyPosesToModel() const {
   }
 }
 
-// Points are eliminated first (Schur group 0), poses and cameras after.
+// Points are eliminated first (Schur group 0), poses (1) and cameras (2 + c) after.
 void AddReprojectionResiduals(const std::vector<ProblemObservation>& observations,
                               AdjustmentProblem* adjustment, BundleAdjustmentSummary* summary) {
   SparseModel& model = *adjustment->model;
@@ -285,12 +285,17 @@ void ParameterizePoses(const BundleAdjustmentOptions& options, AdjustmentProblem
 }
 
 // Intrinsics shared per camera; principal point (and whatever is not
-// refined) held by a subset manifold.
+// refined) held by a subset manifold. Each camera is a Schur group of its
+// own after the poses' (2 + c): Ceres orders a group's blocks by address
+// (std::set<double*>), and camera.params is a heap block of its own, so in
+// the poses' group the intrinsics' place in the reduced camera system (and
+// the dense Cholesky's rounding) followed the heap layout, which the
+// clusters' parallel pose initialisation leaves timing-dependent.
 void ParameterizeCameras(const BundleAdjustmentOptions& options, AdjustmentProblem* adjustment) {
   for (size_t c = 0; c < adjustment->model->cameras.size(); ++c) {
     if (!adjustment->camera_used[c]) continue;
     Camera& camera = adjustment->model->cameras[c];
-    adjustment->ordering->AddElementToGroup(camera.params.data(), 1);
+    adjustment->ordering->AddElementToGroup(camera.params.data(), 2 + static_cast<int>(c));
     std::vector<int> constant;
     if (!options.refine_focal_length) {
       for (int idx : camera.FocalLengthIdxs()) constant.push_back(idx);
