@@ -6,9 +6,14 @@ include(GoogleTest)
 set(DEEPAAT_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real UAV data sets")
 set(DEEPAAT_TEST_DATA_DIR "${CMAKE_SOURCE_DIR}/tests/data")
 
-# deepaat_add_test(NAME SOURCES... LIBS ...)
+# deepaat_add_test(NAME LABEL unit|e2e SOURCES... LIBS ...): `unit` for
+# in-process tests of the libraries (`ctest -L unit`, under a minute), `e2e`
+# for those that run the `deepaat` or `colmap` binaries or the real data.
 function(deepaat_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_LABEL MATCHES "^(unit|e2e)$")
+    message(FATAL_ERROR "deepaat_add_test(${name}): LABEL unit or e2e")
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main ${TCMALLOC_LIBRARY})
   target_compile_definitions(${name} PRIVATE
@@ -16,7 +21,7 @@ function(deepaat_add_test name)
     DEEPAAT_TEST_DATA_DIR="${DEEPAAT_TEST_DATA_DIR}"
     DEEPAAT_BINARY="$<TARGET_FILE:deepaat>"
     DEEPAAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS ${ARG_LABEL})
 endfunction()
 
 add_subdirectory(colmap_ext)

@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <regex>
 
 #include "colmap_ext/model_io.h"
 #include "mapper/pipeline/evaluation.h"
+#include "mapper/pipeline/global_refinement.h"
 #include "network/pose_network.h"
 #include "tests/pipeline/pipeline_test_util.h"
 
@@ -71,6 +73,36 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<RealSetCase>& info) {
       return std::string(info.param.name) + "_" + info.param.pose_init;
     });
+
+// COLMAP's own figure for a model, from `colmap model_analyzer`.
+double ColmapMeanReprojectionError(const std::string& model_dir) {
+  const test::CommandResult result =
+      test::RunCommand("colmap model_analyzer --path " + model_dir);
+  std::smatch match;
+  const std::regex pattern("Mean reprojection error: ([0-9.]+)px");
+  if (result.exit_code != 0 || !std::regex_search(result.output, match, pattern)) return -1.0;
+  return std::stod(match[1]);
+}
+
+TEST(GlobalRefinementRealDataTest, OdmReferenceDoesNotGetWorse) {
+  DEEPAAT_REQUIRE_SHARED_DATA_SET(dataset, "odm_test_data");
+  const std::string reference_dir = dataset + "/reference";
+  SparseModel model = ReadModel(reference_dir);
+  const double colmap_error = ColmapMeanReprojectionError(reference_dir);
+  ASSERT_GT(colmap_error, 0.0) << "colmap model_analyzer failed on " << reference_dir;
+
+  GlobalRefinementOptions options;
+  const GlobalRefinementSummary summary = RefineGlobally(options, nullptr, nullptr, nullptr,
+                                                         &model);
+  ASSERT_FALSE(summary.adjustments.empty());
+  EXPECT_TRUE(summary.adjustments.back().success);
+  std::cout << summary.adjustments.back().ToString() << "\n"
+            << "COLMAP reference " << colmap_error << " px, after BA "
+            << model.MeanReprojectionError() << " px, " << model.points3D.size() << " points"
+            << std::endl;
+  EXPECT_LE(model.MeanReprojectionError(), colmap_error);
+  EXPECT_EQ(model.images.size(), ReadModel(reference_dir).images.size());
+}
 
 }  // namespace
 }  // namespace deepaat

@@ -1,4 +1,4 @@
-deepaat_add_test(sfm_test
+deepaat_add_test(sfm_test LABEL unit
   SOURCES synthetic_scene.cc triangulation_test.cc bundle_adjustment_test.cc
           similarity_alignment_test.cc reprojection_cost_test.cc
           parallel_test.cc

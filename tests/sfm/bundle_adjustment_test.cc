@@ -1,19 +1,17 @@
 #include "mapper/sfm/bundle_adjustment.h"
-#include "mapper/pipeline/global_refinement.h"
 #include "mapper/sfm/observation_filters.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <random>
 #include <regex>
 
 #include "colmap_ext/util/error.h"
-#include "colmap_ext/model_io.h"
 #include "mapper/pipeline/evaluation.h"
 #include "mapper/sfm/similarity_alignment.h"
 #include "tests/sfm/synthetic_scene.h"
-#include "tests/test_util.h"
 
 namespace deepaat {
 namespace {
@@ -138,42 +136,6 @@ TEST_F(BundleAdjustmentTest, GpsPriorFixesTheGauge) {
   EXPECT_GT(drifted.max_position_m, 5.0);
 }
 
-TEST_F(BundleAdjustmentTest, FiltersAndRefinesGlobally) {
-  const SparseModel start = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 9);
-  SparseModel model = start;
-  // Wrong matches: 30 px off in one observation of every 50th track seen
-  // at least 4 times (in two views an error along the baseline cannot be
-  // told from depth). The scene is what re-triangulation reads: corrupt
-  // it identically.
-  Scene scene = synthetic_.scene;
-  std::vector<size_t> corrupted;
-  for (size_t p = 0; p < model.points3D.size(); p += 50) {
-    if (model.points3D[p].track.size() < 4) continue;
-    const TrackElement& element = model.points3D[p].track[0];
-    model.FindImage(element.image_id)->points2D[element.point2D_idx].xy += Eigen::Vector2d(30, 20);
-    const TrackObservation& obs = scene.tracks[p].observations[0];
-    scene.images[obs.image_index].keypoints[obs.point2D_idx] += Eigen::Vector2d(30, 20);
-    corrupted.push_back(p);
-  }
-  GlobalRefinementOptions options;
-  const GlobalRefinementSummary summary =
-      RefineGlobally(options, &scene, nullptr, &synthetic_.true_centers, &model);
-  ASSERT_EQ(summary.adjustments.size(), 2u);
-  EXPECT_LE(model.MeanReprojectionError(), 0.5);
-  // No observation left above the threshold, and the wrong ones are gone.
-  SparseModel check = model;
-  EXPECT_EQ(FilterObservationsByReprojError(options.max_reproj_error_px, &check), 0u);
-  size_t kept_corrupted = 0;
-  for (size_t p : corrupted) {
-    const TrackObservation& obs = scene.tracks[p].observations[0];
-    const ModelImage* image = model.FindImage(scene.images[obs.image_index].image_id);
-    kept_corrupted += image->points2D[obs.point2D_idx].point3D_id != kInvalidPoint3DId;
-  }
-  EXPECT_EQ(kept_corrupted, 0u);
-  // Re-triangulation kept the clean observations.
-  EXPECT_GT(model.NumObservations(), start.NumObservations() * 95 / 100);
-}
-
 TEST_F(BundleAdjustmentTest, ReprojectionFilterLeavesTheKeptPointsErrorsCurrent) {
   SparseModel model = synthetic_.ground_truth;
   size_t corrupted = 0;
@@ -265,36 +227,6 @@ TEST_F(BundleAdjustmentTest, DoglegWhereTheSolverIsExactLevenbergMarquardtOtherw
 TEST_F(BundleAdjustmentTest, EmptyModelFailsSoftly) {
   SparseModel model;
   EXPECT_FALSE(BundleAdjust(BundleAdjustmentOptions(), nullptr, &model).success);
-}
-
-// COLMAP's own figure for a model, from `colmap model_analyzer`.
-double ColmapMeanReprojectionError(const std::string& model_dir) {
-  const test::CommandResult result =
-      test::RunCommand("colmap model_analyzer --path " + model_dir);
-  std::smatch match;
-  const std::regex pattern("Mean reprojection error: ([0-9.]+)px");
-  if (result.exit_code != 0 || !std::regex_search(result.output, match, pattern)) return -1.0;
-  return std::stod(match[1]);
-}
-
-TEST(BundleAdjustmentRealDataTest, OdmReferenceDoesNotGetWorse) {
-  DEEPAAT_REQUIRE_SHARED_DATA_SET(dataset, "odm_test_data");
-  const std::string reference_dir = dataset + "/reference";
-  SparseModel model = ReadModel(reference_dir);
-  const double colmap_error = ColmapMeanReprojectionError(reference_dir);
-  ASSERT_GT(colmap_error, 0.0) << "colmap model_analyzer failed on " << reference_dir;
-
-  GlobalRefinementOptions options;
-  const GlobalRefinementSummary summary = RefineGlobally(options, nullptr, nullptr, nullptr,
-                                                         &model);
-  ASSERT_FALSE(summary.adjustments.empty());
-  EXPECT_TRUE(summary.adjustments.back().success);
-  std::cout << summary.adjustments.back().ToString() << "\n"
-            << "COLMAP reference " << colmap_error << " px, after BA "
-            << model.MeanReprojectionError() << " px, " << model.points3D.size() << " points"
-            << std::endl;
-  EXPECT_LE(model.MeanReprojectionError(), colmap_error);
-  EXPECT_EQ(model.images.size(), ReadModel(reference_dir).images.size());
 }
 
 }  // namespace

@@ -7,7 +7,7 @@ set(workflow_work_dir ${CMAKE_CURRENT_BINARY_DIR}/work)
 function(deepaat_add_script_test name script)
   add_test(NAME ${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script} $<TARGET_FILE:deepaat> ${workflow_work_dir})
-  set_tests_properties(${name} PROPERTIES TIMEOUT 600 ${ARGN})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS e2e ${ARGN})
 endfunction()
 
 deepaat_add_script_test(workflow_usage usage_test.sh)
