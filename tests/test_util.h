@@ -3,8 +3,13 @@
 // commands (the real `colmap`, our `deepaat`).
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -31,6 +36,33 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// A folder that `make(folder)` fills once per build of the deepaat binary,
+// shared by the test processes (gtest_discover_tests runs every test in a
+// process of its own, and ctest -j runs them side by side): made under a
+// lock into a staging folder, renamed into place, kept in the build tree.
+inline std::string CachedFolder(const std::string& name,
+                                const std::function<void(const std::string&)>& make) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(DEEPAAT_TEST_CACHE_DIR);
+  fs::create_directories(root);
+  const auto stamp = fs::last_write_time(DEEPAAT_BINARY).time_since_epoch().count();
+  const fs::path folder = root / (name + "_" + std::to_string(stamp));
+  const int lock = ::open((root / (name + ".lock")).c_str(), O_CREAT | O_RDWR, 0644);
+  if (lock >= 0) ::flock(lock, LOCK_EX);
+  if (!fs::exists(folder)) {
+    const fs::path staging = root / (name + ".partial");
+    fs::remove_all(staging);
+    fs::create_directories(staging);
+    make(staging.string());
+    for (const fs::directory_entry& old : fs::directory_iterator(root)) {  // earlier builds'
+      if (old.path().filename().string().rfind(name + "_", 0) == 0) fs::remove_all(old.path());
+    }
+    fs::rename(staging, folder);
+  }
+  if (lock >= 0) ::close(lock);  // releases the lock
+  return folder.string();
+}
 
 inline std::string SharedDataDir() { return DEEPAAT_SHARED_DATA_DIR; }
 inline std::string TestDataDir() { return DEEPAAT_TEST_DATA_DIR; }

@@ -14,6 +14,7 @@
 #include <set>
 
 #include "colmap_ext/model_io.h"
+#include "colmap_ext/util/math.h"
 #include "mapper/pipeline/evaluation.h"
 #include "network/pose_network.h"
 #include "tests/pipeline/pipeline_test_util.h"
@@ -87,11 +88,10 @@ std::map<std::string, double> CentreDeviations(const std::string& model_dir,
   return deviations;
 }
 
-double Median(std::map<std::string, double> values) {
+double MedianOf(const std::map<std::string, double>& values) {
   std::vector<double> v;
   for (const auto& [name, value] : values) v.push_back(value);
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
+  return Median(std::move(v));
 }
 
 // Surveys of one flight plan and seed; only their GPS differs (and the
@@ -100,25 +100,32 @@ double Median(std::map<std::string, double> values) {
 // a footprint away from its neighbours.
 class GpsOutlierSurveys : public ::testing::TestWithParam<double> {
  protected:
-  // The clean run serves this fixture's plain and parametrised tests (two
-  // suites to gtest): made once, its folder removed at exit.
+  // The clean survey and its run serve every test of the fixture: made
+  // once per build of the binary (test::CachedFolder), not once per test
+  // process.
   static void SetUpTestSuite() {
     if (temp_ != nullptr) return;
     temp_ = std::make_unique<test::TempDir>();
-    clean_ = Simulate("clean", "");
-    const test::CommandResult run = Map(clean_ + "/database.db", *temp_ / "clean_out", kMapperArgs);
-    ASSERT_EQ(run.exit_code, 0) << run.output;
-    clean_errors_ = CentreErrors(*temp_ / "clean_out/0", clean_);
-    clean_median_m_ = Median(clean_errors_);
+    const std::string cache = test::CachedFolder("gps_outlier_clean_survey", [](const std::string& dir) {
+      Simulate(dir + "/survey", "");
+      const test::CommandResult run = Map(dir + "/survey/database.db", dir + "/out", kMapperArgs);
+      ASSERT_EQ(run.exit_code, 0) << run.output;
+      std::ofstream(dir + "/mapper.log") << run.output;
+    });
+    clean_ = cache + "/survey";
+    clean_out_ = cache + "/out";
+    clean_errors_ = CentreErrors(clean_out_ + "/0", clean_);
+    clean_median_m_ = MedianOf(clean_errors_);
     for (const auto& [name, error] : clean_errors_) clean_max_m_ = std::max(clean_max_m_, error);
+    std::ifstream log(cache + "/mapper.log");
+    const std::string output((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
     std::printf("[ figures  ] clean survey: %zu images, centre error median %.4f m, max %.4f m; "
                 "GPS outliers named %zu\n",
                 clean_errors_.size(), clean_median_m_, clean_max_m_,
-                NamedGpsOutliers(run.output).size());
+                NamedGpsOutliers(output).size());
   }
 
-  static std::string Simulate(const std::string& name, const std::string& gps_args) {
-    const std::string dir = *temp_ / name;
+  static std::string Simulate(const std::string& dir, const std::string& gps_args) {
     const test::CommandResult sim = test::RunCommand(
         test::DeepaatBinary() + " simulate --output_path " + dir + " --num_images " +
         std::to_string(kNumImages) +
@@ -137,7 +144,7 @@ class GpsOutlierSurveys : public ::testing::TestWithParam<double> {
                                                const std::set<std::string>& moved) {
     const std::map<std::string, double> errors = CentreErrors(model_dir, survey);
     const std::map<std::string, double> deviations =
-        CentreDeviations(model_dir, *temp_ / "clean_out/0");
+        CentreDeviations(model_dir, clean_out_ + "/0");
     ASSERT_EQ(errors.size(), num_images);
     ASSERT_EQ(deviations.size(), num_images);
     double worst_error = 0.0, worst_deviation = 0.0;
@@ -148,23 +155,24 @@ class GpsOutlierSurveys : public ::testing::TestWithParam<double> {
           << name << (moved.count(name) ? " (moved GPS)" : "") << ": " << errors.at(name)
           << " m from the truth";
     }
-    EXPECT_LE(Median(errors), 2.0 * clean_median_m_);
+    EXPECT_LE(MedianOf(errors), 2.0 * clean_median_m_);
     EXPECT_LE(worst_error, 2.0 * clean_max_m_);
     std::printf("[ figures  ] centre error median %.4f m, max %.4f m (clean run: %.4f, %.4f); "
                 "at most %.4f m from the clean run's centre\n",
-                Median(errors), worst_error, clean_median_m_, clean_max_m_, worst_deviation);
+                MedianOf(errors), worst_error, clean_median_m_, clean_max_m_, worst_deviation);
   }
 
   static constexpr const char* kMapperArgs =
       "--DeepAAT.pose_init gps_rotavg --Mapper.ba_refine_principal_point 1";
   static std::unique_ptr<test::TempDir> temp_;
-  static std::string clean_;
+  static std::string clean_, clean_out_;
   static std::map<std::string, double> clean_errors_;
   static double clean_median_m_, clean_max_m_;
 };
 
 std::unique_ptr<test::TempDir> GpsOutlierSurveys::temp_;
 std::string GpsOutlierSurveys::clean_;
+std::string GpsOutlierSurveys::clean_out_;
 std::map<std::string, double> GpsOutlierSurveys::clean_errors_;
 double GpsOutlierSurveys::clean_median_m_ = 0.0;
 double GpsOutlierSurveys::clean_max_m_ = 0.0;
@@ -176,7 +184,7 @@ TEST_P(GpsOutlierSurveys, EveryImageRegisteredAccuratelyAndEveryWrongFixNamed) {
                 "--Gps.start_offset_images 4 --Gps.start_offset_m %g --Gps.spike_fraction 0.05 "
                 "--Gps.spike_m %g",
                 metres, metres);
-  const std::string survey = Simulate("offset_" + std::to_string(int(metres)), args);
+  const std::string survey = Simulate(*temp_ / ("offset_" + std::to_string(int(metres))), args);
   const std::set<std::string> truth = TrueGpsOutliers(survey);
   ASSERT_EQ(truth.size(), 9u);
   const std::string out = *temp_ / ("out_" + std::to_string(int(metres)));
