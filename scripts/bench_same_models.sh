@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Same models? Two `deepaat` binaries map every shared set (../shared/data:
-# brighton_beach, odm_test_data, testerarm) and the integration tests'
-# simulated survey (160 images, seed 5; gps_rotavg, network, network with
+# brighton_beach, odm_test_data, testerarm), the bundled sample (its
+# database made once with colmap, as scripts/reconstruct.sh does) and the
+# integration tests' simulated survey (160 images, seed 5; gps_rotavg, network, network with
 # the principal point fixed); per run and model `colmap model_analyzer`'s
 # registered images, points, observations and mean reprojection error, and
 # every image's pose (`colmap model_converter` to TXT, images.txt): for each
@@ -37,6 +38,20 @@ fi
 [ -f "$survey/database.db" ] || nice -n 10 "$bin_a" simulate --output_path "$survey" \
   --num_images 160 --seed 5 --Features.num_keypoints 500 --Features.keypoint_noise_px 0.3 \
   --write_plot 0 > "$work/simulate.log"
+# The bundled sample's database, made once as scripts/reconstruct.sh makes it.
+sample=$work/sample
+sample_images=$root/tests/data/rendered_sample/images
+if [ ! -f "$sample/database.db" ]; then
+  mkdir -p "$sample"
+  { nice -n 10 colmap feature_extractor --database_path "$sample/partial.db" \
+      --image_path "$sample_images" --ImageReader.camera_model SIMPLE_RADIAL \
+      --SiftExtraction.use_gpu 0 &&
+    nice -n 10 colmap spatial_matcher --database_path "$sample/partial.db" \
+      --SiftMatching.use_gpu 0 --SpatialMatching.max_num_neighbors 30 \
+      --SpatialMatching.max_distance 300; } > "$work/sample.log" 2>&1 ||
+    { echo "bench_same_models: colmap failed on the sample (see $work/sample.log)" >&2; exit 1; }
+  mv "$sample/partial.db" "$sample/database.db"
+fi
 
 # figures TAG NAME OUT: one line per model of OUT.
 figures() {
@@ -65,6 +80,7 @@ for side in $sides; do
   for set in brighton_beach odm_test_data testerarm; do
     run $side "$bin" $set "$data/$set/database.db" --image_path "$data/$set/images"
   done
+  run $side "$bin" rendered_sample "$sample/database.db" --image_path "$sample_images"
   for variant in "${variants[@]}"; do
     read -r name flags <<< "$variant"
     # shellcheck disable=SC2086
