@@ -17,6 +17,7 @@ list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
+find_package(glog REQUIRED)  # as COLMAP and GLOMAP log (colmap_ext/util/logging.h)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 find_package(GeographicLib REQUIRED)
 find_package(SQLite3 REQUIRED)

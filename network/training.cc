@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/logging.h"
 #include "network/cpu_threads.h"
 #include "network/rotation_tensors.h"
 #include "network/tensors.h"
@@ -136,13 +137,14 @@ std::vector<std::unique_ptr<TrainingBlock>> LoadBlocks(const std::vector<std::st
     const Timer timer;
     blocks.push_back(std::make_unique<TrainingBlock>(dir, options));
     const TrainingBlock& block = *blocks.back();
-    std::printf("%s block %s: %zu images (%zu with reference), %zu tracks, %.1f%% inlier "
-                "observations, %s reference, loaded in %.1f s\n",
-                what, dir.c_str(), block.scene().images.size(), block.candidate_images().size(),
-                block.scene().tracks.size(), 100.0 * block.InlierFraction(),
-                block.simulated() ? "ENU" : "GPS-aligned",
-                timer.ElapsedSeconds());
-    std::fflush(stdout);
+    char line[200];
+    std::snprintf(line, sizeof(line),
+                  ": %zu images (%zu with reference), %zu tracks, %.1f%% inlier observations, "
+                  "%s reference, loaded in %.1f s",
+                  block.scene().images.size(), block.candidate_images().size(),
+                  block.scene().tracks.size(), 100.0 * block.InlierFraction(),
+                  block.simulated() ? "ENU" : "GPS-aligned", timer.ElapsedSeconds());
+    LOG(INFO) << what << " block " << dir << line;
   }
   return blocks;
 }
@@ -205,11 +207,10 @@ void LoadOptimizerState(const std::string& checkpoint, torch::optim::Adam* optim
   }
 }
 
-void PrintModelSize(DeepAATModel model, const ModelOptions& options) {
+void LogModelSize(DeepAATModel model, const ModelOptions& options) {
   int64_t num_parameters = 0;
   for (const torch::Tensor& parameter : model->parameters()) num_parameters += parameter.numel();
-  std::printf("model: %s, %lld parameters\n", options.Describe().c_str(),
-              static_cast<long long>(num_parameters));
+  LOG(INFO) << "model: " << options.Describe() << ", " << num_parameters << " parameters";
 }
 
 // Fixed for the whole run (own generator, no augmentation) so that
@@ -236,7 +237,7 @@ double SetLearningRate(const TrainOptions& options, int step, torch::optim::Adam
   return lr;
 }
 
-// One optimiser step on a sample of a random training block; prints its
+// One optimiser step on a sample of a random training block; logs its
 // line and returns its total loss.
 double TrainStep(const TrainOptions& options, int step,
                  const std::vector<std::unique_ptr<TrainingBlock>>& train_blocks,
@@ -252,23 +253,24 @@ double TrainStep(const TrainOptions& options, int step,
   const ModelOutput output = model->forward(SampleInput(sample, options.measurement_noise));
   const LossTerms loss = ComputeLoss(output, sample, options.loss);
   if (!OptimizerStepIfFinite(loss.total, model, optimizer)) {
-    std::printf("step %d/%d: non-finite loss or gradient (%zu images, %zu observations): "
-                "skipped, no weight changed\n",
-                step + 1, options.num_steps, sample.input.NumCameras(),
-                sample.input.NumObservations());
+    LOG(WARNING) << "step " << step + 1 << "/" << options.num_steps
+                 << ": non-finite loss or gradient (" << sample.input.NumCameras() << " images, "
+                 << sample.input.NumObservations() << " observations): skipped, no weight changed";
   }
   Metrics metrics;
   metrics.Add(output, sample);
   const double seconds =
       timer.ElapsedSeconds();
-  std::printf("step %d/%d loss %.4f (bce %.4f rot %.4f pos %.4f) F1 %.3f (all-inlier %.3f) "
-              "rot %.2f deg pos %.2f m (gps %.2f m) M %zu nnz %zu lr %.2e %.2f s/step "
-              "(sample %.2f s)\n",
-              step + 1, options.num_steps, loss.total.item<double>(), loss.bce, loss.rotation,
-              loss.position, metrics.F1(), metrics.AllInlierF1(), metrics.RotationErrorDeg(),
-              metrics.PositionError(), metrics.GpsError(), sample.input.NumCameras(),
-              sample.input.NumObservations(), lr, seconds, sample_seconds);
-  std::fflush(stdout);
+  char line[320];
+  std::snprintf(line, sizeof(line),
+                "step %d/%d loss %.4f (bce %.4f rot %.4f pos %.4f) F1 %.3f (all-inlier %.3f) "
+                "rot %.2f deg pos %.2f m (gps %.2f m) M %zu nnz %zu lr %.2e %.2f s/step "
+                "(sample %.2f s)",
+                step + 1, options.num_steps, loss.total.item<double>(), loss.bce, loss.rotation,
+                loss.position, metrics.F1(), metrics.AllInlierF1(), metrics.RotationErrorDeg(),
+                metrics.PositionError(), metrics.GpsError(), sample.input.NumCameras(),
+                sample.input.NumObservations(), lr, seconds, sample_seconds);
+  LOG(INFO) << line;
   return loss.total.item<double>();
 }
 
@@ -282,19 +284,21 @@ void ValidateAndSave(const TrainOptions& options, int step, double train_loss,
   if (!val_samples.empty()) {
     const Validation validation = Validate(model, val_samples, options.loss);
     const Metrics& m = validation.metrics;
-    std::printf("val step %d loss %.4f acc %.4f pre %.4f rec %.4f F1 %.4f (all-inlier %.4f) "
-                "rot %.2f deg pos %.2f m (gps %.2f m)\n",
-                step, validation.loss, m.Accuracy(), m.Precision(), m.Recall(), m.F1(),
-                m.AllInlierF1(), m.RotationErrorDeg(), m.PositionError(), m.GpsError());
+    char line[256];
+    std::snprintf(line, sizeof(line),
+                  "val step %d loss %.4f acc %.4f pre %.4f rec %.4f F1 %.4f (all-inlier %.4f) "
+                  "rot %.2f deg pos %.2f m (gps %.2f m)",
+                  step, validation.loss, m.Accuracy(), m.Precision(), m.Recall(), m.F1(),
+                  m.AllInlierF1(), m.RotationErrorDeg(), m.PositionError(), m.GpsError());
+    LOG(INFO) << line;
     score = validation.loss;
   }
   if (val_samples.empty() || score < *best_val) {
     *best_val = std::min(*best_val, score);
     SaveWeights(model, WeightsMetadata{kDefaultDescriptorScale, step}, options.output_path);
-    std::printf("wrote %s (step %d)\n", options.output_path.c_str(), step);
+    LOG(INFO) << "wrote " << options.output_path << " (step " << step << ")";
   }
   SaveCheckpoint(model, *optimizer, step, *best_val, checkpoint);
-  std::fflush(stdout);
 }
 
 }  // namespace
@@ -315,17 +319,17 @@ void Train(const TrainOptions& options) {
   if (options.resume) {
     model = LoadCheckpointModel(options, checkpoint, &start_step, &best_val);
   } else if (!options.init_weights.empty()) {
-    std::printf("init_weights %s: %s\n", options.init_weights.c_str(),
-                InitializeFromWeights(options.init_weights, model).Describe().c_str());
+    LOG(INFO) << "init_weights " << options.init_weights << ": "
+              << InitializeFromWeights(options.init_weights, model).Describe();
   }
   const auto train_blocks = LoadBlocks(options.train_dirs, options.block, "train");
   const auto val_blocks = LoadBlocks(options.val_dirs, options.block, "val");
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(options.lr));
   if (options.resume) {
     LoadOptimizerState(checkpoint, &optimizer);
-    std::printf("resumed from %s at step %d\n", checkpoint.c_str(), start_step);
+    LOG(INFO) << "resumed from " << checkpoint << " at step " << start_step;
   }
-  PrintModelSize(model, options.model);
+  LogModelSize(model, options.model);
   const std::vector<TrainingSample> val_samples = DrawValidationSamples(options, val_blocks);
 
   // A fine-tuning run scores its start, so the best-on-validation file is

@@ -17,7 +17,7 @@ TRAINING_PACKAGES=(libtorch-dev)
 PACKAGES=(
   build-essential cmake pkg-config ccache git
   colmap
-  libceres-dev libeigen3-dev
+  libceres-dev libgoogle-glog-dev libeigen3-dev
   libopencv-dev
   libgeographiclib-dev
   libflann-dev

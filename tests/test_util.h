@@ -10,7 +10,31 @@
 #include <sstream>
 #include <string>
 
+#include "colmap_ext/util/logging.h"
+
 namespace deepaat::test {
+
+// What the library logs from construction to Stop(), at INFO whatever
+// the test binary's level (tests/test_main.cc). The log goes to stderr.
+class LogCapture {
+ public:
+  LogCapture() : min_level_(FLAGS_minloglevel) {
+    FLAGS_minloglevel = google::GLOG_INFO;
+    testing::internal::CaptureStderr();
+  }
+  ~LogCapture() {
+    if (!stopped_) Stop();
+  }
+  std::string Stop() {
+    stopped_ = true;
+    FLAGS_minloglevel = min_level_;
+    return testing::internal::GetCapturedStderr();
+  }
+
+ private:
+  int min_level_;
+  bool stopped_ = false;
+};
 
 // A fresh folder under the system temp dir, removed when the object dies.
 class TempDir {

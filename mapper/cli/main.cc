@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/logging.h"
 #include "mapper/cli/commands.h"
 
 namespace {
@@ -54,6 +55,7 @@ void PrintHelp() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  deepaat::InitLogging(argv[0]);
   if (argc < 2 || std::strcmp(argv[1], "help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
       std::strcmp(argv[1], "--help") == 0) {
     PrintHelp();

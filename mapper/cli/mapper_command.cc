@@ -29,6 +29,7 @@ int RunMapperCommand(int argc, char** argv, MapperMode mode) {
   if (predict && options.pose_init.type != PoseInitType::kNetwork) {
     std::printf("note: predict with --DeepAAT.pose_init %s writes the baseline's poses\n",
                 flags.pose_init.c_str());
+    std::fflush(stdout);  // before the log of the run, where it belongs
   }
   const MapperReport report = RunMapperPipeline(options, ResolveWriterFlags(flags), flags.paths);
   std::cout << FormatMapperReport(report) << std::flush;

@@ -6,6 +6,7 @@
 
 #include "colmap_ext/database.h"
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/logging.h"
 #include "mapper/io/point_colors.h"
 #include "network/blas_threads.h"
 #include "colmap_ext/util/timer.h"
@@ -13,7 +14,8 @@
 namespace deepaat {
 namespace {
 
-void Log(const std::string& line) {
+// The lines a user or script reads (stdout); progress goes to the log.
+void PrintLine(const std::string& line) {
   std::printf("%s\n", line.c_str());
   std::fflush(stdout);
 }
@@ -30,7 +32,7 @@ void CheckReportPath(const std::string& path) {
 Scene ReadScene(const std::string& database_path, const SceneLoaderOptions& options,
                 double* seconds) {
   const Timer timer;
-  Log("Reading database " + database_path);
+  LOG(INFO) << "Reading database " << database_path;
   const Database database(database_path);
   Scene scene = LoadScene(database, options);
   *seconds = timer.ElapsedSeconds();
@@ -38,12 +40,16 @@ Scene ReadScene(const std::string& database_path, const SceneLoaderOptions& opti
   char line[256];
   std::snprintf(line, sizeof(line),
                 "  %zu images, %zu cameras, %zu verified pairs, %zu tracks, %zu observations "
-                "(%.2f s)\n  ENU origin: latitude %.8f, longitude %.8f, altitude %.3f m",
+                "(%.2f s)",
                 scene.images.size(), scene.cameras.size(), scene.image_pairs.size(),
-                scene.tracks.size(), scene.NumObservations(), *seconds, origin[0], origin[1],
-                origin[2]);
-  Log(line);
-  if (scene.enu_frame.is_cartesian()) Log("  (CARTESIAN priors: the model is in their frame)");
+                scene.tracks.size(), scene.NumObservations(), *seconds);
+  LOG(INFO) << line;
+  std::snprintf(line, sizeof(line), "  ENU origin: latitude %.8f, longitude %.8f, altitude %.3f m",
+                origin[0], origin[1], origin[2]);
+  LOG(INFO) << line;
+  if (scene.enu_frame.is_cartesian()) {
+    LOG(INFO) << "  (CARTESIAN priors: the model is in their frame)";
+  }
   return scene;
 }
 
@@ -54,7 +60,7 @@ std::unique_ptr<PointColorReader> StartColorReader(const MapperOptions& options,
                                                    const Scene& scene) {
   if (!options.extract_colors) return nullptr;
   if (image_path.empty() || !std::filesystem::is_directory(image_path)) {
-    Log("  warning: image path '" + image_path + "' is not a folder; point colours skipped");
+    LOG(WARNING) << "image path '" << image_path << "' is not a folder; point colours skipped";
     return nullptr;
   }
   return std::make_unique<PointColorReader>(image_path, scene);
@@ -71,7 +77,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const ModelWriterOp
 
   // Everything that can reject the input happens before the long work.
   Mapper mapper(options);
-  Log("Pose initialisation: " + mapper.DescribePoseInitialization());
+  LOG(INFO) << "Pose initialisation: " << mapper.DescribePoseInitialization();
   double read_s = 0.0;
   Scene scene = ReadScene(paths.database_path, mapper.SceneOptions(), &read_s);
   CheckModelWriterOptions(writer, scene.enu_frame);
@@ -92,7 +98,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const ModelWriterOp
       WriteModels(result.models, scene.enu_frame, paths.output_path, writer);
   for (size_t k = 0; k < written.size(); ++k) {
     report.models[k].path = written[k];
-    Log("Wrote " + written[k] + ": " + FormatModelFigures(report.models[k]));
+    PrintLine("Wrote " + written[k] + ": " + FormatModelFigures(report.models[k]));
   }
   report.timings.write_s = write_timer.ElapsedSeconds();
   report.timings.total_s = timer.ElapsedSeconds();

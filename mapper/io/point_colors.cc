@@ -6,9 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+
+#include "colmap_ext/util/logging.h"
 
 namespace deepaat {
 namespace {
@@ -96,8 +97,9 @@ PointColorStats PointColorReader::Apply(SparseModel* model) {
     for (int c = 0; c < 3; ++c) model->points3D[i].rgb[c] = ToByte(bgr[2 - c]);
   }
   if (stats.num_images_missing > 0) {
-    std::printf("  warning: %zu of %zu images not readable (first: %s); their colours skipped\n",
-                stats.num_images_missing, model->images.size(), stats.first_missing.c_str());
+    LOG(WARNING) << stats.num_images_missing << " of " << model->images.size()
+                 << " images not readable (first: " << stats.first_missing
+                 << "); their colours skipped";
   }
   return stats;
 }

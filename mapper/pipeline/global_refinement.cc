@@ -1,8 +1,8 @@
 #include "mapper/pipeline/global_refinement.h"
 
 #include <algorithm>
-#include <cstdio>
 
+#include "colmap_ext/util/logging.h"
 #include "mapper/sfm/observation_filters.h"
 #include "colmap_ext/util/timer.h"
 
@@ -18,10 +18,7 @@ GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
   triangulation.min_tri_angle_deg = options.min_tri_angle_deg;
   auto adjust = [&](const BundleAdjustmentOptions& bundle_adjustment) {
     summary.adjustments.push_back(BundleAdjust(bundle_adjustment, gps, model));
-    if (options.log_adjustments) {
-      std::printf("  %s\n", summary.adjustments.back().ToString().c_str());
-      std::fflush(stdout);
-    }
+    if (options.log_adjustments) LOG(INFO) << "  " << summary.adjustments.back().ToString();
   };
   auto filter = [&] {
     summary.num_filtered_observations +=

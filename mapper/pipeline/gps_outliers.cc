@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <unordered_map>
 
+#include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/math.h"
 #include "mapper/sfm/relative_pose.h"
 #include "colmap_ext/util/threading.h"
@@ -101,17 +102,17 @@ GpsOutlierSummary RemoveGpsOutliers(const GpsOutlierOptions& options,
       ModelImage* image = model->FindImage(resected.image_ids[k]);
       const Resection& pose = resected.poses[k];
       summary.outliers.push_back({image->name, judgement.residual_m[k]});
-      std::printf("  GPS outlier %s: %.1f m from where %zu of its %zu tracked points put it "
-                  "(block median %.2f m, MAD %.2f m, threshold %.1f m); prior dropped, "
-                  "re-placed by resection\n",
-                  image->name.c_str(), judgement.residual_m[k], pose.num_inliers,
-                  pose.num_correspondences, judgement.median_m, judgement.mad_m,
-                  judgement.threshold_m);
+      char line[256];
+      std::snprintf(line, sizeof(line),
+                    ": %.1f m from where %zu of its %zu tracked points put it (block median "
+                    "%.2f m, MAD %.2f m, threshold %.1f m); prior dropped, re-placed by resection",
+                    judgement.residual_m[k], pose.num_inliers, pose.num_correspondences,
+                    judgement.median_m, judgement.mad_m, judgement.threshold_m);
+      LOG(INFO) << "  GPS outlier " << image->name << line;
       image->SetPose(pose.R, pose.t);  // carried into the GPS frame below
       gps->erase(resected.image_ids[k]);
       ++found;
     }
-    std::fflush(stdout);
     if (found == 0) break;
     TransformModel(judgement.centers_to_gps, model);
     // The re-placed images' observations rejoin their tracks before the

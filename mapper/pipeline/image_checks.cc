@@ -3,11 +3,11 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
 
+#include "colmap_ext/util/logging.h"
 #include "mapper/pipeline/rotation_guard.h"
 #include "colmap_ext/util/threading.h"
 
@@ -200,15 +200,15 @@ std::vector<ImageCheckResult> CheckImages(const ImageCheckOptions& options, cons
     if (reason.str().empty()) continue;
     failed.push_back({image.name, reason.str()});
     failed_ids.push_back(image.image_id);
-    std::printf("  image %s left unregistered: %s\n", image.name.c_str(), reason.str().c_str());
+    LOG(INFO) << "  image " << image.name << " left unregistered: " << reason.str();
   }
   const std::unordered_set<uint32_t> failed_set(failed_ids.begin(), failed_ids.end());
   for (size_t c = 0; c < cluster_image_ids.size(); ++c) {
     size_t lost = 0;
     for (uint32_t id : cluster_image_ids[c]) lost += failed_set.count(id);
     if (lost > 0) {
-      std::printf("  cluster %zu: %zu of %zu images failed the checks\n", c + 1, lost,
-                  cluster_image_ids[c].size());
+      LOG(INFO) << "  cluster " << c + 1 << ": " << lost << " of " << cluster_image_ids[c].size()
+                << " images failed the checks";
     }
   }
   RemoveImages(failed_ids, model);

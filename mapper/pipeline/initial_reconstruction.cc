@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/math.h"
 #include "colmap_ext/util/timer.h"
 
@@ -56,9 +57,12 @@ SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& i
                                        &summary->triangulation);
   summary->triangulation_time_s += timer.ElapsedSeconds();
   summary->initial_median_error_px = summary->final_median_error_px = MedianPointError(model);
-  std::printf("  initial triangulation: %zu points, %zu observations, median error %.2f px\n",
-              summary->triangulation.num_points, summary->triangulation.num_observations,
-              summary->initial_median_error_px);
+  char line[160];
+  std::snprintf(line, sizeof(line),
+                "  initial triangulation: %zu points, %zu observations, median error %.2f px",
+                summary->triangulation.num_points, summary->triangulation.num_observations,
+                summary->initial_median_error_px);
+  LOG(INFO) << line;
   if (!options.CoarseAdjustmentOn()) return model;
 
   for (int round = 0; round < options.max_coarse_rounds; ++round) {
@@ -80,9 +84,11 @@ SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& i
     summary->triangulation_time_s += timer.ElapsedSeconds();
     const double previous = summary->final_median_error_px;
     summary->final_median_error_px = MedianPointError(model);
-    std::printf("  coarse BA round %d (loss scale %.1f px): %s; median error %.2f px\n", round + 1,
-                ba.loss_scale_px, adjusted.ToString().c_str(), summary->final_median_error_px);
-    std::fflush(stdout);
+    std::snprintf(line, sizeof(line), "  coarse BA round %d (loss scale %.1f px): ", round + 1,
+                  ba.loss_scale_px);
+    char error[64];
+    std::snprintf(error, sizeof(error), "; median error %.2f px", summary->final_median_error_px);
+    LOG(INFO) << line << adjusted.ToString() << error;
     if (!adjusted.success ||
         summary->final_median_error_px > (1.0 - options.min_relative_improvement) * previous) {
       break;

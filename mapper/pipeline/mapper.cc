@@ -6,16 +6,12 @@
 #include <unordered_set>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/logging.h"
 #include "mapper/sfm/image_graph.h"
 #include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 namespace {
-
-void Log(const std::string& line) {
-  std::printf("%s\n", line.c_str());
-  std::fflush(stdout);
-}
 
 GpsPriors CollectGpsPriors(const Scene& scene) {
   GpsPriors gps;
@@ -73,7 +69,7 @@ ImageGroups GroupImages(const Scene& scene, const MapperOptions& options, Mapper
                 groups.components.size(), groups.clusters.size(),
                 options.clustering.max_cluster_size, stats.num_bisections, stats.cut_weight,
                 timer.ElapsedSeconds());
-  Log(line);
+  LOG(INFO) << line;
   return groups;
 }
 
@@ -83,7 +79,8 @@ void ReportIsolatedImages(const ImageGroups& groups, size_t min_num_images,
     if (component.size() >= min_num_images) continue;
     for (uint32_t i : component) {
       (*images)[i].reason = "it shares no verified matches with other images";
-      Log("  image " + (*images)[i].name + " left unregistered: " + (*images)[i].reason);
+      LOG(INFO) << "  image " << (*images)[i].name << " left unregistered: "
+                << (*images)[i].reason;
     }
   }
 }
@@ -150,7 +147,7 @@ void SettleImageOutcomes(const std::vector<SparseModel>& models,
       image.reason.clear();
     } else if (image.reason.empty()) {
       image.reason = "no pose or no triangulated point survived";
-      Log("  image " + image.name + " left unregistered: " + image.reason);
+      LOG(INFO) << "  image " << image.name << " left unregistered: " << image.reason;
     }
   }
 }
@@ -177,7 +174,7 @@ void RemoveGpsOutliersOf(const MapperOptions& options, const Scene& scene,
                 "threshold %.1f m; %.2f s)",
                 outliers.outliers.size(), last.median_m, last.mad_m, last.threshold_m,
                 timer.ElapsedSeconds());
-  Log(line);
+  LOG(INFO) << line;
 }
 
 }  // namespace
@@ -259,17 +256,16 @@ MapperResult Mapper::SolveWithRestart(const Scene& scene) {
   MapperResult result = SolveOnce(scene);
   if (!ShouldRestartClassically(result)) return result;
   const size_t registered = result.report.NumRegisteredImages();
-  Log("The network start left " + std::to_string(NumInitialisedImages(result.report) - registered) +
-      " initialised images unregistered: running again from GPS centres and averaged pair "
-      "rotations");
+  LOG(INFO) << "The network start left " << NumInitialisedImages(result.report) - registered
+            << " initialised images unregistered: running again from GPS centres and averaged "
+               "pair rotations";
   MapperOptions classical_options = options_;
   classical_options.pose_init.type = PoseInitType::kGpsRotationAveraging;
   MapperResult classical = Mapper(classical_options).SolveOnce(scene);
   const size_t classical_registered = classical.report.NumRegisteredImages();
   const bool keep_classical = classical_registered > registered;
-  Log(std::string("  kept the ") + (keep_classical ? "classical" : "network") + " start's run (" +
-      std::to_string(classical_registered) + " against " + std::to_string(registered) +
-      " images registered)");
+  LOG(INFO) << "  kept the " << (keep_classical ? "classical" : "network") << " start's run ("
+            << classical_registered << " against " << registered << " images registered)";
   if (keep_classical) std::swap(result, classical);
   AddStageTimes(classical.report.timings, &result.report.timings);
   result.report.restarted_classically = true;
@@ -294,23 +290,23 @@ void Mapper::RecalibrateAndSolve(Scene* scene, MapperResult* result) {
   std::vector<CameraCalibration> calibrations;
   {
     ScopedTimer timer(&calibration_s);
-    Log("Only " + std::to_string(result->report.NumRegisteredImages()) + " of " +
-        std::to_string(NumInitialisedImages(result->report)) +
-        " initialised images registered: calibrating the cameras' radial distortion from "
-        "their pairs");
+    LOG(INFO) << "Only " << result->report.NumRegisteredImages() << " of "
+              << NumInitialisedImages(result->report)
+              << " initialised images registered: calibrating the cameras' radial distortion "
+                 "from their pairs";
     calibrations = CalibrateRadialDistortion(options_.calibration, scene);
-    for (const CameraCalibration& c : calibrations) Log("  " + FormatCameraCalibration(c));
+    for (const CameraCalibration& c : calibrations) LOG(INFO) << "  " << FormatCameraCalibration(c);
   }
   const bool calibrated = std::any_of(calibrations.begin(), calibrations.end(),
                                       [](const CameraCalibration& c) { return c.applied; });
   if (calibrated) {
-    Log("  running again through the calibrated cameras");
+    LOG(INFO) << "  running again through the calibrated cameras";
     MapperResult recalibrated = SolveWithRestart(*scene);
     const size_t before = result->report.NumRegisteredImages();
     const size_t after = recalibrated.report.NumRegisteredImages();
     const bool keep = after > before;
-    Log(std::string("  kept the ") + (keep ? "calibrated" : "database") + " cameras' run (" +
-        std::to_string(after) + " against " + std::to_string(before) + " images registered)");
+    LOG(INFO) << "  kept the " << (keep ? "calibrated" : "database") << " cameras' run (" << after
+              << " against " << before << " images registered)";
     if (keep) {
       std::swap(*result, recalibrated);
     } else {
@@ -355,12 +351,12 @@ InitialPoses Mapper::InitializeClusters(const Scene& scene,
                                         const std::vector<std::vector<uint32_t>>& clusters,
                                         MapperReport* report) {
   ScopedTimer timer(&report->timings.network_s);
-  Log("Pose initialisation of " + std::to_string(clusters.size()) + " clusters");
+  LOG(INFO) << "Pose initialisation of " << clusters.size() << " clusters";
   InitialPoses initial = InitializePoses(scene, clusters, options_.num_threads, initializer_.get());
   char line[160];
   std::snprintf(line, sizeof(line), "  %zu of %zu scored observations predicted outliers (%.2f s)",
                 initial.num_outliers, initial.num_scored_observations, timer.ElapsedSeconds());
-  Log(line);
+  LOG(INFO) << line;
   return initial;
 }
 
@@ -371,7 +367,7 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
   GpsPriors gps = CollectGpsPriors(scene);  // less the outliers the images find
   const GpsPriors* gps_prior = options_.use_gps_prior ? &gps : nullptr;
   const bool adjust = options_.mode == MapperMode::kMapper;
-  Log(adjust ? "Triangulation and coarse bundle adjustment" : "Triangulation (no BA)");
+  LOG(INFO) << (adjust ? "Triangulation and coarse bundle adjustment" : "Triangulation (no BA)");
   InitialReconstructionSummary initial_summary;
   InitialReconstructionOptions initial_options = options_.initial;
   initial_options.skip_coarse_adjustment |= !adjust;  // predict: the network's raw result
@@ -390,10 +386,10 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
   }
 
   ScopedTimer timer(&time.checks_s);
-  Log("Checking images");
+  LOG(INFO) << "Checking images";
   const std::vector<ImageCheckResult> failed =
       CheckImages(options_.checks, scene, ToImageIds(scene, clusters), &model);
-  Log("  " + std::to_string(failed.size()) + " images failed the checks");
+  LOG(INFO) << "  " << failed.size() << " images failed the checks";
   std::unordered_map<std::string, std::string> reason_of;
   for (const ImageCheckResult& image : failed) reason_of[image.name] = image.reason;
   for (ImageOutcome& image : report->images) {
@@ -405,7 +401,7 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
 
 void Mapper::RefineModel(const Scene& scene, const InitialPoses& initial, const GpsPriors* gps,
                          MapperReport* report, SparseModel* model) const {
-  Log("Global bundle adjustment over all " + std::to_string(model->images.size()) + " images");
+  LOG(INFO) << "Global bundle adjustment over all " << model->images.size() << " images";
   ScopedTimer timer(&report->timings.ba_s);
   GlobalRefinementOptions refinement = options_.refinement;
   refinement.log_adjustments = true;
@@ -420,7 +416,7 @@ void Mapper::RefineModel(const Scene& scene, const InitialPoses& initial, const 
                 "  filtered %zu observations, %zu points; re-triangulated %zu points",
                 refined.num_filtered_observations, refined.num_filtered_points,
                 refined.num_retriangulated_points);
-  Log(line);
+  LOG(INFO) << line;
 }
 
 }  // namespace deepaat

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "colmap_ext/util/logging.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/rotation_guard.h"
 #include "network/native_network.h"
@@ -30,7 +31,7 @@ NetworkPoseInitializer::NetworkPoseInitializer(const PoseInitOptions& options)
       network_(std::make_unique<NativeNetwork>(ToNetworkOptions(options), weights_path_)),
       classical_(std::make_unique<GpsPoseInitializer>(/*average_rotations=*/true,
                                                       options.rotation_averaging)) {
-  std::printf("  network: %s\n", network_->Describe().c_str());
+  LOG(INFO) << "  network: " << network_->Describe();
 }
 
 std::string NetworkPoseInitializer::Describe() const {

@@ -7,6 +7,7 @@
 #include <mutex>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/logging.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/network_pose_initializer.h"
 #include "colmap_ext/util/threading.h"
@@ -90,11 +91,13 @@ InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<u
     summary.num_outliers = result.outliers.size();
     summary.replaced_rotations = std::move(result.replaced_rotations);
     summary.time_s = seconds;
-    for (const std::string& note : result.notes) std::printf("  %s\n", note.c_str());
-    std::printf("  cluster %zu/%zu: %zu images, %zu initialised, %zu outliers, %.2f s\n", c + 1,
-                clusters.size(), clusters[c].size(), result.images.size(), result.outliers.size(),
-                seconds);
-    std::fflush(stdout);
+    for (const std::string& note : result.notes) LOG(INFO) << "  " << note;
+    char line[160];
+    std::snprintf(line, sizeof(line),
+                  "  cluster %zu/%zu: %zu images, %zu initialised, %zu outliers, %.2f s", c + 1,
+                  clusters.size(), clusters[c].size(), result.images.size(),
+                  result.outliers.size(), seconds);
+    LOG(INFO) << line;
   });
   if (failure) std::rethrow_exception(failure);
   return initial;

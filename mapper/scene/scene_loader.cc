@@ -3,11 +3,12 @@
 #include <Eigen/Cholesky>
 
 #include <algorithm>
-#include <iostream>
+#include <sstream>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/logging.h"
 #include "mapper/scene/tracks.h"
 
 namespace deepaat {
@@ -107,11 +108,15 @@ void AddCovariance(const DatabaseImage& image, GpsEnu* gps) {
 // fall back to the sigma (EXIF GPS has no covariance: all NaN is normal).
 void LogCovariances(const GpsEnu& gps) {
   if (gps.covariances.empty() && gps.num_covariance_not_pd == 0) return;
-  std::cout << (gps.num_covariance_nan + gps.num_covariance_not_pd > 0 ? "warning: " : "")
-            << "GPS priors: " << gps.covariances.size() << " weighted by their "
-            << "position_covariance; " << gps.num_covariance_nan << " without one (NaN) and "
-            << gps.num_covariance_not_pd
-            << " not positive definite use --DeepAAT.gps_prior_sigma" << std::endl;
+  std::ostringstream line;
+  line << "GPS priors: " << gps.covariances.size() << " weighted by their "
+       << "position_covariance; " << gps.num_covariance_nan << " without one (NaN) and "
+       << gps.num_covariance_not_pd << " not positive definite use --DeepAAT.gps_prior_sigma";
+  if (gps.num_covariance_nan + gps.num_covariance_not_pd > 0) {
+    LOG(WARNING) << line.str();
+  } else {
+    LOG(INFO) << line.str();
+  }
 }
 
 // Multi-camera rigs (COLMAP >= 3.12): DeepAAT has no rig constraint; each
@@ -121,9 +126,8 @@ void LogRigs(const Database& database) {
     if (rig.camera_ids.size() < 2) continue;
     std::string ids;
     for (const uint32_t id : rig.camera_ids) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
-    std::cout << "Rig " << rig.rig_id << " has " << rig.camera_ids.size() << " cameras (" << ids
-              << "): each is mapped as its own camera, without the rig's relative poses"
-              << std::endl;
+    LOG(WARNING) << "Rig " << rig.rig_id << " has " << rig.camera_ids.size() << " cameras ("
+                 << ids << "): each is mapped as its own camera, without the rig's relative poses";
   }
 }
 
@@ -276,11 +280,11 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
   scene.tracks = BuildTracks(num_keypoints, scene.image_pairs, pair_matches, track_options,
                              &stats);
   std::vector<FeatureMatches>().swap(pair_matches);
-  std::cout << "Scene: " << scene.images.size() << " images, " << scene.cameras.size()
+  LOG(INFO) << "Scene: " << scene.images.size() << " images, " << scene.cameras.size()
             << " cameras, " << scene.image_pairs.size() << " verified pairs, "
             << scene.tracks.size() << " tracks (" << scene.NumObservations()
             << " observations; " << stats.num_conflicting_tracks
-            << " conflicting components split)" << std::endl;
+            << " conflicting components split)";
 
   if (options.load_descriptors) LoadTrackedDescriptors(database, &scene);
   return scene;

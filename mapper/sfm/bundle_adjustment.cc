@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/logging.h"
 #include "mapper/sfm/bundle_adjustment_subset.h"
 #include "colmap_ext/util/threading.h"
 #include "mapper/sfm/reprojection_cost.h"
@@ -102,9 +103,11 @@ class ProgressCallback : public ceres::IterationCallback {
       : num_residuals_(num_residuals), interval_s_(interval_s) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     if (since_last_.ElapsedSeconds() >= interval_s_) {
-      std::printf("    BA iteration %d: RMS %.4g px (robust cost), %.1f s\n", summary.iteration,
-                  RmsFromCost(summary.cost, num_residuals_), solve_.ElapsedSeconds());
-      std::fflush(stdout);
+      char line[96];
+      std::snprintf(line, sizeof(line), "    BA iteration %d: RMS %.4g px (robust cost), %.1f s",
+                    summary.iteration, RmsFromCost(summary.cost, num_residuals_),
+                    solve_.ElapsedSeconds());
+      LOG(INFO) << line;
       since_last_.Restart();
     }
     return ceres::SOLVER_CONTINUE;

@@ -4,12 +4,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/logging.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/sim/drone_exif.h"
 #include "mapper/sim/renderer.h"
@@ -125,9 +125,11 @@ void WriteRenderedSurvey(const SimulatedSurvey& survey, const std::string& dir_s
         const std::lock_guard<std::mutex> lock(mutex);
         const double seconds =
             timer.ElapsedSeconds();
-        std::printf("simulate: rendered %zu/%zu images (%.2f s per image per thread)\n", count, n,
-                    seconds * std::max(1, survey.options.num_threads) / count);
-        std::fflush(stdout);
+        char line[128];
+        std::snprintf(line, sizeof(line),
+                      "simulate: rendered %zu/%zu images (%.2f s per image per thread)", count, n,
+                      seconds * std::max(1, survey.options.num_threads) / count);
+        LOG(INFO) << line;
       }
     }
   };

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <iostream>
 #include <numeric>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "colmap_ext/util/logging.h"
 #include "mapper/sim/ground_truth.h"
 #include "mapper/sim/gps_model.h"
 #include "mapper/sim/matching.h"
@@ -27,7 +27,7 @@ class Progress {
     if (!verbose_) return;
     char time[32];
     std::snprintf(time, sizeof(time), "[%7.2f s] ", Seconds());
-    std::cout << "simulate: " << time << message << std::endl;
+    LOG(INFO) << "simulate: " << time << message;
   }
 
  private:

@@ -3,12 +3,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <thread>
 #include <unistd.h>
 
 #include "colmap_ext/database_writer.h"
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/logging.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/sim/descriptors.h"
 #include "mapper/sim/flight_plan_plot.h"
@@ -102,8 +102,8 @@ void WriteDatabase(const SimulatedSurvey& survey, const std::string& path, bool 
       },
       [&](size_t done) {
         if (verbose) {
-          std::cout << "simulate: wrote features of " << done << "/" << survey.images.size()
-                    << " images" << std::endl;
+          LOG(INFO) << "simulate: wrote features of " << done << "/" << survey.images.size()
+                    << " images";
         }
       });
   std::vector<TwoViewGeometry> geometries;
@@ -118,8 +118,8 @@ void WriteDatabase(const SimulatedSurvey& survey, const std::string& path, bool 
       },
       [&](size_t done) {
         if (verbose) {
-          std::cout << "simulate: wrote matches of " << done << "/" << survey.pairs.size()
-                    << " pairs" << std::endl;
+          LOG(INFO) << "simulate: wrote matches of " << done << "/" << survey.pairs.size()
+                    << " pairs";
         }
       });
   writer.Commit();
@@ -202,9 +202,9 @@ void WriteSurvey(const SimulatedSurvey& survey, const std::string& dir,
       WriteModel(reference, (temp / "reference").string(), ModelFormat::kBinary);
       survey.enu_frame.Write((temp / "reference" / "origin.txt").string());
       if (verbose) {
-        std::cout << "simulate: reference model: " << reference.points3D.size() << " points, "
+        LOG(INFO) << "simulate: reference model: " << reference.points3D.size() << " points, "
                   << reference.NumObservations() << " observations, mean track length "
-                  << reference.MeanTrackLength() << std::endl;
+                  << reference.MeanTrackLength();
       }
       WriteLabels(survey, (temp / "labels.txt").string());
     }
@@ -222,7 +222,7 @@ void WriteSurvey(const SimulatedSurvey& survey, const std::string& dir,
     fs::remove_all(temp, ec);
     throw;
   }
-  if (verbose) std::cout << "simulate: wrote " << target.string() << std::endl;
+  LOG_IF(INFO, verbose) << "simulate: wrote " << target.string();
 }
 
 }  // namespace deepaat::sim

@@ -13,6 +13,7 @@
 #include <random>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/logging.h"
 #include "network/cpu_threads.h"
 #include "network/inference.h"
 #include "network/native_network.h"
@@ -192,6 +193,7 @@ void BenchSpeed(const std::string& weights, int num_threads, int64_t nnz) {
 }  // namespace deepaat
 
 int main(int argc, char** argv) {
+  deepaat::InitLogging(argv[0]);
   CLI::App app("DeepAAT network benchmark");
   std::string weights = deepaat::DefaultWeightsPath();
   std::vector<std::string> blocks;

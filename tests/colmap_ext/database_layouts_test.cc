@@ -250,14 +250,16 @@ TEST(DatabaseLayouts, PositionCovariancesWeighTheGpsPriors) {
                           " WHERE pose_prior_id = 1; UPDATE pose_priors SET position_covariance = " +
                           test::layout_internal::Blob(indefinite.data(), 9) +
                           " WHERE pose_prior_id = 2;");
-  testing::internal::CaptureStdout();
+  test::LogCapture capture;
   const Scene mixed = Load(mixed_path);
-  const std::string log = testing::internal::GetCapturedStdout();
-  EXPECT_NE(log.find("warning: GPS priors: 16 weighted by their position_covariance; 1 "
-                     "without one (NaN) and 1 not positive definite use "
-                     "--DeepAAT.gps_prior_sigma"),
-            std::string::npos)
-      << log;
+  const std::string log = capture.Stop();
+  const size_t warning = log.find("GPS priors: 16 weighted by their position_covariance; 1 "
+                                  "without one (NaN) and 1 not positive definite use "
+                                  "--DeepAAT.gps_prior_sigma");
+  ASSERT_NE(warning, std::string::npos) << log;
+  const size_t line_start = log.rfind('\n', warning);
+  EXPECT_EQ(log[line_start == std::string::npos ? 0 : line_start + 1], 'W')
+      << "logged as a warning: " << log;
   size_t num_weighted = 0;
   for (const SceneImage& image : mixed.images) num_weighted += image.has_gps_covariance;
   EXPECT_EQ(num_weighted, 16u);

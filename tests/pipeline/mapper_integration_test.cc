@@ -199,9 +199,9 @@ TEST_F(MapperIntegration, ClustersWhosePredictionThePairsContradictStartClassica
   WriteWeightsFile(weights, scrambled);
   MapperOptions options = Options(PoseInitType::kNetwork, true);
   options.pose_init.weights_path = scrambled;
-  testing::internal::CaptureStdout();
+  test::LogCapture capture;
   const MapperResult network = Solve(options);
-  const std::string log = testing::internal::GetCapturedStdout();
+  const std::string log = capture.Stop();
   const MapperResult classical = Solve(Options(PoseInitType::kGpsRotationAveraging, true));
   ASSERT_GE(network.report.clusters.size(), 3u);
   for (const ClusterOutcome& cluster : network.report.clusters) {
@@ -227,7 +227,6 @@ TEST_F(MapperIntegration, ClustersWhosePredictionThePairsContradictStartClassica
   // and, without the classical restart, loses images (measured: no model).
   options.pose_init.max_replaced_rotation_fraction = 1.0;
   options.restart_classically = false;
-  testing::internal::CaptureStdout();
   std::string outcome;
   bool as_good = false;
   try {
@@ -241,16 +240,15 @@ TEST_F(MapperIntegration, ClustersWhosePredictionThePairsContradictStartClassica
   } catch (const Error& error) {
     outcome = error.what();
   }
-  testing::internal::GetCapturedStdout();
   std::printf("[ figures  ] trusted scrambled rotations: %s\n", outcome.c_str());
   EXPECT_FALSE(as_good) << "the scrambled start did as well: the test shows nothing";
 
   // With the restart (the default), the lost images send the run back to
   // the classical start, whose model is kept and said to be.
   options.restart_classically = true;
-  testing::internal::CaptureStdout();
+  test::LogCapture restart_capture;
   const MapperResult restarted = Solve(options);
-  const std::string restart_log = testing::internal::GetCapturedStdout();
+  const std::string restart_log = restart_capture.Stop();
   EXPECT_TRUE(restarted.report.restarted_classically);
   EXPECT_TRUE(restarted.report.kept_classical);
   EXPECT_NE(restart_log.find("kept the classical start's run"), std::string::npos) << restart_log;
@@ -319,16 +317,10 @@ TEST_F(MapperIntegration, ImagesFailingTheChecksAreReportedWithTheLoggedReason) 
   // named in the log, and the report gives the same reason.
   MapperOptions options = Options(PoseInitType::kGpsRotationAveraging, false);
   options.checks.min_num_observations = 250;
-  testing::internal::CaptureStdout();
+  test::LogCapture capture;
   Scene scene;
-  MapperResult result;
-  try {
-    result = Solve(options, &scene);
-  } catch (...) {
-    testing::internal::GetCapturedStdout();
-    throw;
-  }
-  const std::string log = testing::internal::GetCapturedStdout();
+  const MapperResult result = Solve(options, &scene);
+  const std::string log = capture.Stop();
   const std::map<std::string, std::string> logged = UnregisteredInLog(log);
   std::map<std::string, std::string> reported;
   for (const ImageOutcome& image : result.report.images) {

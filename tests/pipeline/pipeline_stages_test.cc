@@ -541,9 +541,7 @@ TEST(ImageChecks, ImagesOfACameraWithBogusIntrinsicsFail) {
     SparseModel model = TwoComponentModel();
     model.cameras[0].model = CameraModelId::kSimpleRadial;
     model.cameras[0].params = params;
-    testing::internal::CaptureStdout();
     const std::vector<ImageCheckResult> failed = CheckImages(lenient, Scene(), {}, &model);
-    testing::internal::GetCapturedStdout();
     EXPECT_EQ(model.images.size(), 5 - failed.size());
     return failed;
   };
@@ -598,9 +596,7 @@ TEST(ImageChecks, PairsAreJudgedThroughTheModelsRefinedCameras) {
   EXPECT_LT(*std::max_element(refit_errors.begin(), refit_errors.end()), 2.5);
 
   SparseModel model = synthetic.ground_truth;
-  testing::internal::CaptureStdout();
   EXPECT_TRUE(CheckImages(options, scene, {}, &model).empty());
-  testing::internal::GetCapturedStdout();
 
   SparseModel wrong = synthetic.ground_truth;
   ModelImage& turned = wrong.images[7];
@@ -608,9 +604,7 @@ TEST(ImageChecks, PairsAreJudgedThroughTheModelsRefinedCameras) {
       Eigen::AngleAxisd(10.0 * M_PI / 180, Eigen::Vector3d::UnitZ()) * turned.Rotation();
   turned.SetPose(R, -R * turned.ProjectionCenter());  // turned about its own centre
   const std::string turned_name = turned.name;
-  testing::internal::CaptureStdout();
   const std::vector<ImageCheckResult> failed = CheckImages(options, scene, {}, &wrong);
-  testing::internal::GetCapturedStdout();
   ASSERT_EQ(failed.size(), 1u);
   EXPECT_EQ(failed[0].name, turned_name);
   EXPECT_NE(failed[0].reason.find("rotation contradicted"), std::string::npos) << failed[0].reason;

@@ -208,9 +208,9 @@ TEST_F(BundleAdjustmentTest, ReportsProgressOnlyAfterTheInterval) {
   SparseModel model = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 3);
   BundleAdjustmentOptions options;
   options.progress_interval_s = 1e-9;  // every iteration
-  testing::internal::CaptureStdout();
+  test::LogCapture capture;
   const BundleAdjustmentSummary summary = BundleAdjust(options, nullptr, &model);
-  const std::string every = testing::internal::GetCapturedStdout();
+  const std::string every = capture.Stop();
   ASSERT_TRUE(summary.success);
   const std::regex line(R"(    BA iteration \d+: RMS [0-9.e+-]+ px \(robust cost\), [0-9.]+ s\n)");
   const auto count = [&](const std::string& text) {
@@ -221,9 +221,9 @@ TEST_F(BundleAdjustmentTest, ReportsProgressOnlyAfterTheInterval) {
 
   model = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 3);
   options.progress_interval_s = 3600.0;  // a solve this small never reaches it
-  testing::internal::CaptureStdout();
+  test::LogCapture quiet;
   BundleAdjust(options, nullptr, &model);
-  EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+  EXPECT_EQ(quiet.Stop(), "");
 }
 
 TEST_F(BundleAdjustmentTest, DoglegWhereTheSolverIsExactLevenbergMarquardtOtherwise) {

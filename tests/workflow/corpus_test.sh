@@ -105,10 +105,10 @@ if "$DEEPAAT_BIN" train --help > "$log" 2>&1; then
   expect_exit 0 "$log" env OMP_WAIT_POLICY=PASSIVE "$DEEPAAT_BIN" train --train "$block" \
     --val "$block" --num_val_samples 1 --output_path "$work/weights.pt" --num_steps 1 \
     --min_images 10 --max_images 18 --val_every 1000 --num_threads 2
-  grep -a -E '^(step|val step) 1 ' "$log" || true
+  grep -a -E '] (step|val step) 1 ' "$log" || true
   check "deepaat train wrote weights from the block" test -s "$work/weights.pt"
   check "deepaat train validated on the block (labels, targets from its reference)" \
-    contains "$log" "^val step 1 loss [0-9]"
+    contains "$log" "] val step 1 loss [0-9]"
   check "no NaN in training" not_contains "$log" "nan"
 else  # a -DDEEPAAT_WITH_TORCH=OFF build: no training step to take
   check "train names the missing libtorch" contains "$log" "this build has no libtorch"

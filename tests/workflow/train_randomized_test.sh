@@ -16,11 +16,11 @@ check "a randomised block was simulated" test -f "$work/blocks/train1/database.d
 check "its drawn options are recorded" json_true "$work/blocks/train1/simulation.json" '.num_images == 30 and .seed == 100001'
 check "the validation block has another seed" json_true "$work/blocks/val1/simulation.json" '.seed == 200001'
 check "the 6-D head was trained" contains "$work/train.log" "rotation_output=6d"
-check "a validation line" contains "$work/train.log" "^val step 2 "
+check "a validation line" contains "$work/train.log" "] val step 2 "
 check "the weights say 6d" contains "$work/best_on_validation.weights" '"rotation_output":"6d"'
 expect_exit 0 "$log" env NUM_STEPS=4 "$SOURCE_DIR/scripts/train_randomized.sh" --resume "$work" "$DEEPAAT_BIN"
 check "the run resumed at step 2" contains "$log" "resumed from .* at step 2"
-check "and went on to step 4" contains "$log" "^step 4/4 "
+check "and went on to step 4" contains "$log" "] step 4/4 "
 check "the blocks were not simulated again" not_contains "$log" "simulate train1"
 # Fine-tuning the shipped (quaternion) weights: every tensor taken, the start
 # scored on validation; a 6-D head on them takes all but its last layer.
@@ -30,13 +30,13 @@ rm -rf "$tune" && mkdir -p "$tune" && ln -s "$work/blocks" "$tune/blocks"
 expect_exit 0 "$log" env NUM_STEPS=2 ROTATION_OUTPUT=quaternion INIT_WEIGHTS="$shipped" \
   "$SOURCE_DIR/scripts/train_randomized.sh" "$tune" "$DEEPAAT_BIN"
 check "the quaternion run took every tensor of the shipped weights" contains "$log" \
-  "^init_weights .*: took \([0-9]*\) of \1 tensors, none left at initialisation$"
-check "and scored its start" contains "$log" "^val step 0 "
+  "] init_weights .*: took \([0-9]*\) of \1 tensors, none left at initialisation$"
+check "and scored its start" contains "$log" "] val step 0 "
 rm -rf "$tune/checkpoint.weights"*
 expect_exit 0 "$log" env NUM_STEPS=2 INIT_WEIGHTS="$shipped" \
   "$SOURCE_DIR/scripts/train_randomized.sh" "$tune" "$DEEPAAT_BIN"
 check "the 6-D run left only the head's last layer" contains "$log" \
-  "^init_weights .*: took [0-9]* of [0-9]* tensors; left at initialisation: rot2.weight (file \[4, 64\], model \[6, 64\]), rot2.bias (file \[4\], model \[6\])$"
+  "] init_weights .*: took [0-9]* of [0-9]* tensors; left at initialisation: rot2.weight (file \[4, 64\], model \[6, 64\]), rot2.bias (file \[4\], model \[6\])$"
 echo "not a weights file" > "$tune/bad.weights"
 expect_exit 1 "$log" "$DEEPAAT_BIN" train --train "$work/blocks/train1" --output_path "$tune/x.weights" \
   --num_steps 1 --init_weights "$tune/bad.weights"
@@ -63,7 +63,7 @@ check "photographed at 1200 px at most" json_true "$rendered/simulation.json" \
 check "its photos and labels from the rendered depth" test -f "$rendered/labels.txt" -a \
   "$(ls "$rendered/images" | grep -c 'JPG$')" -eq 10
 check "trained on 1 + 1 tilted + 2 x 1 rendered blocks" contains "$log" "^training on 4 blocks, validating on 1$"
-rendered_inliers=$(sed -n 's|^train block .*/rendered1: .*, \([0-9.]*\)% inlier observations.*|\1|p' "$log" | head -1)
+rendered_inliers=$(sed -n 's|.*] train block .*/rendered1: .*, \([0-9.]*\)% inlier observations.*|\1|p' "$log" | head -1)
 check "the rendered block is labelled from its labels.txt (${rendered_inliers:-no}% inliers)" \
   awk -v p="${rendered_inliers:-0}" 'BEGIN { exit !(p > 50) }'
 expect_exit 0 "$log" env NUM_STEPS=1 NUM_TILTED=1 NUM_RENDERED=1 RENDERED_IMAGES=10 \
