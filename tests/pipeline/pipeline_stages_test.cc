@@ -687,9 +687,13 @@ TEST(PointColors, MeanOfBilinearSamplesOverTheTrackAsColmap) {
     }
   }
   PointColorReader reader(temp.path().string(), scene);
+  test::LogCapture capture;
   const PointColorStats stats = reader.Apply(&model);
+  const std::string log = capture.Stop();
   EXPECT_EQ(stats.num_images_read, 2u);
   EXPECT_EQ(stats.num_images_missing, 3u);
+  EXPECT_EQ(log.rfind("W", 0), 0u) << "one warning: " << log;
+  EXPECT_NE(log.find("3 of 5 images not readable (first: "), std::string::npos) << log;
   // Point 1 (img1, img2 at pixel (3, 2)): mean of (30, 40, 100) and (50, 60, 70), as RGB.
   using Rgb = Eigen::Matrix<uint8_t, 3, 1>;
   EXPECT_EQ(model.points3D[0].rgb, Rgb(85, 50, 40));
