@@ -541,9 +541,7 @@ TEST(ImageChecks, ImagesOfACameraWithBogusIntrinsicsFail) {
     SparseModel model = TwoComponentModel();
     model.cameras[0].model = CameraModelId::kSimpleRadial;
     model.cameras[0].params = params;
-    testing::internal::CaptureStdout();
     const std::vector<ImageCheckResult> failed = CheckImages(lenient, Scene(), {}, &model);
-    testing::internal::GetCapturedStdout();
     EXPECT_EQ(model.images.size(), 5 - failed.size());
     return failed;
   };
@@ -598,9 +596,7 @@ TEST(ImageChecks, PairsAreJudgedThroughTheModelsRefinedCameras) {
   EXPECT_LT(*std::max_element(refit_errors.begin(), refit_errors.end()), 2.5);
 
   SparseModel model = synthetic.ground_truth;
-  testing::internal::CaptureStdout();
   EXPECT_TRUE(CheckImages(options, scene, {}, &model).empty());
-  testing::internal::GetCapturedStdout();
 
   SparseModel wrong = synthetic.ground_truth;
   ModelImage& turned = wrong.images[7];
@@ -608,9 +604,7 @@ TEST(ImageChecks, PairsAreJudgedThroughTheModelsRefinedCameras) {
       Eigen::AngleAxisd(10.0 * M_PI / 180, Eigen::Vector3d::UnitZ()) * turned.Rotation();
   turned.SetPose(R, -R * turned.ProjectionCenter());  // turned about its own centre
   const std::string turned_name = turned.name;
-  testing::internal::CaptureStdout();
   const std::vector<ImageCheckResult> failed = CheckImages(options, scene, {}, &wrong);
-  testing::internal::GetCapturedStdout();
   ASSERT_EQ(failed.size(), 1u);
   EXPECT_EQ(failed[0].name, turned_name);
   EXPECT_NE(failed[0].reason.find("rotation contradicted"), std::string::npos) << failed[0].reason;
@@ -693,9 +687,13 @@ TEST(PointColors, MeanOfBilinearSamplesOverTheTrackAsColmap) {
     }
   }
   PointColorReader reader(temp.path().string(), scene);
+  test::LogCapture capture;
   const PointColorStats stats = reader.Apply(&model);
+  const std::string log = capture.Stop();
   EXPECT_EQ(stats.num_images_read, 2u);
   EXPECT_EQ(stats.num_images_missing, 3u);
+  EXPECT_EQ(log.rfind("W", 0), 0u) << "one warning: " << log;
+  EXPECT_NE(log.find("3 of 5 images not readable (first: "), std::string::npos) << log;
   // Point 1 (img1, img2 at pixel (3, 2)): mean of (30, 40, 100) and (50, 60, 70), as RGB.
   using Rgb = Eigen::Matrix<uint8_t, 3, 1>;
   EXPECT_EQ(model.points3D[0].rgb, Rgb(85, 50, 40));
