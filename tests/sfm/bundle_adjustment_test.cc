@@ -12,6 +12,7 @@
 #include "mapper/pipeline/evaluation.h"
 #include "mapper/sfm/similarity_alignment.h"
 #include "tests/sfm/synthetic_scene.h"
+#include "tests/test_util.h"
 
 namespace deepaat {
 namespace {
