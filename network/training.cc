@@ -319,8 +319,10 @@ void Train(const TrainOptions& options) {
   if (options.resume) {
     model = LoadCheckpointModel(options, checkpoint, &start_step, &best_val);
   } else if (!options.init_weights.empty()) {
-    LOG(INFO) << "init_weights " << options.init_weights << ": "
-              << InitializeFromWeights(options.init_weights, model).Describe();
+    // Read before the log line: a bad file throws, and a half-written line
+    // would come before the error.
+    const std::string taken = InitializeFromWeights(options.init_weights, model).Describe();
+    LOG(INFO) << "init_weights " << options.init_weights << ": " << taken;
   }
   const auto train_blocks = LoadBlocks(options.train_dirs, options.block, "train");
   const auto val_blocks = LoadBlocks(options.val_dirs, options.block, "val");
