@@ -29,15 +29,15 @@ set_source_files_properties(torch_module.cc PROPERTIES
 # libtorch half: the libtorch model, its training, the version-2 reader;
 # tests and tools link it directly.
 add_library(deepaat_network
-  cpu_threads.cc
+  torch_threads.cc
   training.cc
   training_data.cc
   sparse.cc
-  inference.cc
-  model.cc
+  torch_inference.cc
+  torch_model.cc
   rotation_tensors.cc
   tensors.cc
-  weights.cc
+  torch_weights.cc
 )
 target_link_libraries(deepaat_network PUBLIC
   deepaat_network_api deepaat_sfm deepaat_io ${TORCH_LIBRARIES} PkgConfig::FLANN nlohmann_json::nlohmann_json)

@@ -1,6 +1,6 @@
 #pragma once
 // The network's architecture: what a weights file stores, and what both
-// forward passes are built from (the libtorch model, model.h, and the
+// forward passes are built from (the libtorch model, torch_model.h, and the
 // torch-free one, native_network.h). A new architecture option is added
 // here (field, JSON key, parameter table) and in the two forward passes.
 #include <nlohmann/json_fwd.hpp>
@@ -31,7 +31,7 @@ struct ModelOptions {
   // mean GPS vector towards its tracks (5 channels; with the view-geometry
   // means they make the camera's image-to-ground correlation whole, the
   // tilt included). Needs use_view_geometry. JSON key "camera_moments",
-  // written only when true (absent = false, as in every earlier file).
+  // written only when true (absent = false).
   bool camera_moments = false;
 
   std::string Describe() const;

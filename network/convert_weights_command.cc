@@ -5,8 +5,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "network/torch_weights.h"
 #include "network/train_command.h"
-#include "network/weights.h"
 
 namespace deepaat {
 

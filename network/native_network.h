@@ -2,8 +2,8 @@
 // The DeepAAT network's forward pass without libtorch (docs/network.md,
 // "Inference"): the architecture a weights file of format 3 describes,
 // evaluated on OpenBLAS sgemm and the kernels of native_ops.h. This is what
-// `deepaat mapper` and `deepaat predict` run; libtorch (inference.h) stays
-// for training and as the reference the equivalence tests compare with.
+// `deepaat mapper` and `deepaat predict` run; libtorch's (torch_inference.h)
+// stays for training and as the reference the equivalence tests compare with.
 //
 //   NativeNetwork network(NetworkOptions{}, DefaultWeightsPath());
 //   ClusterPrediction prediction = network.Predict(input, /*num_threads=*/2);
@@ -20,7 +20,7 @@ namespace deepaat {
 struct NativeOutput {
   std::vector<float> logits;   // [nnz]
   std::vector<float> quats;    // [M x 4] unit (w, x, y, z), sign as predicted
-  std::vector<float> six_d;    // [M x 6] instead, raw, for rotation_output 6d (issue 20)
+  std::vector<float> six_d;    // [M x 6] instead, raw, for rotation_output 6d
   std::vector<float> offsets;  // [M x 3] normalised, mean-free
 };
 

@@ -2,7 +2,7 @@
 // The DeepAAT network as the mapper sees it, without torch: options, the
 // per-cluster prediction, and the interface both forward passes provide:
 // the torch-free one the mapper runs (native_network.h) and libtorch's
-// (inference.h), the reference of the equivalence tests.
+// (torch_inference.h), the reference of the equivalence tests.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -33,7 +33,7 @@ struct ClusterPrediction {
 class PoseNetwork {
  public:
   virtual ~PoseNetwork() = default;
-  // One forward pass on num_threads threads (SetCpuThreads, cpu_threads.h).
+  // One forward pass on num_threads threads.
   // Concurrent calls from different threads are safe.
   virtual ClusterPrediction Predict(const ClusterInput& input, int num_threads) const = 0;
   // "width=128 depth=3 pe_levels=4 ..." for logs.

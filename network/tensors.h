@@ -1,7 +1,7 @@
 #pragma once
 // ClusterInput (plain data) -> the model's torch tensors.
 #include "network/cluster.h"
-#include "network/model.h"
+#include "network/torch_model.h"
 
 namespace deepaat {
 

@@ -1,7 +1,7 @@
 #pragma once
 // The network's libtorch half as a run-time module (libdeepaat_torch.so:
-// training, `deepaat train`, `deepaat convert_weights`). libtorch's static
-// initialisers cost ~0.4 s at every process start and the library ~1 GB:
+// training, `deepaat train`, `deepaat convert_weights`). libtorch is large
+// and its static initialisers slow every process start (docs/network.md):
 // `deepaat` does not link it, and only these two commands load it (the
 // mapper's forward pass is native_network.h). A build without libtorch
 // (-DDEEPAAT_WITH_TORCH=OFF) has no module; LoadTorchModule says so.

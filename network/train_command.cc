@@ -1,4 +1,4 @@
-// `deepaat train --train DIR... --val DIR... --output_path weights.pt`:
+// `deepaat train --train DIR... --val DIR... --output_path FILE.weights`:
 // trains the DeepAAT network on blocks (DIR/database.db + DIR/reference/).
 // Part of the torch module: `deepaat` reaches it through TorchModule::run_train.
 #include <CLI/CLI.hpp>

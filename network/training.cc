@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 
 #include "colmap_ext/util/error.h"
-#include "network/cpu_threads.h"
 #include "network/rotation_tensors.h"
 #include "network/tensors.h"
-#include "network/weights.h"
+#include "network/torch_threads.h"
+#include "network/torch_weights.h"
 #include "colmap_ext/util/timer.h"
 
 namespace deepaat {
@@ -302,7 +302,7 @@ void ValidateAndSave(const TrainOptions& options, int step, double train_loss,
 void Train(const TrainOptions& options) {
   if (options.train_dirs.empty()) throw Error("train: no --train blocks given");
   if (options.output_path.empty()) throw Error("train: --output_path is required");
-  SetCpuThreads(options.num_threads);
+  SetTorchThreads(options.num_threads);
   torch::manual_seed(options.seed);
   const std::string checkpoint =
       options.checkpoint_path.empty() ? options.output_path + ".ckpt" : options.checkpoint_path;

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "network/model.h"
+#include "network/torch_model.h"
 #include "network/training_data.h"
 
 namespace deepaat {

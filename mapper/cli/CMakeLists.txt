@@ -12,7 +12,7 @@ add_executable(deepaat
   label_command.cc
   evaluate_command.cc
   bundle_adjuster_command.cc
-  train_command.cc
+  torch_module_commands.cc
 )
 target_link_libraries(deepaat PRIVATE deepaat_mapper_flags colmap_ext deepaat_scene deepaat_sfm deepaat_pipeline deepaat_sim deepaat_io deepaat_network_api CLI11::CLI11 ${TCMALLOC_LIBRARY})
 # `train` and `convert_weights` run from the torch module, loaded at run time.

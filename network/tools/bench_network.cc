@@ -13,13 +13,13 @@
 #include <random>
 
 #include "colmap_ext/util/error.h"
-#include "network/cpu_threads.h"
-#include "network/inference.h"
 #include "network/native_network.h"
-#include "network/model.h"
 #include "network/tensors.h"
+#include "network/torch_inference.h"
+#include "network/torch_model.h"
+#include "network/torch_threads.h"
+#include "network/torch_weights.h"
 #include "network/training.h"
-#include "network/weights.h"
 #include "colmap_ext/util/timer.h"
 
 namespace deepaat {
@@ -169,7 +169,7 @@ void TimePredict(const PoseNetwork& network, const ClusterInput& input, int num_
 void BenchSpeed(const std::string& weights, int num_threads, int64_t nnz) {
   const ClusterInput input = RandomCluster(nnz);
   const NativeNetwork native(NetworkOptions{}, weights);
-  const Network torch_network(NetworkOptions{}, weights);
+  const TorchNetwork torch_network(NetworkOptions{}, weights);
   // One untimed pass each: libtorch's first pass pays its allocator's
   // warm-up, which a mapper run pays once.
   native.Predict(input, num_threads);
@@ -218,7 +218,7 @@ int main(int argc, char** argv) {
     if (engine == "native") {
       network = std::make_unique<deepaat::NativeNetwork>(deepaat::NetworkOptions{0.5f}, weights);
     } else if (engine == "torch") {
-      network = std::make_unique<deepaat::Network>(deepaat::NetworkOptions{0.5f}, weights);
+      network = std::make_unique<deepaat::TorchNetwork>(deepaat::NetworkOptions{0.5f}, weights);
     } else {
       throw deepaat::Error("--engine must be native or torch, not " + engine);
     }

@@ -6,8 +6,8 @@ deepaat_add_test(network_rotation_representation_test SOURCES rotation_represent
 if(NOT DEEPAAT_WITH_TORCH)
   return()
 endif()
-deepaat_add_test(network_model_test SOURCES model_test.cc LIBS deepaat_network)
-deepaat_add_test(network_weights_test SOURCES weights_test.cc LIBS deepaat_network)
+deepaat_add_test(network_torch_model_test SOURCES torch_model_test.cc LIBS deepaat_network)
+deepaat_add_test(network_torch_weights_test SOURCES torch_weights_test.cc LIBS deepaat_network)
 deepaat_add_test(network_data_test SOURCES training_data_test.cc LIBS deepaat_network colmap_ext)
 deepaat_add_test(network_shipped_weights_test SOURCES shipped_weights_test.cc LIBS deepaat_network)
 # The native forward pass against libtorch's.

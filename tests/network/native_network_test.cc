@@ -13,14 +13,14 @@
 
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/geometry/pose.h"
-#include "network/cpu_threads.h"
-#include "network/inference.h"
-#include "network/model.h"
 #include "network/native_network.h"
 #include "network/native_ops.h"
 #include "network/tensors.h"
+#include "network/torch_inference.h"
+#include "network/torch_model.h"
+#include "network/torch_threads.h"
+#include "network/torch_weights.h"
 #include "network/training.h"
-#include "network/weights.h"
 #include "tests/network/synthetic.h"
 #include "tests/test_util.h"
 
@@ -46,7 +46,7 @@ void ExpectEquivalent(const std::string& path, const ClusterInput& input, const 
   DeepAATModel reference = LoadWeights(path, &metadata);
   ModelOutput expected_output;
   {
-    SetCpuThreads(num_threads);
+    SetTorchThreads(num_threads);
     c10::InferenceMode guard;
     expected_output = reference->forward(ToModelInput(input, metadata.descriptor_scale));
   }

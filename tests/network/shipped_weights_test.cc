@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "colmap_ext/geometry/pose.h"
-#include "network/inference.h"
+#include "network/torch_inference.h"
 #include "network/training.h"
 #include "tests/test_util.h"
 
@@ -27,7 +27,7 @@ TEST(NetworkShippedWeights, BeatAllInlierBaselineOnHeldOutSurvey) {
   const TrainingBlock block(survey, TrainingBlockOptions());
   std::vector<uint32_t> images = block.candidate_images();
   const TrainingSample sample = MakeSample(block, BuildClusterInput(block.scene(), images));
-  const Network network(NetworkOptions{0.5f}, DefaultWeightsPath());
+  const TorchNetwork network(NetworkOptions{0.5f}, DefaultWeightsPath());
   const ClusterPrediction prediction = network.Predict(sample.input, 2);
 
   double tp = 0, fp = 0, fn = 0, tn = 0;

@@ -6,7 +6,7 @@
 #include <random>
 #include <set>
 
-#include "network/model.h"
+#include "network/torch_model.h"
 #include "network/training_data.h"
 
 namespace deepaat::test {

@@ -1,31 +1,31 @@
-#include "network/inference.h"
+#include "network/torch_inference.h"
 
-#include "network/cpu_threads.h"
-#include "network/model.h"
 #include "network/tensors.h"
-#include "network/weights.h"
+#include "network/torch_model.h"
+#include "network/torch_threads.h"
+#include "network/torch_weights.h"
 
 namespace deepaat {
 
-struct Network::Impl {
+struct TorchNetwork::Impl {
   DeepAATModel model{nullptr};
   WeightsMetadata metadata;
 };
 
-Network::Network(const NetworkOptions& options, const std::string& weights_path)
+TorchNetwork::TorchNetwork(const NetworkOptions& options, const std::string& weights_path)
     : options_(options), impl_(std::make_unique<Impl>()) {
   impl_->model = LoadWeights(weights_path, &impl_->metadata);
   impl_->model->eval();
 }
 
-Network::~Network() = default;
-Network::Network(Network&&) noexcept = default;
-Network& Network::operator=(Network&&) noexcept = default;
+TorchNetwork::~TorchNetwork() = default;
+TorchNetwork::TorchNetwork(TorchNetwork&&) noexcept = default;
+TorchNetwork& TorchNetwork::operator=(TorchNetwork&&) noexcept = default;
 
-std::string Network::Describe() const { return impl_->model->options().Describe(); }
+std::string TorchNetwork::Describe() const { return impl_->model->options().Describe(); }
 
-ClusterPrediction Network::Predict(const ClusterInput& input, int num_threads) const {
-  SetCpuThreads(num_threads);
+ClusterPrediction TorchNetwork::Predict(const ClusterInput& input, int num_threads) const {
+  SetTorchThreads(num_threads);
   c10::InferenceMode inference_mode;
   const ModelInput model_input = ToModelInput(input, impl_->metadata.descriptor_scale);
   const ModelOutput output = impl_->model->forward(model_input);

@@ -7,9 +7,9 @@
 #include <map>
 
 #include "colmap_ext/util/error.h"
-#include "network/inference.h"
 #include "network/tensors.h"
-#include "network/weights.h"
+#include "network/torch_inference.h"
+#include "network/torch_weights.h"
 #include "tests/network/synthetic.h"
 #include "tests/test_util.h"
 
@@ -62,7 +62,7 @@ TEST(NetworkWeights, SaveLoadGivesIdenticalOutputs) {
 
   // The inference API: sigmoid scores, unit quaternions with w >= 0 matching
   // the rotation matrices, centres = GPS + offset in metres.
-  const Network network(NetworkOptions{0.5f}, path);
+  const TorchNetwork network(NetworkOptions{0.5f}, path);
   const ClusterPrediction prediction = network.Predict(sample.input, 1);
   ASSERT_EQ(prediction.inlier_scores.size(), sample.input.NumObservations());
   const torch::Tensor scores = torch::sigmoid(a.logits);
@@ -89,7 +89,7 @@ TEST(NetworkWeights, SaveLoadGivesIdenticalOutputs) {
 TEST(NetworkWeights, MissingFileIsAnError) {
   test::TempDir dir;
   ExpectError([&] { LoadWeights(dir / "nope.pt"); }, dir / "nope.pt", "not found");
-  ExpectError([&] { Network(NetworkOptions(), dir / "nope.pt"); }, dir / "nope.pt", "not found");
+  ExpectError([&] { TorchNetwork(NetworkOptions(), dir / "nope.pt"); }, dir / "nope.pt", "not found");
 }
 
 TEST(NetworkWeights, CorruptFileIsAnError) {

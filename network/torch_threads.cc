@@ -1,4 +1,4 @@
-#include "network/cpu_threads.h"
+#include "network/torch_threads.h"
 
 #include <torch/torch.h>
 
@@ -6,7 +6,7 @@
 
 namespace deepaat {
 
-void SetCpuThreads(int num_threads) {
+void SetTorchThreads(int num_threads) {
   torch::set_num_threads(num_threads);
   UseSingleThreadedBlas();
 }

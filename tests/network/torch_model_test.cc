@@ -7,10 +7,10 @@
 #include <numeric>
 #include <random>
 
-#include "network/model.h"
 #include "network/rotation_representation.h"
 #include "network/rotation_tensors.h"
 #include "network/tensors.h"
+#include "network/torch_model.h"
 #include "network/training.h"
 #include "tests/network/synthetic.h"
 

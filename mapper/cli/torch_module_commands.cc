@@ -1,4 +1,5 @@
-// `deepaat train` and `deepaat convert_weights`: in the torch module
+// `deepaat train` and `deepaat convert_weights` forwarded to the run-time
+// torch module (network/torch_module.h), which holds the commands
 // (network/train_command.cc, network/convert_weights_command.cc).
 #include "mapper/cli/commands.h"
 #include "network/torch_module.h"

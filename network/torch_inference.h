@@ -1,10 +1,12 @@
 #pragma once
-// The trained DeepAAT network (libtorch): load a weights file once, then
-// per cluster get inlier scores for every observation and a pose for every
-// image. Torch stays behind this header; the mapper reaches it through the
-// torch module (torch_module.h), training and the tests directly.
+// The DeepAAT network's forward pass on the libtorch model (torch_model.h):
+// the reference implementation. The mapper does not run it: `deepaat
+// mapper` and `deepaat predict` run the torch-free pass (native_network.h).
+// The tests use this one as the reference the native pass must match
+// (tests/network/native_network_test.cc) and to check weights files;
+// deepaat_bench_network (network/tools) times the two passes side by side.
 //
-//   Network network(NetworkOptions{}, "network/weights/deepaat_default.pt");
+//   TorchNetwork network(NetworkOptions{}, DefaultWeightsPath());
 //   ClusterInput input = BuildClusterInput(scene, image_indices);
 //   ClusterPrediction prediction = network.Predict(input, /*num_threads=*/2);
 //   // prediction.inlier_scores[i] belongs to input.observations[i], i.e. to
@@ -18,14 +20,14 @@
 
 namespace deepaat {
 
-class Network : public PoseNetwork {
+class TorchNetwork : public PoseNetwork {
  public:
   // Throws deepaat::Error naming the file if it is missing, corrupt, of
   // another format version, or its tensors do not match its architecture.
-  Network(const NetworkOptions& options, const std::string& weights_path);
-  ~Network() override;
-  Network(Network&&) noexcept;
-  Network& operator=(Network&&) noexcept;
+  TorchNetwork(const NetworkOptions& options, const std::string& weights_path);
+  ~TorchNetwork() override;
+  TorchNetwork(TorchNetwork&&) noexcept;
+  TorchNetwork& operator=(TorchNetwork&&) noexcept;
 
   ClusterPrediction Predict(const ClusterInput& input, int num_threads) const override;
   std::string Describe() const override;

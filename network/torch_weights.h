@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "network/model.h"
+#include "network/torch_model.h"
 #include "network/weights_file.h"
 
 namespace deepaat {

@@ -1,4 +1,4 @@
-#include "network/weights.h"
+#include "network/torch_weights.h"
 
 #include <filesystem>
 #include <vector>

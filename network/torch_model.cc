@@ -1,4 +1,4 @@
-#include "network/model.h"
+#include "network/torch_model.h"
 
 #include <cmath>
 
