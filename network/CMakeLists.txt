@@ -4,6 +4,7 @@ add_library(deepaat_network_api
   architecture.cc
   blas_threads.cc
   cluster.cc
+  native_layers.cc
   native_network.cc
   native_ops.cc
   pose_network.cc
