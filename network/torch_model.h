@@ -1,7 +1,8 @@
 #pragma once
 // The DeepAAT model in libtorch (docs/network.md, "Model"; the DeepAAT
-// paper, Chen et al.): positional encoding, spatial-spectral embedding, residual permutation-equivariant encoder over sparse
-// observation tensors, outlier head with context norm, pose decoder.
+// paper, Chen et al.): positional encoding, spatial-spectral embedding,
+// residual permutation-equivariant encoder over sparse observation
+// tensors, outlier head with context norm, pose decoder.
 // Sparse tensors are values [nnz, D] + int64 cam_idx / pt_idx; every mean
 // over a row or column is index_add_ then a divide by the count.
 #include <torch/torch.h>
