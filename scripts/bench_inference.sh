@@ -6,7 +6,7 @@
 #  2. per data set, `deepaat mapper` with the network and with
 #     `--DeepAAT.pose_init gps_rotavg`, interleaved RUNS times: the network's
 #     added pose-initialisation time per 100k scored observations (with the
-#     rotation guard, and without it: `--DeepAAT.max_rotation_disagreement 0`)
+#     rotation guard, and without it: `--DeepAAT.skip_rotation_guard 1`)
 #     and the peak memory ratio (/usr/bin/time -v);
 #  3. per data set, `colmap mapper` against `deepaat mapper` in the same run
 #     (scripts/bench_vs_colmap.sh) and deepaat's stages, its critical path.
@@ -51,7 +51,7 @@ for set in odm_test_data testerarm; do
   : > "$work/net" ; : > "$work/noguard" ; : > "$work/gps"
   for i in $(seq "$runs"); do
     mapper "$set" net >> "$work/net"
-    mapper "$set" noguard --DeepAAT.max_rotation_disagreement 0 >> "$work/noguard"
+    mapper "$set" noguard --DeepAAT.skip_rotation_guard 1 >> "$work/noguard"
     mapper "$set" gps --DeepAAT.pose_init gps_rotavg >> "$work/gps"
   done
   awk 'FNR == 1 {f++} {t[f] = (FNR == 1 || $1 < t[f]) ? $1 : t[f]; if ($2 > 0) n = $2;

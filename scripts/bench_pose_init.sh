@@ -39,8 +39,8 @@ GPS only (nadir, flight yaw, no outlier rejection)|--DeepAAT.pose_init gps
 GPS + averaged pair rotations|--DeepAAT.pose_init gps_rotavg
 network, its rotations trusted|--DeepAAT.pose_init network --DeepAAT.skip_rotation_guard 1
 network, no outlier rejection|--DeepAAT.pose_init network --DeepAAT.inlier_threshold 0
-network, outlier decisions held to the end|--DeepAAT.pose_init network --DeepAAT.readmit_outliers 0
-network, rotation guard 5 deg|--DeepAAT.pose_init network --DeepAAT.max_rotation_disagreement 5
+network, outlier decisions held to the end|--DeepAAT.pose_init network --DeepAAT.skip_outlier_readmission 1
+network, rotation guard 5 deg|--DeepAAT.pose_init network --DeepAAT.max_rotation_disagreement_deg 5
 network (default: rotation guard 10 deg)|--DeepAAT.pose_init network
 "
 echo "| set | pose init | registered | mean reproj. px | BA iterations | BA s | total s | centres vs ref. mean m | rotations vs ref. mean deg | guard / rejected |"

@@ -1,12 +1,14 @@
-# The mapper's flags, apart so that tests parse them in-process.
-add_library(deepaat_mapper_flags mapper_flags.cc)
-target_link_libraries(deepaat_mapper_flags PUBLIC deepaat_pipeline deepaat_io CLI11::CLI11)
+# The mapper's flags and run, apart so that tests parse and run them
+# in-process.
+add_library(deepaat_mapper_flags mapper_flags.cc mapper_run.cc option_flags.cc)
+target_link_libraries(deepaat_mapper_flags
+  PUBLIC deepaat_pipeline deepaat_io deepaat_network_api colmap_ext CLI11::CLI11
+  PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(deepaat
   main.cc
   database_info_command.cc
   mapper_command.cc
-  mapper_run.cc
   predict_command.cc
   simulate_command.cc
   label_command.cc

@@ -6,10 +6,13 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/cli/commands.h"
+#include "mapper/cli/mapper_flags.h"
+#include "mapper/cli/option_flags.h"
 #include "mapper/pipeline/global_refinement.h"
 #include "colmap_ext/util/timer.h"
 
@@ -36,48 +39,44 @@ void WriteIntoExistingFolder(const SparseModel& model, const std::string& output
 
 // The command's flags, COLMAP's names.
 struct BundleAdjusterFlags {
+  BundleAdjusterFlags() { ba.max_num_iterations = 100; }
   std::string input_path, output_path;
-  std::string output_type = "BIN", loss = "cauchy", trust_region = "dogleg";
+  ModelFormat output_type = ModelFormat::kBinary;
   BundleAdjustmentOptions ba;
-  bool refine_extrinsics = true;
   bool filter = false;
   double filter_max_reproj_error = 4.0, filter_min_tri_angle = 1.5;
+
+  void Check() const {
+    ba.Check();
+    CheckOption(IsFiniteAbove(filter_max_reproj_error, 0), filter_max_reproj_error,
+                "filter_max_reproj_error", "> 0");
+    CheckOption(IsFiniteAtLeast(filter_min_tri_angle, 0), filter_min_tri_angle,
+                "filter_min_tri_angle", ">= 0");
+  }
 };
 
-void AddBundleAdjusterFlags(CLI::App* app, BundleAdjusterFlags* f) {
-  BundleAdjustmentOptions& ba = f->ba;
-  app->add_option("--input_path", f->input_path, "Input model folder")->required();
-  app->add_option("--output_path", f->output_path, "Existing output folder")->required();
-  app->add_option("--output_type", f->output_type, "BIN or TXT");
-  app->add_option("--BundleAdjustment.max_num_iterations", ba.max_num_iterations);
-  app->add_option("--BundleAdjustment.function_tolerance", ba.function_tolerance);
-  app->add_option("--BundleAdjustment.gradient_tolerance", ba.gradient_tolerance);
-  app->add_option("--BundleAdjustment.parameter_tolerance", ba.parameter_tolerance);
-  app->add_option("--BundleAdjustment.refine_focal_length", ba.refine_focal_length);
-  app->add_option("--BundleAdjustment.refine_principal_point", ba.refine_principal_point);
-  app->add_option("--BundleAdjustment.refine_extra_params", ba.refine_extra_params);
-  app->add_option("--BundleAdjustment.refine_extrinsics", f->refine_extrinsics);
-  app->add_option("--BundleAdjustment.loss_function", f->loss, "trivial, huber, cauchy, soft_l1");
-  app->add_option("--BundleAdjustment.loss_scale", ba.loss_scale_px, "Loss scale in pixels");
-  app->add_option("--BundleAdjustment.trust_region", f->trust_region,
-                  "dogleg or levenberg_marquardt (COLMAP's)");
-  app->add_option("--BundleAdjustment.max_points_per_image", ba.max_points_per_image,
-                  "Points per image in the joint problem (<= 0: all); the rest are refined "
-                  "alone with the cameras fixed");
-  app->add_option("--BundleAdjustment.max_observations_per_point", ba.max_observations_per_point,
-                  "Observations of a point in the joint problem (<= 1: all)");
-  app->add_option("--BundleAdjustment.dense_max_images", ba.dense_max_images,
-                  "DENSE_SCHUR up to this many images");
-  app->add_option("--BundleAdjustment.sparse_max_images", ba.sparse_max_images,
-                  "SPARSE_SCHUR up to this many images, then ITERATIVE_SCHUR");
-  app->add_option("--BundleAdjustment.rms_tolerance_px", ba.rms_tolerance_px,
-                  "Stop when the RMS improves by less (0: off)");
-  app->add_option("--BundleAdjustment.num_threads", ba.num_threads, "-1: all cores");
-  app->add_option("--BundleAdjustment.print_progress", ba.print_progress);
-  app->add_option("--BundleAdjustment.filter", f->filter,
-                  "Then filter observations / points and adjust once more");
-  app->add_option("--BundleAdjustment.filter_max_reproj_error", f->filter_max_reproj_error);
-  app->add_option("--BundleAdjustment.filter_min_tri_angle", f->filter_min_tri_angle);
+OptionFlags AddBundleAdjusterFlags(CLI::App* app, BundleAdjusterFlags* f) {
+  OptionFlags flags(app);
+  flags.Add("--input_path", &f->input_path, "Input model folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  flags.Add("--output_path", &f->output_path, "Existing output folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  flags.AddNamed<ModelFormat>(
+      "--output_type", &f->output_type, ParseModelFormat,
+      [](ModelFormat format) { return std::string(format == ModelFormat::kText ? "TXT" : "BIN"); },
+      "BIN or TXT");
+  AddBundleAdjustmentFlags(&flags, BundleAdjustmentFlagStyle::kBundleAdjuster, &f->ba);
+  flags.Add("--BundleAdjustment.refine_extrinsics", &f->ba.refine_poses, "Refine the poses");
+  flags.Add("--BundleAdjustment.num_threads", &f->ba.num_threads, "-1: all cores");
+  flags.Add("--BundleAdjustment.filter", &f->filter,
+            "Then filter observations / points and adjust once more");
+  flags.Add("--BundleAdjustment.filter_max_reproj_error", &f->filter_max_reproj_error,
+            "px; the filter's reprojection error");
+  flags.Add("--BundleAdjustment.filter_min_tri_angle", &f->filter_min_tri_angle,
+            "deg; the filter's triangulation angle");
+  return flags;
 }
 
 // One adjustment, or (--BundleAdjustment.filter) adjust, filter, adjust.
@@ -105,21 +104,11 @@ int RunBundleAdjuster(int argc, char** argv) {
   CLI::App app("Bundle-adjusts a COLMAP sparse model (poses, points, intrinsics)",
                "bundle_adjuster");
   BundleAdjusterFlags flags;
-  flags.ba.max_num_iterations = 100;
-  AddBundleAdjusterFlags(&app, &flags);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    return app.exit(error);
-  }
-  flags.ba.loss_function = LossFunctionTypeFromName(flags.loss);
-  flags.ba.trust_region = TrustRegionStrategyFromName(flags.trust_region);
-  flags.ba.refine_poses = flags.refine_extrinsics;
-  const ModelFormat format = ParseModelFormat(flags.output_type);
-  if (!std::filesystem::is_directory(flags.output_path)) {
-    throw Error("output path " + flags.output_path +
-                " does not exist (create it first, as for COLMAP)");
-  }
+  const OptionFlags registry = AddBundleAdjusterFlags(&app, &flags);
+  int code = 0;
+  if (!ParseFlags(&app, std::vector<std::string>(argv + 1, argv + argc), &code)) return code;
+  registry.Check([&] { flags.Check(); });
+  const ModelFormat format = flags.output_type;
 
   SparseModel model = ReadModel(flags.input_path);
   model.UpdatePointErrors();

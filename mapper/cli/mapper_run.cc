@@ -62,8 +62,9 @@ std::unique_ptr<PointColorReader> StartColorReader(const MapperOptions& options,
 
 }  // namespace
 
-MapperReport RunMapperPipeline(const MapperOptions& options, const ModelWriterOptions& writer,
-                               const MapperPaths& paths) {
+MapperReport RunMapperPipeline(
+    const MapperOptions& options, const ModelWriterOptions& writer, const MapperPaths& paths,
+    const std::vector<std::pair<std::string, std::string>>& flag_values) {
   const Timer timer;
   CheckOutputPath(paths.output_path);
   CheckReportPath(paths.report_path);
@@ -80,6 +81,7 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const ModelWriterOp
 
   MapperResult result = mapper.Solve(&scene, "database " + paths.database_path);
   MapperReport& report = result.report;
+  report.options = flag_values;
   report.timings.read_s = read_s;
   if (colors != nullptr) {
     const Timer colors_timer;

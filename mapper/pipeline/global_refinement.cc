@@ -3,10 +3,15 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "colmap_ext/util/option_check.h"
 #include "mapper/sfm/observation_filters.h"
 #include "colmap_ext/util/timer.h"
 
 namespace deepaat {
+
+GlobalRefinementOptions::GlobalRefinementOptions() {
+  bundle_adjustment.rms_tolerance_px = 0.01;
+}
 
 GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
                                        const Scene* scene, const ObservationMask* keep,
@@ -53,6 +58,16 @@ GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
   summary.time_s =
       timer.ElapsedSeconds();
   return summary;
+}
+
+void GlobalRefinementOptions::Check() const {
+  bundle_adjustment.Check();
+  triangulation.Check();
+  CheckOption(IsFiniteAbove(max_reproj_error_px, 0), max_reproj_error_px, "max_reproj_error_px",
+              "> 0");
+  CheckOption(IsFiniteAtLeast(min_tri_angle_deg, 0), min_tri_angle_deg, "min_tri_angle_deg",
+              ">= 0");
+  CheckOption(num_rounds >= 0, num_rounds, "num_rounds", ">= 0");
 }
 
 }  // namespace deepaat

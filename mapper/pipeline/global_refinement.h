@@ -12,6 +12,10 @@
 namespace deepaat {
 
 struct GlobalRefinementOptions {
+  GlobalRefinementOptions();
+  // Stops at 0.01 px of RMS change (set by the constructor; the struct's
+  // own 1e-3 is for a lone adjustment): dogleg's Gauss-Newton steps take
+  // the weak modes at once, so the looser stop gives the same poses.
   BundleAdjustmentOptions bundle_adjustment;
   TriangulationOptions triangulation;
   double max_reproj_error_px = 4.0;  // COLMAP's filter_max_reproj_error
@@ -21,6 +25,10 @@ struct GlobalRefinementOptions {
   // Print each BA's summary line (indented) as it completes, not only in
   // the returned summary: on large blocks a solve takes minutes.
   bool log_adjustments = false;
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 struct GlobalRefinementSummary {

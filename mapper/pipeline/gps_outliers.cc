@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "colmap_ext/util/math.h"
+#include "colmap_ext/util/option_check.h"
 #include "mapper/sfm/relative_pose.h"
 #include "colmap_ext/util/threading.h"
 #include "mapper/sfm/similarity_alignment.h"
@@ -123,6 +124,15 @@ GpsOutlierSummary RemoveGpsOutliers(const GpsOutlierOptions& options,
                                refined.adjustments.end());
   }
   return summary;
+}
+
+void GpsOutlierOptions::Check() const {
+  resection.Check();
+  CheckOption(IsFiniteAbove(mad_factor, 0), mad_factor, "mad_factor", "> 0");
+  CheckOption(IsFiniteAtLeast(min_threshold_m, 0), min_threshold_m, "min_threshold_m", ">= 0");
+  CheckOption(max_rounds >= 1, max_rounds, "max_rounds", ">= 1");
+  CheckOption(IsFiniteAtLeast(readjustment_rms_tolerance_px, 0), readjustment_rms_tolerance_px,
+              "readjustment_rms_tolerance_px", ">= 0 (0: Ceres' own stops)");
 }
 
 }  // namespace deepaat

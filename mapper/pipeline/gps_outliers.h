@@ -36,11 +36,14 @@ struct GpsOutlierOptions {
   // The re-adjustments' RMS stop (BundleAdjustmentOptions::rms_tolerance_px;
   // 0: Ceres' own tolerances). The block relaxes from the shape the wrong
   // priors bent it into along weak modes that change the RMS little per
-  // iteration: on brighton_beach with two fixes moved 60 m, the mapper's
-  // 0.01 px stop left every centre ~0.8 m from the untouched run's, 0 left
-  // them within 0.06 m (~4 x 0.45 s of BA, only when outliers were found).
+  // iteration, which the mapper's 0.01 px stop cuts short
+  // (docs/benchmarks.md); it costs BA time only when outliers were found.
   double readjustment_rms_tolerance_px = 0.0;
   ResectionOptions resection;
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 // GpsOutlier (mapper_report.h): residual_m = |GPS - observation-placed

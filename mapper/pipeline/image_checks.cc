@@ -8,6 +8,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "colmap_ext/util/option_check.h"
 #include "mapper/pipeline/rotation_guard.h"
 #include "colmap_ext/util/threading.h"
 
@@ -213,6 +214,24 @@ std::vector<ImageCheckResult> CheckImages(const ImageCheckOptions& options, cons
   }
   RemoveImages(failed_ids, model);
   return failed;
+}
+
+void ImageCheckOptions::Check() const {
+  pairs.Check();
+  CheckOption(min_num_observations >= 0, min_num_observations, "min_num_observations", ">= 0");
+  CheckOption(IsFiniteAtLeast(min_observation_spread, 0), min_observation_spread,
+              "min_observation_spread", ">= 0");
+  CheckOption(IsFiniteAbove(max_mean_reproj_error_px, 0), max_mean_reproj_error_px,
+              "max_mean_reproj_error_px", "> 0");
+  CheckOption(IsFiniteAbove(min_focal_length_ratio, 0), min_focal_length_ratio,
+              "min_focal_length_ratio", "> 0");
+  CheckOption(IsFiniteAbove(max_focal_length_ratio, min_focal_length_ratio),
+              max_focal_length_ratio, "max_focal_length_ratio", "> min_focal_length_ratio");
+  CheckOption(IsFiniteAbove(max_extra_param, 0), max_extra_param, "max_extra_param", "> 0");
+  CheckOption(skip_pair_rotation_check || (IsFiniteAbove(max_pair_rotation_disagreement_deg, 0) &&
+                                           max_pair_rotation_disagreement_deg <= 180),
+              max_pair_rotation_disagreement_deg, "max_pair_rotation_disagreement_deg",
+              "in (0, 180]; skip_pair_rotation_check turns the check off");
 }
 
 }  // namespace deepaat

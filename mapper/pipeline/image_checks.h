@@ -27,9 +27,8 @@ struct ImageCheckOptions {
   // COLMAP's bogus-camera filter (IncrementalMapper::Options, Camera::
   // HasBogusParams in 3.8): an image fails when its refined camera has a
   // focal length outside [min, max] x its larger side or an extra
-  // (distortion) parameter larger than max_extra_param in magnitude. A BA
-  // that slid into such intrinsics (isfm from the network's start: f =
-  // 5,707 px on 1,600 px frames, k = -2.87) placed its images wrongly.
+  // (distortion) parameter larger than max_extra_param in magnitude: a BA
+  // that slid into such intrinsics placed its images wrongly.
   double min_focal_length_ratio = 0.1;
   double max_focal_length_ratio = 10.0;
   double max_extra_param = 1.0;
@@ -39,14 +38,17 @@ struct ImageCheckOptions {
   // first refitted through the model's refined cameras (RefitRelativePose):
   // the matcher's geometry came through the database's prior ones.
   double max_pair_rotation_disagreement_deg = 5.0;
-  // No pair rotation check. A threshold <= 0 still means the same
-  // (deprecated spelling).
+  // No pair rotation check (Check() rejects a threshold <= 0 without it).
   bool skip_pair_rotation_check = false;
   bool PairRotationCheckOn() const {
     return !skip_pair_rotation_check && max_pair_rotation_disagreement_deg > 0;
   }
   RelativePoseOptions pairs;  // which pairs, and how their poses are estimated
   int num_threads = -1;
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 struct ImageCheckResult {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include "colmap_ext/util/math.h"
+#include "colmap_ext/util/option_check.h"
 #include "colmap_ext/util/timer.h"
 
 namespace deepaat {
@@ -30,7 +31,7 @@ InitialReconstructionOptions::InitialReconstructionOptions() {
   triangulation.robust = false;
   // The coarse rounds only bring the poses within a pixel or two of the
   // global BA's basin: a smaller subset and a looser stop (the global BA
-  // converges fully). odm_test_data: coarse rounds 2.2 s -> 0.4 s.
+  // converges fully).
   bundle_adjustment.max_points_per_image = 80;
   bundle_adjustment.max_observations_per_point = 6;
   bundle_adjustment.rms_tolerance_px = 0.02;
@@ -89,6 +90,23 @@ SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& i
     }
   }
   return model;
+}
+
+void InitialReconstructionOptions::Check() const {
+  triangulation.Check();
+  bundle_adjustment.Check();
+  CheckOption(skip_coarse_adjustment || max_coarse_rounds >= 1, max_coarse_rounds,
+              "max_coarse_rounds", ">= 1; skip_coarse_adjustment turns the rounds off");
+  CheckOption(IsFiniteAtLeast(target_median_error_px, 0), target_median_error_px,
+              "target_median_error_px", ">= 0");
+  CheckOption(IsFiniteAtLeast(min_relative_improvement, 0), min_relative_improvement,
+              "min_relative_improvement", ">= 0");
+  CheckOption(IsFiniteAbove(max_loss_scale_px, 0), max_loss_scale_px, "max_loss_scale_px", "> 0");
+  CheckOption(IsFiniteAtLeast(hold_intrinsics_above_px, 0), hold_intrinsics_above_px,
+              "hold_intrinsics_above_px", ">= 0 (0: never)");
+  CheckOption(IsFiniteAtLeast(hold_recalibrated_intrinsics_above_px, 0),
+              hold_recalibrated_intrinsics_above_px, "hold_recalibrated_intrinsics_above_px",
+              ">= 0 (0: never)");
 }
 
 }  // namespace deepaat

@@ -19,15 +19,15 @@ struct InitialReconstructionOptions {
   TriangulationOptions triangulation;          // lenient thresholds
   BundleAdjustmentOptions bundle_adjustment;   // loss scale set per round
   int max_coarse_rounds = 4;
-  // Only the triangulation: the global refinement starts from it. A round
-  // count <= 0 still means the same (deprecated spelling).
+  // Only the triangulation: the global refinement starts from it (Check()
+  // rejects a round count <= 0 without it).
   bool skip_coarse_adjustment = false;
   bool CoarseAdjustmentOn() const { return !skip_coarse_adjustment && max_coarse_rounds > 0; }
   // Coarse rounds stop once the median point error is below this, or when
   // a round improved it by less than min_relative_improvement (outlier
   // observations keep the median of per-point means above the noise).
-  // 1.5 px is well inside the global refinement's 4 px filter; on 5,000
-  // images a round from there to 1.07 px cost 223 s of 611.
+  // 1.5 px is well inside the global refinement's 4 px filter; rounds
+  // below it cost much and gain little.
   double target_median_error_px = 1.5;
   double min_relative_improvement = 0.2;
   double max_loss_scale_px = 64.0;
@@ -38,10 +38,13 @@ struct InitialReconstructionOptions {
   double hold_intrinsics_above_px = 0.0;
   // The same for a scene whose cameras the pairs calibrated
   // (camera_calibration.h): those intrinsics already fit the images, and
-  // from a start a few degrees off the coarse rounds traded them for the
-  // pose errors (a 90-degree survey: focal length 402 -> 204 px, centres 27 m
-  // off; held, 0.77 px and 1.1 m, as colmap mapper).
+  // from a start a few degrees off the coarse rounds trade them for the
+  // pose errors.
   double hold_recalibrated_intrinsics_above_px = 16.0;
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 struct InitialReconstructionSummary {

@@ -6,6 +6,7 @@
 #include <unordered_set>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/option_check.h"
 #include "mapper/sfm/image_graph.h"
 #include "colmap_ext/util/timer.h"
 
@@ -162,11 +163,11 @@ void RemoveGpsOutliersOf(const MapperOptions& options, const Scene& scene,
                          const InitialPoses& initial, GpsPriors* gps, MapperReport* report,
                          SparseModel* model) {
   ScopedTimer timer(&report->timings.ba_s);
-  GlobalRefinementOptions refinement = options.refinement;
+  GlobalRefinementOptions refinement = options.GlobalRefinement();
   refinement.log_adjustments = true;
   const GpsOutlierSummary outliers =
       RemoveGpsOutliers(options.gps_outliers, refinement, scene,
-                        options.readmit_outliers ? nullptr : &initial.keep, gps, model);
+                        options.skip_outlier_readmission ? &initial.keep : nullptr, gps, model);
   report->gps_outliers = outliers.outliers;
   report->adjustments.insert(report->adjustments.end(), outliers.adjustments.begin(),
                              outliers.adjustments.end());
@@ -182,27 +183,19 @@ void RemoveGpsOutliersOf(const MapperOptions& options, const Scene& scene,
 
 }  // namespace
 
-MapperOptions::MapperOptions() {
-  // Global BAs stop at 0.01 px of RMS change (dogleg; BundleAdjustmentOptions
-  // says why that is enough): against 0.001 px the same centres and
-  // rotations within 0.01 m / 0.01 deg of the truth on the held-out and
-  // integration-test surveys, mean errors within 0.004 px; BA 18-25 % shorter
-  // on odm_test_data and testerarm.
-  refinement.bundle_adjustment.rms_tolerance_px = 0.01;
+CameraCalibrationOptions MapperOptions::Calibration() const {
+  CameraCalibrationOptions options = calibration;
+  options.num_threads = num_threads;
+  return options;
 }
 
-void MapperOptions::Propagate(double gps_prior_sigma_m) {
-  calibration.num_threads = num_threads;
-  checks.num_threads = num_threads;
-  checks.pairs = pose_init.rotation_averaging.relative_pose;
-  initial.triangulation.num_threads = num_threads;
-  initial.bundle_adjustment.num_threads = num_threads;
-  refinement.triangulation.num_threads = num_threads;
-  refinement.bundle_adjustment.num_threads = num_threads;
-  initial.bundle_adjustment.gps_sigma_m = gps_prior_sigma_m;
-  refinement.bundle_adjustment.gps_sigma_m = gps_prior_sigma_m;
+InitialReconstructionOptions MapperOptions::InitialReconstruction() const {
+  InitialReconstructionOptions options = initial;
+  options.triangulation.num_threads = num_threads;
+  BundleAdjustmentOptions& coarse = options.bundle_adjustment;
   const BundleAdjustmentOptions& global = refinement.bundle_adjustment;
-  BundleAdjustmentOptions& coarse = initial.bundle_adjustment;
+  coarse.num_threads = num_threads;
+  coarse.gps_sigma_m = gps_prior_sigma_m;
   coarse.loss_function = global.loss_function;
   coarse.trust_region = global.trust_region;
   coarse.refine_focal_length = global.refine_focal_length;
@@ -210,6 +203,35 @@ void MapperOptions::Propagate(double gps_prior_sigma_m) {
   coarse.refine_extra_params = global.refine_extra_params;
   coarse.dense_max_images = global.dense_max_images;
   coarse.sparse_max_images = global.sparse_max_images;
+  return options;
+}
+
+GlobalRefinementOptions MapperOptions::GlobalRefinement() const {
+  GlobalRefinementOptions options = refinement;
+  options.triangulation.num_threads = num_threads;
+  options.bundle_adjustment.num_threads = num_threads;
+  options.bundle_adjustment.gps_sigma_m = gps_prior_sigma_m;
+  return options;
+}
+
+ImageCheckOptions MapperOptions::ImageChecks() const {
+  ImageCheckOptions options = checks;
+  options.num_threads = num_threads;
+  options.pairs = pose_init.rotation_averaging.relative_pose;
+  return options;
+}
+
+void MapperOptions::Check() const {
+  scene.Check();
+  calibration.Check();
+  clustering.Check();
+  pose_init.Check();
+  initial.Check();
+  refinement.Check();
+  gps_outliers.Check();
+  checks.Check();
+  CheckOption(min_model_size >= 1, min_model_size, "min_model_size", ">= 1");
+  CheckOption(IsFiniteAbove(gps_prior_sigma_m, 0), gps_prior_sigma_m, "gps_prior_sigma_m", "> 0");
 }
 
 Mapper::Mapper(const MapperOptions& options)
@@ -298,7 +320,7 @@ void Mapper::RecalibrateAndSolve(Scene* scene, MapperResult* result) {
         std::to_string(NumInitialisedImages(result->report)) +
         " initialised images registered: calibrating the cameras' radial distortion from "
         "their pairs");
-    calibrations = CalibrateRadialDistortion(options_.calibration, scene);
+    calibrations = CalibrateRadialDistortion(options_.Calibration(), scene);
     for (const CameraCalibration& c : calibrations) Log("  " + FormatCameraCalibration(c));
   }
   const bool calibrated = std::any_of(calibrations.begin(), calibrations.end(),
@@ -325,7 +347,7 @@ void Mapper::RecalibrateAndSolve(Scene* scene, MapperResult* result) {
 }
 
 bool Mapper::ShouldRestartClassically(const MapperResult& result) const {
-  return options_.restart_classically && options_.mode == MapperMode::kMapper &&
+  return !options_.skip_classical_restart && options_.mode == MapperMode::kMapper &&
          options_.pose_init.type == PoseInitType::kNetwork &&
          result.report.NumRegisteredImages() < NumInitialisedImages(result.report);
 }
@@ -369,11 +391,11 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
                                 MapperReport* report) const {
   MapperTimings& time = report->timings;
   GpsPriors gps = CollectGpsPriors(scene);  // less the outliers the images find
-  const GpsPriors* gps_prior = options_.use_gps_prior ? &gps : nullptr;
+  const GpsPriors* gps_prior = options_.skip_gps_prior ? nullptr : &gps;
   const bool adjust = options_.mode == MapperMode::kMapper;
   Log(adjust ? "Triangulation and coarse bundle adjustment" : "Triangulation (no BA)");
   InitialReconstructionSummary initial_summary;
-  InitialReconstructionOptions initial_options = options_.initial;
+  InitialReconstructionOptions initial_options = options_.InitialReconstruction();
   initial_options.skip_coarse_adjustment |= !adjust;  // predict: the network's raw result
   SparseModel model = BuildInitialReconstruction(scene, initial, initial_options, gps_prior,
                                                  &initial_summary);
@@ -392,7 +414,7 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
   ScopedTimer timer(&time.checks_s);
   Log("Checking images");
   const std::vector<ImageCheckResult> failed =
-      CheckImages(options_.checks, scene, ToImageIds(scene, clusters), &model);
+      CheckImages(options_.ImageChecks(), scene, ToImageIds(scene, clusters), &model);
   Log("  " + std::to_string(failed.size()) + " images failed the checks");
   std::unordered_map<std::string, std::string> reason_of;
   for (const ImageCheckResult& image : failed) reason_of[image.name] = image.reason;
@@ -407,12 +429,12 @@ void Mapper::RefineModel(const Scene& scene, const InitialPoses& initial, const 
                          MapperReport* report, SparseModel* model) const {
   Log("Global bundle adjustment over all " + std::to_string(model->images.size()) + " images");
   ScopedTimer timer(&report->timings.ba_s);
-  GlobalRefinementOptions refinement = options_.refinement;
+  GlobalRefinementOptions refinement = options_.GlobalRefinement();
   refinement.log_adjustments = true;
-  // With readmit_outliers the re-triangulation sees every observation and
-  // its checks decide; otherwise the network's decisions stay.
+  // With outliers readmitted the re-triangulation sees every observation
+  // and its checks decide; otherwise the network's decisions stay.
   const GlobalRefinementSummary refined = RefineGlobally(
-      refinement, &scene, options_.readmit_outliers ? nullptr : &initial.keep, gps, model);
+      refinement, &scene, options_.skip_outlier_readmission ? &initial.keep : nullptr, gps, model);
   report->adjustments.insert(report->adjustments.end(), refined.adjustments.begin(),
                              refined.adjustments.end());
   char line[160];

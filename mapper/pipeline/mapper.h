@@ -36,8 +36,11 @@ enum class MapperMode {
   kPredict,  // initial poses + triangulation from the predicted inliers, no BA
 };
 
+// Each stage's own settings live in its options struct; the settings all
+// stages share (threads, GPS sigma, the global BA's loss and intrinsics for
+// the coarse rounds) live here once, and the accessors below give each
+// stage its options with them filled in (as GLOMAP's GlobalMapperOptions).
 struct MapperOptions {
-  MapperOptions();
   MapperMode mode = MapperMode::kMapper;
   SceneLoaderOptions scene;
   // A run that lost most of its images is made again through cameras
@@ -46,32 +49,45 @@ struct MapperOptions {
   CameraCalibrationOptions calibration;
   ClusteringOptions clustering;
   PoseInitOptions pose_init;
+  // Its bundle adjustment's loss function, refined intrinsics and solver
+  // choice are the global one's (refinement.bundle_adjustment); its subset
+  // and stop are its own.
   InitialReconstructionOptions initial;
   GlobalRefinementOptions refinement;
   GpsOutlierOptions gps_outliers;
+  // Its pairs are estimated as the pose initialisation's
+  // (pose_init.rotation_averaging.relative_pose).
   ImageCheckOptions checks;
   size_t min_model_size = 2;  // components with fewer registered images are not output
-  bool use_gps_prior = true;  // GPS prior on camera centres in every BA
+  // GPS prior on camera centres in every BA: sigma (m) for images whose
+  // prior has no covariance; skip: no prior.
+  double gps_prior_sigma_m = BundleAdjustmentOptions().gps_sigma_m;
+  bool skip_gps_prior = false;
   // The network's outlier decisions clean the initial triangulation and the
   // coarse BA; afterwards a rejected observation may come back if it fits
   // the adjusted poses (the re-triangulation's checks decide, as COLMAP's
-  // filter would). false: the decisions hold to the end (the paper).
-  bool readmit_outliers = true;
+  // filter would). Skipped: the decisions hold to the end (the paper).
+  bool skip_outlier_readmission = false;
   // A network start after which initialised images fail (the BA can slide
   // from rotations a few degrees off into a bogus camera: every image lost,
   // or a few and a worse model) is run again from gps_rotavg's start, and
   // the run registering more images is kept (the network's on a tie). Costs
   // a second run only then.
-  bool restart_classically = true;
+  bool skip_classical_restart = false;
   bool extract_colors = true;
-  // Propagates to triangulation and BA; pose initialisation takes it per
-  // run (InitializePoses).
+  // Every stage's threads (<= 0: all cores); pose initialisation takes it
+  // per run (InitializePoses).
   int num_threads = -1;
 
-  // Copies num_threads and the GPS sigma into the stage options, and the
-  // global BA's loss function, refined intrinsics and solver choice into the
-  // coarse rounds' (whose subset and stop are their own).
-  void Propagate(double gps_prior_sigma_m);
+  // The stages' options with the shared settings filled in.
+  CameraCalibrationOptions Calibration() const;
+  InitialReconstructionOptions InitialReconstruction() const;
+  GlobalRefinementOptions GlobalRefinement() const;
+  ImageCheckOptions ImageChecks() const;
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value, in this struct or a stage's.
+  void Check() const;
 };
 
 struct MapperResult {
@@ -105,7 +121,7 @@ class Mapper {
 
  private:
   // SolveOnce, and for a network start that lost initialised images the
-  // classical restart (restart_classically).
+  // classical restart (unless skip_classical_restart).
   MapperResult SolveWithRestart(const Scene& scene);
   // A run that registered fewer than calibration.min_registered_fraction of
   // its initialised images is made again through cameras calibrated from

@@ -166,6 +166,8 @@ std::string MapperReportJson(const MapperReport& report) {
                      {"restarted_classically", report.restarted_classically},
                      {"kept_classical", report.kept_classical},
                      {"kept_recalibrated", report.kept_recalibrated}};
+  json["options"] = Json::object();
+  for (const auto& [flag, value] : report.options) json["options"][flag] = Json::parse(value);
   json["timings"] = TimingsJson(report.timings);
   json["models"] = Json::array();
   for (const ModelFigures& model : report.models) json["models"].push_back(ModelJson(model));

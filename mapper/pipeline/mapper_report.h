@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "colmap_ext/model.h"
@@ -76,7 +77,8 @@ struct MapperReport {
   std::vector<BundleAdjustmentSummary> adjustments;  // coarse + global, in order
   MapperTimings timings;
   // The network start left initialised images unregistered, so the run was
-  // made again from the classical start (MapperOptions::restart_classically);
+  // made again from the classical start (unless
+  // MapperOptions::skip_classical_restart);
   // kept_classical: this report is that second run's.
   bool restarted_classically = false;
   bool kept_classical = false;
@@ -84,6 +86,9 @@ struct MapperReport {
   // from their pairs (camera_calibrations non-empty); kept_recalibrated:
   // this report is that run's.
   bool kept_recalibrated = false;
+  // The effective options: every flag of the command and its value as JSON
+  // text, in declaration order (set by the command line layer).
+  std::vector<std::pair<std::string, std::string>> options;
 
   size_t NumRegisteredImages() const;
 };

@@ -7,6 +7,7 @@
 #include <mutex>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/option_check.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/network_pose_initializer.h"
 #include "colmap_ext/util/threading.h"
@@ -98,6 +99,18 @@ InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<u
   });
   if (failure) std::rethrow_exception(failure);
   return initial;
+}
+
+void PoseInitOptions::Check() const {
+  rotation_averaging.Check();
+  CheckOption(std::isfinite(inlier_threshold) && inlier_threshold >= 0 && inlier_threshold <= 1,
+              inlier_threshold, "inlier_threshold", "in [0, 1]");
+  CheckOption(skip_rotation_guard || (IsFiniteAbove(max_rotation_disagreement_deg, 0) &&
+                                      max_rotation_disagreement_deg <= 180),
+              max_rotation_disagreement_deg, "max_rotation_disagreement_deg",
+              "in (0, 180]; skip_rotation_guard turns the guard off");
+  CheckOption(IsFiniteAtLeast(max_replaced_rotation_fraction, 0), max_replaced_rotation_fraction,
+              "max_replaced_rotation_fraction", ">= 0 (>= 1: never)");
 }
 
 }  // namespace deepaat

@@ -39,17 +39,20 @@ struct PoseInitOptions {
   // When more than this fraction of a cluster's predicted rotations are
   // contradicted, the cluster starts from the classical initialisation
   // (gps_rotavg's): a prediction most pairs contradict on over a third of
-  // the images (isfm: 12 of 32) is off on the rest too, and from it the BA
-  // slid into bogus intrinsics. At 0.25 a simulated cluster of 58 with 15
-  // contradicted fell back, and the block mixing both starts came out
-  // worse than either (docs/benchmarks.md). >= 1: never.
+  // the images is off on the rest too, and from it the BA can slide into
+  // bogus intrinsics; a lower fraction sends back clusters whose mixed
+  // starts come out worse than either (docs/benchmarks.md). >= 1: never.
   double max_replaced_rotation_fraction = 0.33;
-  // Trust the network's rotations. A threshold <= 0 still means the same
-  // (deprecated spelling).
+  // Trust the network's rotations (Check() rejects a threshold <= 0
+  // without it).
   bool skip_rotation_guard = false;
   bool RotationGuardOn() const {
     return !skip_rotation_guard && max_rotation_disagreement_deg > 0;
   }
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 // What one cluster's initialisation produced; InitializePoses merges it.

@@ -23,7 +23,7 @@ struct SceneImage {
   bool has_gps = false;
   Eigen::Vector3d gps_enu = Eigen::Vector3d::Zero();
   // The prior's position_covariance (m^2, ENU axes) when the database has a
-  // positive-definite one; otherwise the BA uses --DeepAAT.gps_prior_sigma.
+  // positive-definite one; otherwise the BA uses --DeepAAT.gps_prior_sigma_m.
   bool has_gps_covariance = false;
   Eigen::Matrix3d gps_covariance = Eigen::Matrix3d::Identity();
   // The database's frame and rig of the image (COLMAP >= 3.12); 0 before,

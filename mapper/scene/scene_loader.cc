@@ -8,6 +8,7 @@
 #include <unordered_set>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/option_check.h"
 #include "mapper/scene/tracks.h"
 
 namespace deepaat {
@@ -111,7 +112,7 @@ void LogCovariances(const GpsEnu& gps) {
             << "GPS priors: " << gps.covariances.size() << " weighted by their "
             << "position_covariance; " << gps.num_covariance_nan << " without one (NaN) and "
             << gps.num_covariance_not_pd
-            << " not positive definite use --DeepAAT.gps_prior_sigma" << std::endl;
+            << " not positive definite use --DeepAAT.gps_prior_sigma_m" << std::endl;
 }
 
 // Multi-camera rigs (COLMAP >= 3.12): DeepAAT has no rig constraint; each
@@ -284,6 +285,10 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
 
   if (options.load_descriptors) LoadTrackedDescriptors(database, &scene);
   return scene;
+}
+
+void SceneLoaderOptions::Check() const {
+  CheckOption(min_num_matches >= 0, min_num_matches, "min_num_matches", ">= 0");
 }
 
 }  // namespace deepaat

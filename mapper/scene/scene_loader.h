@@ -20,6 +20,10 @@ struct SceneLoaderOptions {
   bool load_descriptors = true;
   // Every image must have a GPS prior; otherwise deepaat::Error says so.
   bool require_gps = true;
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 Scene LoadScene(const Database& database, const SceneLoaderOptions& options);

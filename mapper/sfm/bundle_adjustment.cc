@@ -17,6 +17,7 @@
 #include "colmap_ext/util/threading.h"
 #include "mapper/sfm/reprojection_cost.h"
 #include "colmap_ext/util/math.h"
+#include "colmap_ext/util/option_check.h"
 #include "colmap_ext/util/timer.h"
 
 namespace deepaat {
@@ -429,6 +430,28 @@ BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
   }
   summary.time_s = timer.ElapsedSeconds();
   return summary;
+}
+
+void BundleAdjustmentOptions::Check() const {
+  CheckOption(IsFiniteAbove(loss_scale_px, 0), loss_scale_px, "loss_scale_px", "> 0");
+  CheckOption(IsFiniteAbove(gps_sigma_m, 0), gps_sigma_m, "gps_sigma_m", "> 0");
+  CheckOption(std::isfinite(gps_loss_scale), gps_loss_scale, "gps_loss_scale", "finite");
+  CheckOption(subset_grid_size >= 1, subset_grid_size, "subset_grid_size", ">= 1");
+  CheckOption(point_refinement_iterations >= 0, point_refinement_iterations,
+              "point_refinement_iterations", ">= 0");
+  CheckOption(max_num_iterations >= 1, max_num_iterations, "max_num_iterations", ">= 1");
+  CheckOption(IsFiniteAtLeast(function_tolerance, 0), function_tolerance, "function_tolerance",
+              ">= 0");
+  CheckOption(IsFiniteAtLeast(gradient_tolerance, 0), gradient_tolerance, "gradient_tolerance",
+              ">= 0");
+  CheckOption(IsFiniteAtLeast(parameter_tolerance, 0), parameter_tolerance,
+              "parameter_tolerance", ">= 0");
+  CheckOption(IsFiniteAtLeast(rms_tolerance_px, 0), rms_tolerance_px, "rms_tolerance_px",
+              ">= 0 (0: Ceres' own stops)");
+  CheckOption(dense_max_images >= 0, dense_max_images, "dense_max_images", ">= 0");
+  CheckOption(sparse_max_images >= 0, sparse_max_images, "sparse_max_images", ">= 0");
+  CheckOption(std::isfinite(progress_interval_s), progress_interval_s, "progress_interval_s",
+              "finite");
 }
 
 }  // namespace deepaat

@@ -69,10 +69,8 @@ struct BundleAdjustmentOptions {
   // Ceres.
   int num_threads = -1;  // <= 0: all cores
   // Dogleg takes the undamped Gauss-Newton step whenever it fits the trust
-  // region; Levenberg-Marquardt's damping held back the weakly determined
-  // bending of a block, so that the RMS stop came early. Held-out simulated
-  // survey heldout_3004 (250 images): centres 0.49 m from the truth with
-  // LM, 0.15 m with dogleg (colmap mapper: 0.14 m), BA iterations 30 -> 19.
+  // region; Levenberg-Marquardt's damping holds back the weakly determined
+  // bending of a block, so that the RMS stop comes early (docs/benchmarks.md).
   // Ceres' dogleg needs an exact linear solver: ITERATIVE_SCHUR uses LM.
   TrustRegionStrategy trust_region = TrustRegionStrategy::kDogleg;
   int max_num_iterations = 50;
@@ -81,34 +79,32 @@ struct BundleAdjustmentOptions {
   double parameter_tolerance = 1e-8;
   // Extra stop: the RMS reprojection error improved by less than this many
   // pixels over the last iteration (0: off). With Levenberg-Marquardt the
-  // focal length and the block's bending moved the RMS very little per
-  // iteration: at 0.01 px a simulated block stopped 1.2 deg and 0.7 m from
-  // its shape at 0.39 px, against 0.08 deg and 0.05 m at 0.001 px. Dogleg's
-  // Gauss-Newton steps take those modes at once (the mapper stops at 0.01).
+  // focal length and the block's bending move the RMS very little per
+  // iteration, so a loose stop leaves them short; dogleg's Gauss-Newton
+  // steps take those modes at once (GlobalRefinementOptions stops at 0.01).
   double rms_tolerance_px = 1e-3;
   // Solver by problem size: DENSE_SCHUR up to dense_max_images, SPARSE_SCHUR
   // up to sparse_max_images, then ITERATIVE_SCHUR + SCHUR_JACOBI. COLMAP
   // switches to the iterative solver at 1,000 images; on the subset problem
-  // the sparse Cholesky stays cheaper well beyond: on 5,000 images (175 k
-  // points, 1.7 M observations) an iteration took 7-8 s against 18-34 s
-  // (docs/benchmarks.md, 5,000-image survey). The dense Schur complement
-  // (LAPACK's Cholesky where Ceres has it) beats the sparse one up to a few
-  // hundred images: its sparse path re-sorts the reduced camera matrix's
-  // triplets every iteration. BA time, dense vs sparse: 172 images 2.9 vs
-  // 3.5 s, 250 images 5.3 vs 5.8 s, 500 images 13.3 vs 11.6 s.
+  // the sparse Cholesky stays cheaper well beyond. The dense Schur
+  // complement (LAPACK's Cholesky where Ceres has it) beats the sparse one
+  // up to a few hundred images: its sparse path re-sorts the reduced camera
+  // matrix's triplets every iteration (docs/benchmarks.md).
   int dense_max_images = 300;
   int sparse_max_images = 10000;
   // Ceres threads for a DENSE_SCHUR problem (num_threads still runs the
   // point-wise work). Every point's Schur update locks the blocks of the
-  // shared intrinsics, so a second thread mostly waits: BA of
-  // odm_test_data 0.91-0.93 s with two threads, 0.79-0.80 s with one;
-  // testerarm (172 images) 2.19-2.64 s vs 2.09-2.43 s.
+  // shared intrinsics, so a second thread mostly waits.
   int dense_solver_threads = 1;
   bool print_progress = false;  // Ceres per-iteration lines on stdout
   // A one-line progress report ("BA iteration k: ...") whenever this many
   // seconds passed since the solve's last one (<= 0: off): silent on small
-  // blocks, alive on long ones (a 5,000-image solve runs 30-70 s).
+  // blocks, alive on long ones.
   double progress_interval_s = 5.0;
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 struct BundleAdjustmentSummary {

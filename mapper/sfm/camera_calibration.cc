@@ -10,6 +10,7 @@
 
 #include "mapper/sfm/relative_pose.h"
 #include "colmap_ext/util/math.h"
+#include "colmap_ext/util/option_check.h"
 
 namespace deepaat {
 namespace {
@@ -199,6 +200,16 @@ std::vector<CameraCalibration> CalibrateRadialDistortion(const CameraCalibration
     calibrations.push_back(calibration);
   }
   return calibrations;
+}
+
+void CameraCalibrationOptions::Check() const {
+  CheckOption(IsFiniteAtLeast(min_registered_fraction, 0) && min_registered_fraction <= 1,
+              min_registered_fraction, "min_registered_fraction", "in [0, 1]");
+  CheckOption(max_pairs >= 1, max_pairs, "max_pairs", ">= 1");
+  CheckOption(max_matches_per_pair >= 1, max_matches_per_pair, "max_matches_per_pair", ">= 1");
+  CheckOption(min_pair_matches >= 1, min_pair_matches, "min_pair_matches", ">= 1");
+  CheckOption(IsFiniteAbove(loss_scale_px, 0), loss_scale_px, "loss_scale_px", "> 0");
+  CheckOption(IsFiniteAbove(max_error_ratio, 0), max_error_ratio, "max_error_ratio", "> 0");
 }
 
 }  // namespace deepaat

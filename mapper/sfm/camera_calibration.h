@@ -40,6 +40,10 @@ struct CameraCalibrationOptions {
   // the rest).
   double max_error_ratio = 1.0;
   int num_threads = -1;
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 struct CameraCalibration {

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/option_check.h"
 
 namespace deepaat {
 namespace {
@@ -258,6 +259,15 @@ std::vector<std::vector<uint32_t>> ClusterImageGraph(const ImageGraph& graph,
     }
   }
   return clusters;
+}
+
+void ClusteringOptions::Check() const {
+  CheckOption(max_cluster_size >= 2, max_cluster_size, "max_cluster_size", ">= 2");
+  CheckOption(IsFiniteAbove(min_balance, 0) && min_balance <= 0.5, min_balance, "min_balance",
+              "in (0, 0.5]");
+  CheckOption(min_cluster_size >= 0, min_cluster_size, "min_cluster_size", ">= 0");
+  CheckOption(lanczos_steps >= 1, lanczos_steps, "lanczos_steps", ">= 1");
+  CheckOption(lanczos_restarts >= 0, lanczos_restarts, "lanczos_restarts", ">= 0");
 }
 
 }  // namespace deepaat

@@ -21,6 +21,10 @@ struct ClusteringOptions {
   int min_cluster_size = 5;
   int lanczos_steps = 60;
   int lanczos_restarts = 3;
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 struct ClusteringStats {

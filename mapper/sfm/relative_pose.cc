@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "colmap_ext/geometry/pose.h"
+#include "colmap_ext/util/option_check.h"
 #include "colmap_ext/util/threading.h"
 
 namespace deepaat {
@@ -402,6 +403,17 @@ std::vector<RelativePose> EstimateClusterRelativePoses(
     if (ok[p]) edges.push_back(estimated[p]);
   }
   return edges;
+}
+
+void RelativePoseOptions::Check() const {
+  CheckOption(max_pairs_per_image >= 1, max_pairs_per_image, "max_pairs_per_image", ">= 1");
+  CheckOption(min_pair_inliers >= 5, min_pair_inliers, "min_pair_inliers", ">= 5");
+  CheckOption(IsFiniteAbove(ransac_threshold_px, 0), ransac_threshold_px, "ransac_threshold_px",
+              "> 0");
+  CheckOption(IsFiniteAtLeast(min_planar_inlier_ratio, 0), min_planar_inlier_ratio,
+              "min_planar_inlier_ratio", ">= 0");
+  CheckOption(homography_ransac_iterations >= 1, homography_ransac_iterations,
+              "homography_ransac_iterations", ">= 1");
 }
 
 }  // namespace deepaat

@@ -25,14 +25,17 @@ struct RelativePoseOptions {
   double min_planar_inlier_ratio = 0.8;
   // RANSAC iterations of that homography. A planar pair's matches are
   // mostly homography inliers, found in a few dozen samples; a pair with
-  // relief would otherwise run RANSAC's full default budget for nothing
-  // (2,000 iterations doubled the pose initialisation of a 250-image block).
+  // relief would otherwise run RANSAC's full default budget for nothing.
   int homography_ransac_iterations = 200;
   // Take the matcher's essential matrix and planar verdict from the
   // database (two_view_geometries) instead of re-estimating them by RANSAC
   // where it stored a calibrated or planar geometry.
   bool use_stored_geometry = true;
   int num_threads = -1;  // pairs estimated in parallel
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 // Per-image index of the tracks an image sees (track index, sorted), built

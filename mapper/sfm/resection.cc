@@ -5,6 +5,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "colmap_ext/util/option_check.h"
+
 namespace deepaat {
 
 Resection ResectCamera(const Camera& camera, const std::vector<Eigen::Vector2d>& pixels,
@@ -92,6 +94,14 @@ Resection ResectSceneImage(const Scene& scene, const std::vector<std::vector<uin
   }
   return ResectCamera(camera != nullptr ? *camera : scene.CameraOf(image), pixels, points,
                       options);
+}
+
+void ResectionOptions::Check() const {
+  CheckOption(IsFiniteAbove(max_error_px, 0), max_error_px, "max_error_px", "> 0");
+  CheckOption(min_num_inliers >= 3, min_num_inliers, "min_num_inliers", ">= 3");
+  CheckOption(max_num_trials >= 1, max_num_trials, "max_num_trials", ">= 1");
+  CheckOption(IsFiniteAbove(confidence, 0) && confidence < 1, confidence, "confidence",
+              "in (0, 1)");
 }
 
 }  // namespace deepaat

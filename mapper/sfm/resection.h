@@ -21,6 +21,10 @@ struct ResectionOptions {
   // adjustment from, needs no more, and RANSAC's cost grows with them.
   int max_num_correspondences = 300;
   double confidence = 0.999;
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 struct Resection {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "colmap_ext/geometry/pose.h"
+#include "colmap_ext/util/option_check.h"
 
 namespace deepaat {
 namespace {
@@ -134,6 +135,17 @@ void AverageClusterRotations(const Scene& scene, const std::vector<uint32_t>& cl
       (*component)[k] = c;
     }
   }
+}
+
+void RotationAveragingOptions::Check() const {
+  relative_pose.Check();
+  CheckOption(num_refinement_iterations >= 0, num_refinement_iterations,
+              "num_refinement_iterations", ">= 0");
+  CheckOption(IsFiniteAbove(max_residual_deg, 0), max_residual_deg, "max_residual_deg", "> 0");
+  CheckOption(IsFiniteAtLeast(min_gps_baseline_m, 0), min_gps_baseline_m, "min_gps_baseline_m",
+              ">= 0");
+  CheckOption(IsFiniteAtLeast(down_prior_weight, 0), down_prior_weight, "down_prior_weight",
+              ">= 0");
 }
 
 }  // namespace deepaat

@@ -20,6 +20,10 @@ struct RotationAveragingOptions {
   double max_residual_deg = 10.0;     // edges disagreeing more are ignored
   double min_gps_baseline_m = 1.0;    // pairs shorter than this do not align
   double down_prior_weight = 0.05;    // relative to the baseline directions
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 // World(ENU)->camera rotations for `cluster` (scene image indices) from its

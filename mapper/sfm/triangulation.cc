@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "colmap_ext/util/error.h"
+#include "colmap_ext/util/option_check.h"
 #include "colmap_ext/util/threading.h"
 
 namespace deepaat {
@@ -454,6 +455,16 @@ TriangulationStats RetriangulateScene(const Scene& scene, const ObservationMask*
   }
   const std::vector<TrackResult> results = TriangulateTracks(scene, geometry, keep, options);
   return StoreResults(scene, results, image_position, model);
+}
+
+void TriangulationOptions::Check() const {
+  CheckOption(IsFiniteAtLeast(min_tri_angle_deg, 0), min_tri_angle_deg, "min_tri_angle_deg",
+              ">= 0");
+  CheckOption(IsFiniteAbove(max_reproj_error_px, 0), max_reproj_error_px, "max_reproj_error_px",
+              "> 0");
+  CheckOption(min_num_observations >= 2, min_num_observations, "min_num_observations", ">= 2");
+  CheckOption(num_refinement_iterations >= 0, num_refinement_iterations,
+              "num_refinement_iterations", ">= 0");
 }
 
 }  // namespace deepaat

@@ -34,6 +34,10 @@ struct TriangulationOptions {
   int num_refinement_iterations = 3;
   // Threads for TriangulateScene / RetriangulateModel (<= 0: all cores).
   int num_threads = -1;
+
+  // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
+  // first field with a bad value.
+  void Check() const;
 };
 
 // One observation of a point: its camera, pose and keypoint.

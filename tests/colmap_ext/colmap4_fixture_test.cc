@@ -64,7 +64,7 @@ TEST(Colmap4Fixture, MapsEveryImageAndLeavesTheDatabaseAsItWas) {
   const CommandResult run = RunCommand(
       test::DeepaatBinary() + " mapper --database_path " + database_path + " --image_path " +
       test::SharedDataDir() + "/brighton_beach/images --output_path " + out +
-      " --DeepAAT.pose_init gps_rotavg --DeepAAT.write_rigs_frames 1");
+      " --DeepAAT.pose_init gps_rotavg --DeepAAT.write_rigs_and_frames 1");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_EQ(ReadFileBytes(database_path), before);
   const SparseModel model = ReadModel(out + "/0");

@@ -255,7 +255,7 @@ TEST(DatabaseLayouts, PositionCovariancesWeighTheGpsPriors) {
   const std::string log = testing::internal::GetCapturedStdout();
   EXPECT_NE(log.find("warning: GPS priors: 16 weighted by their position_covariance; 1 "
                      "without one (NaN) and 1 not positive definite use "
-                     "--DeepAAT.gps_prior_sigma"),
+                     "--DeepAAT.gps_prior_sigma_m"),
             std::string::npos)
       << log;
   size_t num_weighted = 0;
@@ -293,7 +293,7 @@ TEST(DatabaseLayouts, TwoCameraRigMapsEachCameraOnItsOwn) {
   const std::vector<DatabaseRig> rigs = Database(path).ReadAllRigs();
   ASSERT_FALSE(rigs.empty());
   EXPECT_EQ(rigs.front().camera_ids.size(), 2u);
-  const CommandResult run = Map(dir, path, "rig", "--DeepAAT.write_rigs_frames 1");
+  const CommandResult run = Map(dir, path, "rig", "--DeepAAT.write_rigs_and_frames 1");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("Rig " + std::to_string(rigs.front().rig_id) +
                             " has 2 cameras"), std::string::npos) << run.output;

@@ -88,7 +88,6 @@ MapperResult SolveFromAveragedRotations(const CameraCalibrationOptions& calibrat
   MapperOptions options;
   options.pose_init.type = PoseInitType::kGpsRotationAveraging;
   options.calibration = calibration;
-  options.Propagate(options.refinement.bundle_adjustment.gps_sigma_m);
   return Mapper(options).Solve(scene);
 }
 

@@ -98,7 +98,10 @@ TEST_F(MapperBadInput, OutputPathMissingOrHoldingAModel) {
       test::DeepaatBinary() + " mapper --database_path " + survey_ + "/database.db --output_path " +
       (*temp_ / "no_such_folder") + " --DeepAAT.pose_init gps");
   EXPECT_EQ(missing.exit_code, 1);
-  EXPECT_NE(missing.output.find("error: output path"), std::string::npos) << missing.output;
+  EXPECT_NE(missing.output.find("error: --output_path: " + (*temp_ / "no_such_folder") +
+                                " does not exist"),
+            std::string::npos)
+      << missing.output;
   EXPECT_FALSE(fs::exists(*temp_ / "no_such_folder"));
 
   const std::string out = *temp_ / "has_model";

@@ -58,7 +58,6 @@ class MapperIntegration : public ::testing::Test {
     options.pose_init.type = type;
     options.clustering.max_cluster_size = 60;
     options.refinement.bundle_adjustment.refine_principal_point = refine_principal_point;
-    options.Propagate(options.refinement.bundle_adjustment.gps_sigma_m);
     return options;
   }
 
@@ -226,7 +225,7 @@ TEST_F(MapperIntegration, ClustersWhosePredictionThePairsContradictStartClassica
   // the BA (the guard swaps in pair rotations image by image, in its frame)
   // and, without the classical restart, loses images (measured: no model).
   options.pose_init.max_replaced_rotation_fraction = 1.0;
-  options.restart_classically = false;
+  options.skip_classical_restart = true;
   testing::internal::CaptureStdout();
   std::string outcome;
   bool as_good = false;
@@ -247,7 +246,7 @@ TEST_F(MapperIntegration, ClustersWhosePredictionThePairsContradictStartClassica
 
   // With the restart (the default), the lost images send the run back to
   // the classical start, whose model is kept and said to be.
-  options.restart_classically = true;
+  options.skip_classical_restart = false;
   testing::internal::CaptureStdout();
   const MapperResult restarted = Solve(options);
   const std::string restart_log = testing::internal::GetCapturedStdout();
