@@ -9,6 +9,7 @@
 
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/option_check.h"
 #include "mapper/scene/tracks.h"
 
 namespace deepaat {
@@ -111,7 +112,7 @@ void LogCovariances(const GpsEnu& gps) {
   std::ostringstream line;
   line << "GPS priors: " << gps.covariances.size() << " weighted by their "
        << "position_covariance; " << gps.num_covariance_nan << " without one (NaN) and "
-       << gps.num_covariance_not_pd << " not positive definite use --DeepAAT.gps_prior_sigma";
+       << gps.num_covariance_not_pd << " not positive definite use --DeepAAT.gps_prior_sigma_m";
   if (gps.num_covariance_nan + gps.num_covariance_not_pd > 0) {
     LOG(WARNING) << line.str();
   } else {
@@ -288,6 +289,10 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
 
   if (options.load_descriptors) LoadTrackedDescriptors(database, &scene);
   return scene;
+}
+
+void SceneLoaderOptions::Check() const {
+  CheckOption(min_num_matches >= 0, min_num_matches, "min_num_matches", ">= 0");
 }
 
 }  // namespace deepaat
