@@ -8,6 +8,30 @@
 #include "colmap_ext/util/error.h"
 
 namespace deepaat {
+namespace {
+
+// Pixel errors of observations under a model's poses and cameras as they
+// are at construction, each image's rotation matrix converted once: the
+// point errors, the reprojection filter and the BA's median error all ask
+// per observation. The model's index must be current.
+class ReprojectionErrors {
+ public:
+  explicit ReprojectionErrors(const SparseModel& model);
+  // Squared pixel error of images[image]'s 2D point point2D_idx seeing xyz;
+  // +inf behind the camera (COLMAP counts that as an infinite error).
+  double Squared(size_t image, uint32_t point2D_idx, const Eigen::Vector3d& xyz) const;
+  // The same for a track element of point point3D_id; deepaat::Error if it
+  // refers to a missing image, camera or 2D point.
+  double Squared(const TrackElement& element, uint64_t point3D_id,
+                 const Eigen::Vector3d& xyz) const;
+
+ private:
+  const SparseModel& model_;
+  std::vector<Eigen::Matrix3d> rotations_;  // indexed like model.images
+  std::vector<const Camera*> cameras_;
+};
+
+}  // namespace
 
 Eigen::Matrix3d ModelImage::Rotation() const {
   return Eigen::Quaterniond(qvec(0), qvec(1), qvec(2), qvec(3)).normalized().toRotationMatrix();

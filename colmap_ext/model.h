@@ -5,16 +5,14 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
-#include <limits>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
 #include "colmap_ext/camera_models.h"
+#include "colmap_ext/track.h"
 
 namespace deepaat {
-
-constexpr uint64_t kInvalidPoint3DId = std::numeric_limits<uint64_t>::max();
 
 struct ModelPoint2D {
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();
@@ -38,11 +36,6 @@ struct ModelImage {
   Eigen::Matrix3d Rotation() const;
   Eigen::Vector3d ProjectionCenter() const;  // -R^T t
   void SetPose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t);
-};
-
-struct TrackElement {
-  uint32_t image_id = 0;
-  uint32_t point2D_idx = 0;
 };
 
 struct ModelPoint3D {
@@ -82,27 +75,6 @@ class SparseModel {
   std::unordered_map<uint32_t, size_t> image_index_;
   std::unordered_map<std::string, size_t> image_name_index_;
   std::unordered_map<uint64_t, size_t> point3D_index_;
-};
-
-// Pixel errors of observations under a model's poses and cameras as they
-// are at construction, each image's rotation matrix converted once: the
-// point errors, the reprojection filter and the BA's median error all ask
-// per observation. The model's index must be current.
-class ReprojectionErrors {
- public:
-  explicit ReprojectionErrors(const SparseModel& model);
-  // Squared pixel error of images[image]'s 2D point point2D_idx seeing xyz;
-  // +inf behind the camera (COLMAP counts that as an infinite error).
-  double Squared(size_t image, uint32_t point2D_idx, const Eigen::Vector3d& xyz) const;
-  // The same for a track element of point point3D_id; deepaat::Error if it
-  // refers to a missing image, camera or 2D point.
-  double Squared(const TrackElement& element, uint64_t point3D_id,
-                 const Eigen::Vector3d& xyz) const;
-
- private:
-  const SparseModel& model_;
-  std::vector<Eigen::Matrix3d> rotations_;  // indexed like model.images
-  std::vector<const Camera*> cameras_;
 };
 
 }  // namespace deepaat

@@ -10,6 +10,7 @@
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/cli/commands.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/pipeline/global_refinement.h"
 #include "colmap_ext/util/timer.h"
 
@@ -18,7 +19,7 @@ namespace {
 
 // COLMAP writes into an existing OUT; we write a sibling folder first and
 // move the three files in, so an interrupted run leaves OUT as it was.
-void WriteIntoExistingFolder(const SparseModel& model, const std::string& output_path,
+void WriteIntoExistingFolder(const Reconstruction& model, const std::string& output_path,
                              ModelFormat format) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(output_path)) {
@@ -27,7 +28,7 @@ void WriteIntoExistingFolder(const SparseModel& model, const std::string& output
   const fs::path staging = fs::path(output_path) / ".deepaat_bundle_adjuster_tmp";
   fs::remove_all(staging);
   fs::create_directories(staging);
-  WriteModel(model, staging.string(), format);
+  WriteModel(ToSparseModel(model), staging.string(), format);
   for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
     fs::rename(entry.path(), fs::path(output_path) / entry.path().filename());
   }
@@ -81,7 +82,7 @@ void AddBundleAdjusterFlags(CLI::App* app, BundleAdjusterFlags* f) {
 }
 
 // One adjustment, or (--BundleAdjustment.filter) adjust, filter, adjust.
-void Adjust(const BundleAdjusterFlags& flags, SparseModel* model) {
+void Adjust(const BundleAdjusterFlags& flags, Reconstruction* model) {
   if (flags.filter) {
     GlobalRefinementOptions options;
     options.bundle_adjustment = flags.ba;
@@ -121,7 +122,7 @@ int RunBundleAdjuster(int argc, char** argv) {
                 " does not exist (create it first, as for COLMAP)");
   }
 
-  SparseModel model = ReadModel(flags.input_path);
+  Reconstruction model = FromSparseModel(ReadModel(flags.input_path));
   model.UpdatePointErrors();
   std::cout << "Model: " << model.images.size() << " images, " << model.points3D.size()
             << " points, " << model.NumObservations() << " observations, mean reprojection "

@@ -10,6 +10,7 @@
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/cli/commands.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/scene/scene_loader.h"
 #include "mapper/pipeline/evaluation.h"
 
@@ -19,15 +20,15 @@ namespace {
 // Puts `reference` into the ENU frame of the database GPS (robust sim3 on
 // camera centres, as `colmap model_aligner`), so errors come out in metres
 // even for a reference in COLMAP's arbitrary frame.
-void GeoreferenceToDatabase(const std::string& database_path, SparseModel* reference) {
+void GeoreferenceToDatabase(const std::string& database_path, Reconstruction* reference) {
   const Database database(database_path);
   const std::vector<DatabaseImage> images = database.ReadAllImages();
   const GpsEnu gps = ConvertGpsToEnu(images, database_path);
-  SparseModel gps_model;  // images placed at their GPS positions
+  Reconstruction gps_model;  // images placed at their GPS positions
   for (const DatabaseImage& image : images) {
     const auto it = gps.positions.find(image.image_id);
     if (it == gps.positions.end()) continue;
-    ModelImage gps_image;
+    Image gps_image;
     gps_image.name = image.name;
     gps_image.SetPose(Eigen::Matrix3d::Identity(), -it->second);
     gps_model.images.push_back(gps_image);
@@ -71,8 +72,8 @@ int RunEvaluate(int argc, char** argv) {
     return app.exit(error);
   }
 
-  const SparseModel model = ReadModel(model_path);
-  SparseModel reference = ReadModel(reference_path);
+  const Reconstruction model = FromSparseModel(ReadModel(model_path));
+  Reconstruction reference = FromSparseModel(ReadModel(reference_path));
   if (!database_path.empty()) GeoreferenceToDatabase(database_path, &reference);
   std::vector<ObservationLabel> labels;
   if (!labels_path.empty()) labels = ReadObservationLabels(labels_path);

@@ -83,11 +83,11 @@ MapperReport RunMapperPipeline(const MapperOptions& options, const ModelWriterOp
   report.timings.read_s = read_s;
   if (colors != nullptr) {
     const Timer colors_timer;
-    for (SparseModel& model : result.models) colors->Apply(&model);
+    for (Reconstruction& model : result.models) colors->Apply(&model);
     report.timings.colors_s = colors_timer.ElapsedSeconds();
   }
   const Timer write_timer;
-  for (SparseModel& part : result.models) SetFramesFromScene(scene, &part);
+  for (Reconstruction& part : result.models) SetFramesFromScene(scene, &part);
   const std::vector<std::string> written =
       WriteModels(result.models, scene.enu_frame, paths.output_path, writer);
   for (size_t k = 0; k < written.size(); ++k) {

@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "colmap_ext/util/error.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/sfm/similarity_alignment.h"
 
 namespace deepaat {
@@ -42,10 +43,10 @@ void CheckModelWriterOptions(const ModelWriterOptions& options, const EnuFrame& 
   }
 }
 
-void SetFramesFromScene(const Scene& scene, SparseModel* model) {
+void SetFramesFromScene(const Scene& scene, Reconstruction* model) {
   std::unordered_map<uint32_t, const SceneImage*> scene_images;
   for (const SceneImage& image : scene.images) scene_images[image.image_id] = &image;
-  for (ModelImage& image : model->images) {
+  for (Image& image : model->images) {
     const auto it = scene_images.find(image.image_id);
     if (it == scene_images.end()) continue;
     image.frame_id = it->second->frame_id;
@@ -73,7 +74,7 @@ void RemoveStaleStagingFolders(const fs::path& output_path) {
 
 }  // namespace
 
-std::vector<std::string> WriteModels(const std::vector<SparseModel>& models,
+std::vector<std::string> WriteModels(const std::vector<Reconstruction>& models,
                                      const EnuFrame& frame, const std::string& output_path,
                                      const ModelWriterOptions& options) {
   RemoveStaleStagingFolders(output_path);
@@ -96,16 +97,16 @@ std::vector<std::string> WriteModels(const std::vector<SparseModel>& models,
     for (size_t k = 0; k < models.size(); ++k) {
       const fs::path folder = staging / std::to_string(k);
       fs::create_directories(folder);
-      SparseModel model = models[k];
+      Reconstruction model = models[k];
       model.rigs_and_frames = options.write_rigs_and_frames;
       if (options.frame == OutputFrame::kEcef) {
         Sim3 enu_to_ecef;
         enu_to_ecef.R = frame.EnuToEcefRotation();
         enu_to_ecef.t = frame.EnuToEcef(Eigen::Vector3d::Zero());
         TransformModel(enu_to_ecef, &model);
-        WriteModel(model, folder.string(), options.format);
+        WriteModel(ToSparseModel(model), folder.string(), options.format);
       } else {
-        WriteModel(model, folder.string(), options.format);
+        WriteModel(ToSparseModel(model), folder.string(), options.format);
         frame.Write((folder / "origin.txt").string());
       }
     }

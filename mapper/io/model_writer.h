@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "colmap_ext/model.h"
 #include "colmap_ext/model_io.h"
 #include "mapper/scene/enu_frame.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {
@@ -32,7 +32,7 @@ struct ModelWriterOptions {
 void CheckModelWriterOptions(const ModelWriterOptions& options, const EnuFrame& frame);
 
 // The database's frame and rig of each image (for rigs.bin / frames.bin).
-void SetFramesFromScene(const Scene& scene, SparseModel* model);
+void SetFramesFromScene(const Scene& scene, Reconstruction* model);
 
 // Throws deepaat::Error unless OUT is an existing folder without a model
 // folder OUT/0 (checked before any work, so nothing is computed in vain).
@@ -42,7 +42,7 @@ void CheckOutputPath(const std::string& output_path);
 // all of them in the staging folder OUT/.deepaat_partial_PID, then renamed
 // into place. Staging folders left by killed runs (their PID gone) are
 // removed first. Returns the folders written.
-std::vector<std::string> WriteModels(const std::vector<SparseModel>& models,
+std::vector<std::string> WriteModels(const std::vector<Reconstruction>& models,
                                      const EnuFrame& frame, const std::string& output_path,
                                      const ModelWriterOptions& options);
 

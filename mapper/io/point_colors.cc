@@ -63,14 +63,14 @@ void PointColorReader::ReadImages() {
   }
 }
 
-PointColorStats PointColorReader::Apply(SparseModel* model) {
+PointColorStats PointColorReader::Apply(Reconstruction* model) {
   if (thread_.joinable()) thread_.join();
   PointColorStats stats;
   std::unordered_map<uint64_t, size_t> point_index;
   for (size_t i = 0; i < model->points3D.size(); ++i) point_index[model->points3D[i].point3D_id] = i;
   std::vector<Eigen::Vector3d> sum(model->points3D.size(), Eigen::Vector3d::Zero());
   std::vector<int> count(model->points3D.size(), 0);
-  for (const ModelImage& image : model->images) {
+  for (const Image& image : model->images) {
     const auto scene_image = image_index_.find(image.image_id);
     const std::vector<KeypointColor>* colors =
         scene_image == image_index_.end() ? nullptr : &colors_[scene_image->second];

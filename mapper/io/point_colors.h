@@ -14,7 +14,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "colmap_ext/model.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {
@@ -39,7 +39,7 @@ class PointColorReader {
   // Images that cannot be read are skipped; points seen in none keep
   // their colour. One warning line names the first missing image and the
   // count.
-  PointColorStats Apply(SparseModel* model);
+  PointColorStats Apply(Reconstruction* model);
 
  private:
   void ReadImages();

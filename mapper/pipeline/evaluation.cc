@@ -34,10 +34,10 @@ ErrorStatistics ComputeErrorStatistics(std::vector<double> values) {
   return stats;
 }
 
-InlierClassification ClassifyInliers(const SparseModel& model,
+InlierClassification ClassifyInliers(const Reconstruction& model,
                                      const std::vector<ObservationLabel>& labels) {
-  std::unordered_map<uint32_t, const ModelImage*> images;
-  for (const ModelImage& image : model.images) images[image.image_id] = &image;
+  std::unordered_map<uint32_t, const Image*> images;
+  for (const Image& image : model.images) images[image.image_id] = &image;
   InlierClassification result;
   for (const ObservationLabel& label : labels) {
     const auto it = images.find(label.image_id);
@@ -66,7 +66,7 @@ InlierClassification ClassifyInliers(const SparseModel& model,
   return result;
 }
 
-EvaluationResult Evaluate(const SparseModel& model, const SparseModel& reference,
+EvaluationResult Evaluate(const Reconstruction& model, const Reconstruction& reference,
                           const EvaluationOptions& options,
                           const std::vector<ObservationLabel>* labels) {
   EvaluationResult result;
@@ -74,7 +74,7 @@ EvaluationResult Evaluate(const SparseModel& model, const SparseModel& reference
   result.reference_registered = reference.images.size();
   result.points = model.points3D.size();
   {
-    SparseModel copy = model;
+    Reconstruction copy = model;
     copy.UpdatePointErrors();
     result.mean_reprojection_error_px = copy.MeanReprojectionError();
     result.observations = copy.NumObservations();
@@ -98,14 +98,14 @@ EvaluationResult Evaluate(const SparseModel& model, const SparseModel& reference
   }
 
   if (!result.alignment_failed) {
-    std::unordered_map<std::string, const ModelImage*> model_by_name;
-    for (const ModelImage& image : model.images) model_by_name[image.name] = &image;
+    std::unordered_map<std::string, const Image*> model_by_name;
+    for (const Image& image : model.images) model_by_name[image.name] = &image;
     const Sim3& sim = result.model_to_reference;
     std::vector<double> positions, rotations;
-    for (const ModelImage& ref : reference.images) {
+    for (const Image& ref : reference.images) {
       const auto it = model_by_name.find(ref.name);
       if (it == model_by_name.end()) continue;
-      const ModelImage& image = *it->second;
+      const Image& image = *it->second;
       ImageError error;
       error.name = ref.name;
       error.position_error = (sim.Apply(image.ProjectionCenter()) - ref.ProjectionCenter()).norm();

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "colmap_ext/model.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/io/observation_labels.h"
 #include "mapper/sfm/similarity_alignment.h"
 
@@ -32,7 +32,7 @@ struct InlierClassification {
 // A labelled observation is a predicted inlier when the model keeps it in
 // a point3D track (its points2D entry has a valid point3D_id). Labels of
 // images the model did not register count as predicted outliers.
-InlierClassification ClassifyInliers(const SparseModel& model,
+InlierClassification ClassifyInliers(const Reconstruction& model,
                                      const std::vector<ObservationLabel>& labels);
 
 struct ImageError {
@@ -69,7 +69,7 @@ struct EvaluationResult {
 
 // Errors are expressed in the reference's frame and units. The model's
 // mean reprojection error is recomputed from its poses and cameras.
-EvaluationResult Evaluate(const SparseModel& model, const SparseModel& reference,
+EvaluationResult Evaluate(const Reconstruction& model, const Reconstruction& reference,
                           const EvaluationOptions& options,
                           const std::vector<ObservationLabel>* labels = nullptr);
 

@@ -10,7 +10,7 @@ namespace deepaat {
 
 GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
                                        const Scene* scene, const ObservationMask* keep,
-                                       const GpsPriors* gps, SparseModel* model) {
+                                       const GpsPriors* gps, Reconstruction* model) {
   const Timer timer;
   GlobalRefinementSummary summary;
   TriangulationOptions triangulation = options.triangulation;

@@ -4,7 +4,7 @@
 // (observation_filters.h) -> a final adjustment and filter.
 #include <vector>
 
-#include "colmap_ext/model.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/scene/scene.h"
 #include "mapper/sfm/bundle_adjustment.h"
 #include "mapper/sfm/triangulation.h"
@@ -32,12 +32,12 @@ struct GlobalRefinementSummary {
 };
 
 // BA -> re-triangulate (from the scene's tracks, masked by `keep`, with
-// the filter's thresholds; points need ids = track index + 1, as
+// the filter's thresholds; points need ids Point3DIdOfTrack, as
 // TriangulateScene makes) -> BA -> filter. scene may be nullptr (a COLMAP
 // model): then the model is filtered instead of re-triangulated and
 // adjusted again. num_filtered_* count the filters run.
 GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
                                        const Scene* scene, const ObservationMask* keep,
-                                       const GpsPriors* gps, SparseModel* model);
+                                       const GpsPriors* gps, Reconstruction* model);
 
 }  // namespace deepaat

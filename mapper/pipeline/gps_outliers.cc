@@ -21,12 +21,12 @@ struct ResectedImages {
 
 ResectedImages ResectImagesWithGps(const GpsOutlierOptions& options, const Scene& scene,
                                    const std::vector<std::vector<uint32_t>>& image_tracks,
-                                   const GpsPriors& gps, const SparseModel& model,
+                                   const GpsPriors& gps, const Reconstruction& model,
                                    int num_threads) {
   std::unordered_map<uint32_t, uint32_t> scene_index;
   for (size_t i = 0; i < scene.images.size(); ++i) scene_index[scene.images[i].image_id] = i;
   std::vector<uint32_t> candidates;
-  for (const ModelImage& image : model.images) {
+  for (const Image& image : model.images) {
     if (gps.count(image.image_id) && scene_index.count(image.image_id)) {
       candidates.push_back(image.image_id);
     }
@@ -73,7 +73,7 @@ GpsResidualJudgement JudgeGpsResiduals(const GpsOutlierOptions& options,
 GpsOutlierSummary RemoveGpsOutliers(const GpsOutlierOptions& options,
                                     const GlobalRefinementOptions& refinement, const Scene& scene,
                                     const ObservationMask* keep, GpsPriors* gps,
-                                    SparseModel* model) {
+                                    Reconstruction* model) {
   GpsOutlierSummary summary;
   if (options.skip || gps == nullptr || gps->empty()) return summary;
   const std::vector<std::vector<uint32_t>> image_tracks = BuildImageTrackIndex(scene);
@@ -88,8 +88,8 @@ GpsOutlierSummary RemoveGpsOutliers(const GpsOutlierOptions& options,
         ResectImagesWithGps(options, scene, image_tracks, *gps, *model, num_threads);
     std::vector<Eigen::Vector3d> centers, priors;
     for (size_t k = 0; k < resected.image_ids.size(); ++k) {
-      centers.push_back(resected.poses[k].Center());
-      priors.push_back(gps->at(resected.image_ids[k]));
+      centers.push_back(resected.poses[k].cam_from_world.Center());
+      priors.push_back(gps->at(resected.image_ids[k]).position);
     }
     const GpsResidualJudgement judgement = JudgeGpsResiduals(options, centers, priors);
     summary.last_round = judgement;
@@ -98,7 +98,7 @@ GpsOutlierSummary RemoveGpsOutliers(const GpsOutlierOptions& options,
     size_t found = 0;
     for (size_t k = 0; k < centers.size(); ++k) {
       if (!judgement.outlier[k]) continue;
-      ModelImage* image = model->FindImage(resected.image_ids[k]);
+      Image* image = model->FindImage(resected.image_ids[k]);
       const Resection& pose = resected.poses[k];
       summary.outliers.push_back({image->name, judgement.residual_m[k]});
       std::printf("  GPS outlier %s: %.1f m from where %zu of its %zu tracked points put it "
@@ -107,7 +107,7 @@ GpsOutlierSummary RemoveGpsOutliers(const GpsOutlierOptions& options,
                   image->name.c_str(), judgement.residual_m[k], pose.num_inliers,
                   pose.num_correspondences, judgement.median_m, judgement.mad_m,
                   judgement.threshold_m);
-      image->SetPose(pose.R, pose.t);  // carried into the GPS frame below
+      image->cam_from_world = pose.cam_from_world;  // carried into the GPS frame below
       gps->erase(resected.image_ids[k]);
       ++found;
     }

@@ -73,6 +73,6 @@ struct GpsOutlierSummary {
 GpsOutlierSummary RemoveGpsOutliers(const GpsOutlierOptions& options,
                                     const GlobalRefinementOptions& refinement, const Scene& scene,
                                     const ObservationMask* keep, GpsPriors* gps,
-                                    SparseModel* model);
+                                    Reconstruction* model);
 
 }  // namespace deepaat

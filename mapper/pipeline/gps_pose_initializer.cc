@@ -96,8 +96,7 @@ ClusterInitialization GpsPoseInitializer::InitializeCluster(const Scene& scene,
   result.images = cluster;
   for (size_t k = 0; k < cluster.size(); ++k) {
     ImagePose pose;
-    pose.R = rotations[k];
-    pose.t = -pose.R * scene.images[cluster[k]].gps_enu;
+    pose.cam_from_world = Rigid3d(rotations[k], -rotations[k] * scene.images[cluster[k]].gps_enu);
     result.poses.push_back(pose);
   }
   return result;

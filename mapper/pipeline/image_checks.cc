@@ -34,12 +34,12 @@ struct ImageResiduals {
   }
 };
 
-std::unordered_map<uint32_t, ImageResiduals> ComputeImageResiduals(const SparseModel& model) {
+std::unordered_map<uint32_t, ImageResiduals> ComputeImageResiduals(const Reconstruction& model) {
   std::unordered_map<uint32_t, ImageResiduals> residuals;
   const ReprojectionErrors reprojection(model);
-  for (const ModelPoint3D& point : model.points3D) {
+  for (const Point3D& point : model.points3D) {
     for (const TrackElement& element : point.track) {
-      const ModelImage* image = model.FindImage(element.image_id);
+      const Image* image = model.FindImage(element.image_id);
       if (image == nullptr) continue;
       const Eigen::Vector2d& xy = image->points2D[element.point2D_idx].xy;
       ImageResiduals& r = residuals[element.image_id];
@@ -60,7 +60,7 @@ std::unordered_map<uint32_t, ImageResiduals> ComputeImageResiduals(const SparseM
 // model is refitted through the model's cameras, from its matcher pose,
 // before it counts against an image.
 void RefitDisagreeingPairs(const ImageCheckOptions& options, const Scene& scene,
-                           const SparseModel& model,
+                           const Reconstruction& model,
                            const std::vector<std::vector<uint32_t>>& image_tracks,
                            const std::vector<uint32_t>& images,
                            const std::vector<Eigen::Matrix3d>& rotations,
@@ -87,13 +87,13 @@ void RefitDisagreeingPairs(const ImageCheckOptions& options, const Scene& scene,
 // (RotationsSupportedByPairs); images without judged pairs pass.
 std::unordered_map<uint32_t, bool> RotationsSupported(const ImageCheckOptions& options,
                                                       const Scene& scene,
-                                                      const SparseModel& model) {
+                                                      const Reconstruction& model) {
   std::unordered_map<uint32_t, bool> supported;
   if (!options.PairRotationCheckOn()) return supported;
   std::vector<uint32_t> images;  // scene indices of the model's images
   std::vector<Eigen::Matrix3d> rotations;
   for (size_t i = 0; i < scene.images.size(); ++i) {
-    const ModelImage* image = model.FindImage(scene.images[i].image_id);
+    const Image* image = model.FindImage(scene.images[i].image_id);
     if (image == nullptr) continue;
     images.push_back(static_cast<uint32_t>(i));
     rotations.push_back(image->Rotation());
@@ -136,17 +136,17 @@ std::string BogusIntrinsics(const ImageCheckOptions& options, const Camera& came
 
 }  // namespace
 
-void RemoveImages(const std::vector<uint32_t>& image_ids, SparseModel* model) {
+void RemoveImages(const std::vector<uint32_t>& image_ids, Reconstruction* model) {
   if (image_ids.empty()) return;
   const std::unordered_set<uint32_t> removed(image_ids.begin(), image_ids.end());
-  std::vector<ModelImage> kept_images;
-  for (ModelImage& image : model->images) {
+  std::vector<Image> kept_images;
+  for (Image& image : model->images) {
     if (!removed.count(image.image_id)) kept_images.push_back(std::move(image));
   }
   model->images = std::move(kept_images);
   model->RebuildIndex();
-  std::vector<ModelPoint3D> kept_points;
-  for (ModelPoint3D& point : model->points3D) {
+  std::vector<Point3D> kept_points;
+  for (Point3D& point : model->points3D) {
     std::vector<TrackElement> track;
     for (const TrackElement& element : point.track) {
       if (!removed.count(element.image_id)) track.push_back(element);
@@ -167,13 +167,13 @@ void RemoveImages(const std::vector<uint32_t>& image_ids, SparseModel* model) {
 
 std::vector<ImageCheckResult> CheckImages(const ImageCheckOptions& options, const Scene& scene,
                                           const std::vector<std::vector<uint32_t>>& cluster_image_ids,
-                                          SparseModel* model) {
+                                          Reconstruction* model) {
   model->RebuildIndex();
   const auto residuals = ComputeImageResiduals(*model);
   const auto supported = RotationsSupported(options, scene, *model);
   std::vector<ImageCheckResult> failed;
   std::vector<uint32_t> failed_ids;
-  for (const ModelImage& image : model->images) {
+  for (const Image& image : model->images) {
     const auto it = residuals.find(image.image_id);
     const ImageResiduals r = it == residuals.end() ? ImageResiduals() : it->second;
     const Camera* camera = model->FindCamera(image.camera_id);

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "colmap_ext/model.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/sfm/relative_pose.h"
 #include "mapper/scene/scene.h"
 
@@ -59,10 +59,10 @@ struct ImageCheckResult {
 // line per cluster that lost images.
 std::vector<ImageCheckResult> CheckImages(const ImageCheckOptions& options, const Scene& scene,
                                           const std::vector<std::vector<uint32_t>>& cluster_image_ids,
-                                          SparseModel* model);
+                                          Reconstruction* model);
 
 // Removes the given images and their observations from the model (points
 // left with < 2 observations are deleted).
-void RemoveImages(const std::vector<uint32_t>& image_ids, SparseModel* model);
+void RemoveImages(const std::vector<uint32_t>& image_ids, Reconstruction* model);
 
 }  // namespace deepaat

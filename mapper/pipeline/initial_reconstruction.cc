@@ -39,21 +39,21 @@ InitialReconstructionOptions::InitialReconstructionOptions() {
   bundle_adjustment.update_point_errors = false;
 }
 
-double MedianPointError(const SparseModel& model) {
+double MedianPointError(const Reconstruction& model) {
   std::vector<double> errors;
   errors.reserve(model.points3D.size());
-  for (const ModelPoint3D& point : model.points3D) errors.push_back(point.error);
+  for (const Point3D& point : model.points3D) errors.push_back(point.error);
   if (errors.empty()) return 0.0;
   return Median(std::move(errors));
 }
 
-SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& initial,
-                                       const InitialReconstructionOptions& options,
-                                       const GpsPriors* gps,
-                                       InitialReconstructionSummary* summary) {
+Reconstruction BuildInitialReconstruction(const Scene& scene, const InitialPoses& initial,
+                                          const InitialReconstructionOptions& options,
+                                          const GpsPriors* gps,
+                                          InitialReconstructionSummary* summary) {
   Timer timer;
-  SparseModel model = TriangulateScene(scene, initial.poses, &initial.keep, options.triangulation,
-                                       &summary->triangulation);
+  Reconstruction model = TriangulateScene(scene, initial.poses, &initial.keep, options.triangulation,
+                                          &summary->triangulation);
   summary->triangulation_time_s += timer.ElapsedSeconds();
   summary->initial_median_error_px = summary->final_median_error_px = MedianPointError(model);
   std::printf("  initial triangulation: %zu points, %zu observations, median error %.2f px\n",

@@ -7,7 +7,7 @@
 // reprojection error is small.
 #include <vector>
 
-#include "colmap_ext/model.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/pipeline/pose_initializer.h"
 #include "mapper/sfm/bundle_adjustment.h"
 #include "mapper/sfm/triangulation.h"
@@ -55,12 +55,12 @@ struct InitialReconstructionSummary {
 
 // Median of the points' mean reprojection errors as stored (the
 // triangulation stores them for the poses it used).
-double MedianPointError(const SparseModel& model);
+double MedianPointError(const Reconstruction& model);
 
 // gps may be nullptr (no prior in the coarse rounds).
-SparseModel BuildInitialReconstruction(const Scene& scene, const InitialPoses& initial,
-                                       const InitialReconstructionOptions& options,
-                                       const GpsPriors* gps,
-                                       InitialReconstructionSummary* summary);
+Reconstruction BuildInitialReconstruction(const Scene& scene, const InitialPoses& initial,
+                                          const InitialReconstructionOptions& options,
+                                          const GpsPriors* gps,
+                                          InitialReconstructionSummary* summary);
 
 }  // namespace deepaat

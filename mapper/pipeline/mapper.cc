@@ -20,9 +20,12 @@ void Log(const std::string& line) {
 GpsPriors CollectGpsPriors(const Scene& scene) {
   GpsPriors gps;
   for (const SceneImage& image : scene.images) {
-    if (image.has_gps) gps[image.image_id] = image.gps_enu;
-    if (image.has_gps && image.has_gps_covariance) {
-      gps.sqrt_information[image.image_id] = GpsSqrtInformation(image.gps_covariance);
+    if (!image.has_gps) continue;
+    GpsPrior& prior = gps[image.image_id];
+    prior.position = image.gps_enu;
+    if (image.has_gps_covariance) {
+      prior.has_sqrt_information = true;
+      prior.sqrt_information = GpsSqrtInformation(image.gps_covariance);
     }
   }
   return gps;
@@ -136,11 +139,11 @@ std::vector<ClusterOutcome> ClusterOutcomes(const Scene& scene,
 // Marks the images the models hold; the others keep the reason already
 // given (no matches, a failed check) or get the last one: in no model.
 // Logs each image newly found unregistered.
-void SettleImageOutcomes(const std::vector<SparseModel>& models,
+void SettleImageOutcomes(const std::vector<Reconstruction>& models,
                          std::vector<ImageOutcome>* images) {
   std::unordered_map<uint32_t, int> model_of;
   for (size_t m = 0; m < models.size(); ++m) {
-    for (const ModelImage& image : models[m].images) model_of[image.image_id] = int(m);
+    for (const Image& image : models[m].images) model_of[image.image_id] = int(m);
   }
   for (ImageOutcome& image : *images) {
     const auto it = model_of.find(image.image_id);
@@ -160,7 +163,7 @@ void SettleImageOutcomes(const std::vector<SparseModel>& models,
 // (gps_outliers.h); the outliers go into the report.
 void RemoveGpsOutliersOf(const MapperOptions& options, const Scene& scene,
                          const InitialPoses& initial, GpsPriors* gps, MapperReport* report,
-                         SparseModel* model) {
+                         Reconstruction* model) {
   ScopedTimer timer(&report->timings.ba_s);
   GlobalRefinementOptions refinement = options.refinement;
   refinement.log_adjustments = true;
@@ -343,11 +346,11 @@ MapperResult Mapper::SolveOnce(const Scene& scene) {
   AddRejectedObservations(scene, initial.keep, &report.images);
   report.clusters = ClusterOutcomes(scene, groups.clusters, initial);
 
-  SparseModel model = Reconstruct(scene, initial, groups.clusters, &report);
+  Reconstruction model = Reconstruct(scene, initial, groups.clusters, &report);
   result.models =
       SplitModel(model, ToImageIds(scene, groups.components), options_.min_model_size);
   SettleImageOutcomes(result.models, &report.images);
-  for (const SparseModel& part : result.models) report.models.push_back(FiguresOf(part));
+  for (const Reconstruction& part : result.models) report.models.push_back(FiguresOf(part));
   return result;
 }
 
@@ -364,9 +367,9 @@ InitialPoses Mapper::InitializeClusters(const Scene& scene,
   return initial;
 }
 
-SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
-                                const std::vector<std::vector<uint32_t>>& clusters,
-                                MapperReport* report) const {
+Reconstruction Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
+                                   const std::vector<std::vector<uint32_t>>& clusters,
+                                   MapperReport* report) const {
   MapperTimings& time = report->timings;
   GpsPriors gps = CollectGpsPriors(scene);  // less the outliers the images find
   const GpsPriors* gps_prior = options_.use_gps_prior ? &gps : nullptr;
@@ -375,8 +378,8 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
   InitialReconstructionSummary initial_summary;
   InitialReconstructionOptions initial_options = options_.initial;
   initial_options.skip_coarse_adjustment |= !adjust;  // predict: the network's raw result
-  SparseModel model = BuildInitialReconstruction(scene, initial, initial_options, gps_prior,
-                                                 &initial_summary);
+  Reconstruction model = BuildInitialReconstruction(scene, initial, initial_options, gps_prior,
+                                                    &initial_summary);
   time.triangulation_s += initial_summary.triangulation_time_s;
   time.ba_s += initial_summary.adjustment_time_s;
   report->adjustments = initial_summary.coarse_adjustments;
@@ -404,7 +407,7 @@ SparseModel Mapper::Reconstruct(const Scene& scene, const InitialPoses& initial,
 }
 
 void Mapper::RefineModel(const Scene& scene, const InitialPoses& initial, const GpsPriors* gps,
-                         MapperReport* report, SparseModel* model) const {
+                         MapperReport* report, Reconstruction* model) const {
   Log("Global bundle adjustment over all " + std::to_string(model->images.size()) + " images");
   ScopedTimer timer(&report->timings.ba_s);
   GlobalRefinementOptions refinement = options_.refinement;

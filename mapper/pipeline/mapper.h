@@ -78,7 +78,7 @@ struct MapperResult {
   // One model per connected component with at least
   // min_model_size registered images, largest first, in the
   // scene's ENU frame, points uncoloured.
-  std::vector<SparseModel> models;
+  std::vector<Reconstruction> models;
   MapperReport report;  // models' paths and I/O timings left to the caller
 };
 
@@ -121,11 +121,11 @@ class Mapper {
                                   MapperReport* report);
   // Triangulation, coarse rounds and (mode kMapper) global refinement and
   // image checks: the one model before it is split by component.
-  SparseModel Reconstruct(const Scene& scene, const InitialPoses& initial,
-                          const std::vector<std::vector<uint32_t>>& clusters,
-                          MapperReport* report) const;
+  Reconstruction Reconstruct(const Scene& scene, const InitialPoses& initial,
+                             const std::vector<std::vector<uint32_t>>& clusters,
+                             MapperReport* report) const;
   void RefineModel(const Scene& scene, const InitialPoses& initial, const GpsPriors* gps,
-                   MapperReport* report, SparseModel* model) const;
+                   MapperReport* report, Reconstruction* model) const;
 
   MapperOptions options_;
   std::unique_ptr<PoseInitializer> initializer_;

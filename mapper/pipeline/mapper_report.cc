@@ -86,7 +86,7 @@ ModelFigures Totals(const std::vector<ModelFigures>& models) {
 
 }  // namespace
 
-ModelFigures FiguresOf(const SparseModel& model) {
+ModelFigures FiguresOf(const Reconstruction& model) {
   ModelFigures figures;
   figures.num_images = model.images.size();
   figures.num_points = model.points3D.size();

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "colmap_ext/model.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/sfm/camera_calibration.h"
 #include "mapper/sfm/bundle_adjustment.h"
 
@@ -58,7 +58,7 @@ struct ModelFigures {
   double mean_track_length = 0.0;
   double mean_reprojection_error_px = 0.0;
 };
-ModelFigures FiguresOf(const SparseModel& model);
+ModelFigures FiguresOf(const Reconstruction& model);
 // "N images, P points, O observations, mean track length L, mean
 // reprojection error E px" (the log's "Wrote" line).
 std::string FormatModelFigures(const ModelFigures& figures);

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "colmap_ext/model.h"
+#include "mapper/scene/reconstruction.h"
 
 namespace deepaat {
 
@@ -12,8 +12,8 @@ namespace deepaat {
 // registered images, largest first; groups with fewer than min_num_images
 // registered images, or without points, are dropped. Points follow their images (a track
 // never crosses components).
-std::vector<SparseModel> SplitModel(const SparseModel& model,
-                                    const std::vector<std::vector<uint32_t>>& image_id_groups,
-                                    size_t min_num_images);
+std::vector<Reconstruction> SplitModel(const Reconstruction& model,
+                                       const std::vector<std::vector<uint32_t>>& image_id_groups,
+                                       size_t min_num_images);
 
 }  // namespace deepaat

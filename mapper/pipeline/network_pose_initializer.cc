@@ -98,8 +98,7 @@ ClusterInitialization NetworkPoseInitializer::InitializeCluster(
   result.images = input.image_indices;
   for (size_t m = 0; m < input.NumCameras(); ++m) {
     ImagePose pose;
-    pose.R = rotations[m];
-    pose.t = -rotations[m] * prediction.centers[m];
+    pose.cam_from_world = Rigid3d(rotations[m], -rotations[m] * prediction.centers[m]);
     result.poses.push_back(pose);
   }
   result.num_scored_observations = input.NumObservations();

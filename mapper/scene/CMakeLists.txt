@@ -1,5 +1,6 @@
 add_library(deepaat_scene
   enu_frame.cc
+  reconstruction.cc
   scene.cc
   scene_loader.cc
   tracks.cc

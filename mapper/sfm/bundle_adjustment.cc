@@ -117,15 +117,15 @@ class ProgressCallback : public ceres::IterationCallback {
 };
 
 // Views of one model point, for point-wise work with cameras fixed.
-void PointViews(const SparseModel& model, const ModelPoint3D& point,
+void PointViews(const Reconstruction& model, const Point3D& point,
                 std::vector<TriangulationView>* views) {
   views->clear();
   for (const TrackElement& element : point.track) {
-    const ModelImage* image = model.FindImage(element.image_id);
+    const Image* image = model.FindImage(element.image_id);
     TriangulationView view;
     view.camera = model.FindCamera(image->camera_id);
     view.cam_from_world.leftCols<3>() = image->Rotation();
-    view.cam_from_world.col(3) = image->tvec;
+    view.cam_from_world.col(3) = image->cam_from_world.translation;
     view.pixel = image->points2D[element.point2D_idx].xy;
     views->push_back(view);
   }
@@ -155,7 +155,7 @@ void ResolveLinearSolver(const BundleAdjustmentOptions& options, size_t num_imag
 // Median reprojection error over the problem's observations: unlike an RMS
 // it says how the bulk fits while gross outliers are still in the problem.
 // Points behind a camera count as infinitely wrong.
-double ProblemMedianError(const SparseModel& model,
+double ProblemMedianError(const Reconstruction& model,
                           const std::vector<ProblemObservation>& observations) {
   if (observations.empty()) return 0.0;
   const ReprojectionErrors reprojection(model);
@@ -172,10 +172,10 @@ double ProblemMedianError(const SparseModel& model,
 // (copied back by CopyPosesToModel), points and intrinsics in place. The
 // losses outlive the problem, which does not own them.
 struct AdjustmentProblem {
-  AdjustmentProblem(const BundleAdjustmentOptions& options, SparseModel* model);
+  AdjustmentProblem(const BundleAdjustmentOptions& options, Reconstruction* model);
   void CopyPosesToModel() const;
 
-  SparseModel* model;
+  Reconstruction* model;
   std::unordered_map<uint32_t, size_t> image_position, camera_position;
   std::vector<PoseBlock> poses;  // per model image
   std::vector<size_t> used_images;  // model image positions with a residual
@@ -193,17 +193,21 @@ ceres::Problem::Options ProblemOptions() {
   return options;
 }
 
-AdjustmentProblem::AdjustmentProblem(const BundleAdjustmentOptions& options, SparseModel* model)
+AdjustmentProblem::AdjustmentProblem(const BundleAdjustmentOptions& options, Reconstruction* model)
     : model(model),
       poses(model->images.size()),
       camera_used(model->cameras.size(), 0),
       loss(MakeLossFunction(options.loss_function, options.loss_scale_px)),
       problem(ProblemOptions()) {
   for (size_t i = 0; i < model->images.size(); ++i) {
-    const ModelImage& image = model->images[i];
+    const Image& image = model->images[i];
     image_position[image.image_id] = i;
-    const Eigen::Vector4d q = image.qvec.normalized();
-    poses[i] = {q(0), q(1), q(2), q(3), image.tvec(0), image.tvec(1), image.tvec(2)};
+    // The block's quaternion is (w, x, y, z), as ceres::QuaternionManifold's.
+    const Eigen::Quaterniond& rotation = image.cam_from_world.rotation;
+    const Eigen::Vector4d q =
+        Eigen::Vector4d(rotation.w(), rotation.x(), rotation.y(), rotation.z()).normalized();
+    const Eigen::Vector3d& t = image.cam_from_world.translation;
+    poses[i] = {q(0), q(1), q(2), q(3), t(0), t(1), t(2)};
   }
   for (size_t c = 0; c < model->cameras.size(); ++c) {
     camera_position[model->cameras[c].camera_id] = c;
@@ -213,18 +217,19 @@ AdjustmentProblem::AdjustmentProblem(const BundleAdjustmentOptions& options, Spa
 void AdjustmentProblem::CopyPosesToModel() const {
   for (size_t i = 0; i < model->images.size(); ++i) {
     const PoseBlock& pose = poses[i];
-    model->images[i].qvec = Eigen::Vector4d(pose[0], pose[1], pose[2], pose[3]).normalized();
-    model->images[i].tvec = Eigen::Vector3d(pose[4], pose[5], pose[6]);
+    const Eigen::Vector4d q = Eigen::Vector4d(pose[0], pose[1], pose[2], pose[3]).normalized();
+    model->images[i].cam_from_world = Rigid3d(Eigen::Quaterniond(q(0), q(1), q(2), q(3)),
+                                              Eigen::Vector3d(pose[4], pose[5], pose[6]));
   }
 }
 
 // Points are eliminated first (Schur group 0), poses and cameras after.
 void AddReprojectionResiduals(const std::vector<ProblemObservation>& observations,
                               AdjustmentProblem* adjustment, BundleAdjustmentSummary* summary) {
-  SparseModel& model = *adjustment->model;
+  Reconstruction& model = *adjustment->model;
   std::vector<char> image_used(model.images.size(), 0), point_used(model.points3D.size(), 0);
   for (const ProblemObservation& obs : observations) {
-    ModelImage& image = model.images[obs.image];
+    Image& image = model.images[obs.image];
     const size_t c = adjustment->camera_position.at(image.camera_id);
     Camera& camera = model.cameras[c];
     double* xyz = model.points3D[obs.point].xyz.data();
@@ -254,14 +259,14 @@ void AddGpsPriorResiduals(const BundleAdjustmentOptions& options, const GpsPrior
     ceres::LossFunction* gps_loss =
         options.gps_loss_scale > 0 ? new ceres::HuberLoss(options.gps_loss_scale) : nullptr;
     if (gps_loss != nullptr) adjustment->gps_losses.emplace_back(gps_loss);
-    const auto weight = gps.sqrt_information.find(it->first);
+    const GpsPrior& prior = it->second;
     const Eigen::Matrix3d sqrt_information =
-        weight != gps.sqrt_information.end()
-            ? weight->second
+        prior.has_sqrt_information
+            ? prior.sqrt_information
             : Eigen::Matrix3d(Eigen::Matrix3d::Identity() / options.gps_sigma_m);
     adjustment->problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<GpsPriorCost, 3, kPoseSize>(
-            new GpsPriorCost(it->second, sqrt_information)),
+            new GpsPriorCost(prior.position, sqrt_information)),
         gps_loss, adjustment->poses[i].data());
   }
 }
@@ -376,13 +381,13 @@ std::string BundleAdjustmentSummary::ToString() const {
 }
 
 void RefinePointsWithFixedCameras(const BundleAdjustmentOptions& options,
-                                  const std::vector<uint8_t>* which, SparseModel* model) {
+                                  const std::vector<uint8_t>* which, Reconstruction* model) {
   model->RebuildIndex();
   ParallelFor(model->points3D.size(), options.num_threads, [&](size_t begin, size_t end) {
     std::vector<TriangulationView> views;
     for (size_t p = begin; p < end; ++p) {
       if (which != nullptr && !(*which)[p]) continue;
-      ModelPoint3D& point = model->points3D[p];
+      Point3D& point = model->points3D[p];
       if (point.track.size() < 2) continue;
       PointViews(*model, point, &views);
       RefinePoint(views, options.point_refinement_iterations, options.loss_function,
@@ -392,7 +397,7 @@ void RefinePointsWithFixedCameras(const BundleAdjustmentOptions& options,
 }
 
 BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
-                                     const GpsPriors* gps, SparseModel* model) {
+                                     const GpsPriors* gps, Reconstruction* model) {
   const Timer timer;
   BundleAdjustmentSummary summary;
   model->RebuildIndex();

@@ -1,5 +1,5 @@
 #pragma once
-// Global bundle adjustment (Ceres) on a SparseModel: poses (quaternion +
+// Global bundle adjustment (Ceres) on a Reconstruction: poses (quaternion +
 // translation per image), points, per-camera intrinsics shared by the
 // images of that camera, optional GPS prior on the camera centres. The
 // controller that runs it with the filters and re-triangulation is
@@ -16,20 +16,23 @@
 #include <unordered_map>
 #include <vector>
 
-#include "colmap_ext/model.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/scene/scene.h"
 #include "mapper/sfm/triangulation.h"
 
 namespace deepaat {
 
-// image_id -> GPS camera centre in the model's (ENU) frame, metres. Images
-// in `sqrt_information` weigh their prior residual by it (the inverse
-// Cholesky factor of the database's position_covariance), the others by
-// 1 / gps_sigma_m. A map with one extra member, so that the stages that
-// only look positions up stay as they are.
-struct GpsPriors : std::unordered_map<uint32_t, Eigen::Vector3d> {
-  std::unordered_map<uint32_t, Eigen::Matrix3d> sqrt_information;
+// The GPS camera centre of one image in the model's (ENU) frame, metres.
+struct GpsPrior {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  // Weighs the prior residual (centre - position): the inverse Cholesky
+  // factor of the database's position_covariance. Without one the BA
+  // weighs by 1 / gps_sigma_m.
+  bool has_sqrt_information = false;
+  Eigen::Matrix3d sqrt_information = Eigen::Matrix3d::Identity();
 };
+
+using GpsPriors = std::unordered_map<image_t, GpsPrior>;
 
 enum class TrustRegionStrategy { kLevenbergMarquardt, kDogleg };
 // "dogleg" or "levenberg_marquardt" (also "lm"); deepaat::Error otherwise.
@@ -135,12 +138,12 @@ struct BundleAdjustmentSummary {
 // updated unless options.update_point_errors is false. Fails softly
 // (success = false, model untouched) on an empty model.
 BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
-                                     const GpsPriors* gps, SparseModel* model);
+                                     const GpsPriors* gps, Reconstruction* model);
 
 // Refines each point alone with the cameras fixed (Gauss-Newton on the
 // pixel error, robust loss as options): every point, or those with a
 // nonzero entry in `which` (indexed like model->points3D).
 void RefinePointsWithFixedCameras(const BundleAdjustmentOptions& options,
-                                  const std::vector<uint8_t>* which, SparseModel* model);
+                                  const std::vector<uint8_t>* which, Reconstruction* model);
 
 }  // namespace deepaat

@@ -10,7 +10,7 @@ namespace {
 // The grid cells (image position x grid^2 + cell) of a track's
 // observations; marks in `use` those whose cell is still below its quota,
 // at most `cap`, and returns how many it marked.
-size_t UseObservationsInOpenCells(const SparseModel& model,
+size_t UseObservationsInOpenCells(const Reconstruction& model,
                                   const std::unordered_map<uint32_t, size_t>& image_position,
                                   const std::vector<TrackElement>& track, int grid, int per_cell,
                                   size_t cap, const std::vector<int>& cell_count,
@@ -19,7 +19,7 @@ size_t UseObservationsInOpenCells(const SparseModel& model,
   cells->resize(track.size());
   for (size_t k = 0; k < track.size(); ++k) {
     const size_t i = image_position.at(track[k].image_id);
-    const ModelImage& image = model.images[i];
+    const Image& image = model.images[i];
     const Camera* camera = model.FindCamera(image.camera_id);
     const Eigen::Vector2d& xy = image.points2D[track[k].point2D_idx].xy;
     const int cx = std::clamp(
@@ -49,7 +49,7 @@ void UseObservationsAlongTrack(size_t cap, std::vector<uint8_t>* use, size_t* nu
 }
 
 // Points longest track first, then smallest error.
-std::vector<size_t> PointsByTrackLength(const SparseModel& model) {
+std::vector<size_t> PointsByTrackLength(const Reconstruction& model) {
   std::vector<size_t> order(model.points3D.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
@@ -63,7 +63,7 @@ std::vector<size_t> PointsByTrackLength(const SparseModel& model) {
 }  // namespace
 
 std::vector<ProblemObservation> SelectProblemObservations(
-    const BundleAdjustmentOptions& options, const SparseModel& model,
+    const BundleAdjustmentOptions& options, const Reconstruction& model,
     const std::unordered_map<uint32_t, size_t>& image_position,
     std::vector<uint8_t>* refine_alone) {
   const bool all_points = options.max_points_per_image <= 0;

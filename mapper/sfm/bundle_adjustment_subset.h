@@ -7,7 +7,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "colmap_ext/model.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/sfm/bundle_adjustment.h"
 
 namespace deepaat {
@@ -25,7 +25,7 @@ struct ProblemObservation {
 // taken, or taken with part of their track, are flagged in `refine_alone`:
 // they are refined afterwards with all observations and cameras fixed.
 std::vector<ProblemObservation> SelectProblemObservations(
-    const BundleAdjustmentOptions& options, const SparseModel& model,
+    const BundleAdjustmentOptions& options, const Reconstruction& model,
     const std::unordered_map<uint32_t, size_t>& image_position,
     std::vector<uint8_t>* refine_alone);
 

@@ -54,21 +54,20 @@ Resection ResectCamera(const Camera& camera, const std::vector<Eigen::Vector2d>&
   Eigen::Vector3d t;
   cv::cv2eigen(R_cv, R);
   cv::cv2eigen(tvec, t);
-  result.R = R;
-  result.t = t - R * origin;  // back from the centroid frame
+  result.cam_from_world = Rigid3d(R, t - R * origin);  // back from the centroid frame
   result.num_inliers = inliers.size();
   result.success = true;
   return result;
 }
 
 Resection ResectSceneImage(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
-                           const SparseModel& model, uint32_t image_index,
+                           const Reconstruction& model, uint32_t image_index,
                            const ResectionOptions& options) {
   std::vector<Eigen::Vector2d> pixels;
   std::vector<Eigen::Vector3d> points;
   const SceneImage& image = scene.images[image_index];
   for (uint32_t t : image_tracks[image_index]) {
-    const ModelPoint3D* point = model.FindPoint3D(uint64_t(t) + 1);
+    const Point3D* point = model.FindPoint3D(Point3DIdOfTrack(t));
     if (point == nullptr) continue;
     const std::vector<TrackObservation>& observations = scene.tracks[t].observations;
     const auto it = std::lower_bound(

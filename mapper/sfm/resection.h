@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "colmap_ext/camera_models.h"
-#include "colmap_ext/model.h"
+#include "colmap_ext/geometry/rigid3.h"
+#include "mapper/scene/reconstruction.h"
+#include "mapper/scene/ids.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {
@@ -25,11 +27,9 @@ struct ResectionOptions {
 
 struct Resection {
   bool success = false;  // >= min_num_inliers inliers
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // world -> camera
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  Rigid3d cam_from_world;
   size_t num_correspondences = 0;
   size_t num_inliers = 0;
-  Eigen::Vector3d Center() const { return -R.transpose() * t; }
 };
 
 // Pose of a `camera` seeing world points `points` at `pixels`.
@@ -38,11 +38,11 @@ Resection ResectCamera(const Camera& camera, const std::vector<Eigen::Vector2d>&
                        const ResectionOptions& options);
 
 // Resects scene image `image_index` from the model points of the tracks it
-// is in (`image_tracks` as BuildImageTrackIndex; point id = track index + 1,
+// is in (`image_tracks` as BuildImageTrackIndex; point ids Point3DIdOfTrack,
 // as TriangulateScene makes), whether or not the model kept its own
 // observation of them, through the model's (adjusted) camera.
 Resection ResectSceneImage(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
-                           const SparseModel& model, uint32_t image_index,
+                           const Reconstruction& model, uint32_t image_index,
                            const ResectionOptions& options);
 
 }  // namespace deepaat

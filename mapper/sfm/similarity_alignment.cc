@@ -143,14 +143,14 @@ bool EstimateSim3Robust(const std::vector<Eigen::Vector3d>& src,
   return true;
 }
 
-void CommonImageCenters(const SparseModel& src, const SparseModel& dst,
+void CommonImageCenters(const Reconstruction& src, const Reconstruction& dst,
                         std::vector<Eigen::Vector3d>* src_centers,
                         std::vector<Eigen::Vector3d>* dst_centers) {
-  std::unordered_map<std::string, const ModelImage*> dst_by_name;
-  for (const ModelImage& image : dst.images) dst_by_name[image.name] = &image;
+  std::unordered_map<std::string, const Image*> dst_by_name;
+  for (const Image& image : dst.images) dst_by_name[image.name] = &image;
   src_centers->clear();
   dst_centers->clear();
-  for (const ModelImage& image : src.images) {
+  for (const Image& image : src.images) {
     const auto it = dst_by_name.find(image.name);
     if (it == dst_by_name.end()) continue;
     src_centers->push_back(image.ProjectionCenter());
@@ -158,7 +158,7 @@ void CommonImageCenters(const SparseModel& src, const SparseModel& dst,
   }
 }
 
-bool AlignModels(const SparseModel& src, const SparseModel& dst,
+bool AlignModels(const Reconstruction& src, const Reconstruction& dst,
                  const RobustSim3Options* robust_options, Sim3* src_to_dst,
                  RobustSim3Result* robust_result) {
   std::vector<Eigen::Vector3d> src_centers, dst_centers;
@@ -171,9 +171,9 @@ bool AlignModels(const SparseModel& src, const SparseModel& dst,
   return true;
 }
 
-void TransformModel(const Sim3& sim3, SparseModel* model) {
-  for (ModelPoint3D& point : model->points3D) point.xyz = sim3.Apply(point.xyz);
-  for (ModelImage& image : model->images) {
+void TransformModel(const Sim3& sim3, Reconstruction* model) {
+  for (Point3D& point : model->points3D) point.xyz = sim3.Apply(point.xyz);
+  for (Image& image : model->images) {
     const Eigen::Matrix3d R = image.Rotation() * sim3.R.transpose();
     const Eigen::Vector3d center = sim3.Apply(image.ProjectionCenter());
     image.SetPose(R, -R * center);

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "colmap_ext/model.h"
+#include "mapper/scene/reconstruction.h"
 #include "colmap_ext/geometry/sim3.h"
 
 namespace deepaat {
@@ -41,18 +41,18 @@ bool EstimateSim3Robust(const std::vector<Eigen::Vector3d>& src,
                         const RobustSim3Options& options, RobustSim3Result* result);
 
 // Camera centres of the images both models register, paired by name.
-void CommonImageCenters(const SparseModel& src, const SparseModel& dst,
+void CommonImageCenters(const Reconstruction& src, const Reconstruction& dst,
                         std::vector<Eigen::Vector3d>* src_centers,
                         std::vector<Eigen::Vector3d>* dst_centers);
 
 // The sim3 taking `src` into the frame of `dst` (robust if robust_options
 // is given, else plain Umeyama). False if fewer than 3 common images.
-bool AlignModels(const SparseModel& src, const SparseModel& dst,
+bool AlignModels(const Reconstruction& src, const Reconstruction& dst,
                  const RobustSim3Options* robust_options, Sim3* src_to_dst,
                  RobustSim3Result* robust_result = nullptr);
 
 // Applies x -> sim(x) to points and camera poses (R' = R R_s^T,
 // c' = sim(c)); cameras and observations are unchanged.
-void TransformModel(const Sim3& sim3, SparseModel* model);
+void TransformModel(const Sim3& sim3, Reconstruction* model);
 
 }  // namespace deepaat

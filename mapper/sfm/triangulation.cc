@@ -70,18 +70,19 @@ double RobustCost(const std::vector<TriangulationView>& views, const ceres::Loss
   return cost;
 }
 
-Matrix3x4d PoseMatrix(const ImagePose& pose) {
-  Matrix3x4d P;
-  P.leftCols<3>() = pose.R;
-  P.col(3) = pose.t;
-  return P;
-}
-
-// Per scene image: its camera (nullptr if not registered) and pose.
+// Per scene image: its camera (nullptr if not registered) and pose [R | t].
 struct ImageGeometry {
   std::vector<const Camera*> cameras;
-  std::vector<ImagePose> poses;
+  std::vector<Matrix3x4d> cam_from_world;
 };
+
+std::vector<Matrix3x4d> PoseMatrices(const std::vector<ImagePose>& poses) {
+  std::vector<Matrix3x4d> matrices(poses.size(), Matrix3x4d::Identity());
+  for (size_t i = 0; i < poses.size(); ++i) {
+    if (poses[i].registered) matrices[i] = poses[i].cam_from_world.ToMatrix();
+  }
+  return matrices;
+}
 
 struct TrackResult {
   TriangulationStatus status = TriangulationStatus::kTooFewObservations;
@@ -118,7 +119,7 @@ std::vector<TrackResult> TriangulateTracks(const Scene& scene, const ImageGeomet
         if (camera == nullptr) continue;
         TriangulationView view;
         view.camera = camera;
-        view.cam_from_world = PoseMatrix(geometry.poses[obs.image_index]);
+        view.cam_from_world = geometry.cam_from_world[obs.image_index];
         view.pixel = scene.images[obs.image_index].keypoints[obs.point2D_idx];
         views.push_back(view);
         view_observation.push_back(static_cast<uint32_t>(k));
@@ -132,15 +133,15 @@ std::vector<TrackResult> TriangulateTracks(const Scene& scene, const ImageGeomet
   return results;
 }
 
-// Writes the successful results as points (id = track index + 1) and sets
+// Writes the successful results as points (Point3DIdOfTrack) and sets
 // the point3D ids of the images' points2D. The model's images must be the
 // registered scene images; `image_position[i]` is scene image i's position
 // in model->images (-1 if absent).
 TriangulationStats StoreResults(const Scene& scene, const std::vector<TrackResult>& results,
-                                const std::vector<int>& image_position, SparseModel* model) {
+                                const std::vector<int>& image_position, Reconstruction* model) {
   TriangulationStats stats;
-  for (ModelImage& image : model->images) {
-    for (ModelPoint2D& point : image.points2D) point.point3D_id = kInvalidPoint3DId;
+  for (Image& image : model->images) {
+    for (Point2D& point : image.points2D) point.point3D_id = kInvalidPoint3DId;
   }
   model->points3D.clear();
   for (size_t t = 0; t < results.size(); ++t) {
@@ -148,13 +149,13 @@ TriangulationStats StoreResults(const Scene& scene, const std::vector<TrackResul
     if (result.status != TriangulationStatus::kTooFewObservations) ++stats.num_tracks;
     ++stats.num_rejected[static_cast<int>(result.status)];
     if (result.status != TriangulationStatus::kSuccess) continue;
-    ModelPoint3D point;
-    point.point3D_id = t + 1;
+    Point3D point;
+    point.point3D_id = Point3DIdOfTrack(t);
     point.xyz = result.point.xyz;
     point.error = result.point.mean_reproj_error_px;
     for (uint32_t k : result.observations) {
       const TrackObservation& obs = scene.tracks[t].observations[k];
-      ModelImage& image = model->images[image_position[obs.image_index]];
+      Image& image = model->images[image_position[obs.image_index]];
       image.points2D[obs.point2D_idx].point3D_id = point.point3D_id;
       point.track.push_back({image.image_id, obs.point2D_idx});
     }
@@ -374,28 +375,27 @@ TriangulationStatus TriangulatePoint(const std::vector<TriangulationView>& views
   return TriangulationStatus::kSuccess;
 }
 
-std::vector<ImagePose> PosesFromModel(const Scene& scene, const SparseModel& model) {
+std::vector<ImagePose> PosesFromModel(const Scene& scene, const Reconstruction& model) {
   std::vector<ImagePose> poses(scene.images.size());
   for (size_t i = 0; i < scene.images.size(); ++i) {
-    const ModelImage* image = model.FindImage(scene.images[i].image_id);
+    const Image* image = model.FindImage(scene.images[i].image_id);
     if (image == nullptr) continue;
-    poses[i].R = image->Rotation();
-    poses[i].t = image->tvec;
+    poses[i].cam_from_world = image->CamFromWorld();
     poses[i].registered = true;
   }
   return poses;
 }
 
-SparseModel TriangulateScene(const Scene& scene, const std::vector<ImagePose>& poses,
-                             const ObservationMask* keep, const TriangulationOptions& options,
-                             TriangulationStats* stats) {
+Reconstruction TriangulateScene(const Scene& scene, const std::vector<ImagePose>& poses,
+                                const ObservationMask* keep, const TriangulationOptions& options,
+                                TriangulationStats* stats) {
   if (poses.size() != scene.images.size()) {
     throw Error("TriangulateScene: " + std::to_string(poses.size()) + " poses for " +
                 std::to_string(scene.images.size()) + " images");
   }
-  SparseModel model;
+  Reconstruction model;
   ImageGeometry geometry;
-  geometry.poses = poses;
+  geometry.cam_from_world = PoseMatrices(poses);
   geometry.cameras.assign(scene.images.size(), nullptr);
   std::vector<int> image_position(scene.images.size(), -1);
   std::vector<char> camera_used(scene.cameras.size(), 0);
@@ -405,11 +405,11 @@ SparseModel TriangulateScene(const Scene& scene, const std::vector<ImagePose>& p
     geometry.cameras[i] = &scene.CameraOf(scene_image);
     camera_used[scene_image.camera_index] = 1;
     image_position[i] = static_cast<int>(model.images.size());
-    ModelImage image;
+    Image image;
     image.image_id = scene_image.image_id;
     image.camera_id = scene_image.camera_id;
     image.name = scene_image.name;
-    image.SetPose(poses[i].R, poses[i].t);
+    image.cam_from_world = poses[i].cam_from_world;
     image.points2D.resize(scene_image.keypoints.size());
     for (size_t k = 0; k < scene_image.keypoints.size(); ++k) {
       image.points2D[k].xy = scene_image.keypoints[k];
@@ -426,10 +426,10 @@ SparseModel TriangulateScene(const Scene& scene, const std::vector<ImagePose>& p
 }
 
 TriangulationStats RetriangulateScene(const Scene& scene, const ObservationMask* keep,
-                                      const TriangulationOptions& options, SparseModel* model) {
+                                      const TriangulationOptions& options, Reconstruction* model) {
   model->RebuildIndex();
   ImageGeometry geometry;
-  geometry.poses = PosesFromModel(scene, *model);
+  geometry.cam_from_world = PoseMatrices(PosesFromModel(scene, *model));
   geometry.cameras.assign(scene.images.size(), nullptr);
   std::unordered_map<uint32_t, int> position_by_id;
   for (size_t p = 0; p < model->images.size(); ++p) {
@@ -439,7 +439,7 @@ TriangulationStats RetriangulateScene(const Scene& scene, const ObservationMask*
   for (size_t i = 0; i < scene.images.size(); ++i) {
     const auto it = position_by_id.find(scene.images[i].image_id);
     if (it == position_by_id.end()) continue;
-    const ModelImage& image = model->images[it->second];
+    const Image& image = model->images[it->second];
     if (image.points2D.size() != scene.images[i].keypoints.size()) {
       throw Error("re-triangulation: image '" + image.name + "' has " +
                   std::to_string(image.points2D.size()) + " points2D in the model but " +

@@ -1,18 +1,19 @@
 #pragma once
-// Multi-view triangulation from known poses, and the Scene -> SparseModel
+// Multi-view triangulation from known poses, and the Scene -> Reconstruction
 // step of the mapper (every track triangulated from per-image poses).
 //
-// Point ids: a model made by TriangulateScene() uses point3D_id =
-// track index + 1, so every later stage (refinement, re-triangulation,
-// evaluation) can find the Scene track of a point without a side table.
+// Point ids: a model made by TriangulateScene() names each point after its
+// track (Point3DIdOfTrack, mapper/scene/ids.h).
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "colmap_ext/camera_models.h"
-#include "colmap_ext/model.h"
+#include "colmap_ext/geometry/rigid3.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/sfm/loss_function.h"
+#include "mapper/scene/ids.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {
@@ -83,12 +84,10 @@ TriangulationStatus TriangulatePoint(const std::vector<TriangulationView>& views
 double RefinePoint(const std::vector<TriangulationView>& views, int num_iterations,
                    LossFunctionType loss, double loss_scale_px, Eigen::Vector3d* xyz);
 
-// World -> camera pose of one scene image.
+// Pose of one scene image, if it has one.
 struct ImagePose {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  Rigid3d cam_from_world;
   bool registered = false;
-  Eigen::Vector3d Center() const { return -R.transpose() * t; }
 };
 
 // Per track, per observation (same layout as Scene::tracks[t].observations):
@@ -104,23 +103,23 @@ struct TriangulationStats {
 
 // Triangulates every track of `scene` from `poses` (indexed like
 // scene.images; unregistered images are ignored), using only the
-// observations `keep` marks (nullptr: all). Returns a SparseModel with
+// observations `keep` marks (nullptr: all). Returns a Reconstruction with
 // the scene's cameras, every registered image with ALL its keypoints as
 // points2D (point3D_id set where the observation is in a point's track),
-// and the points (id = track index + 1, error = mean reprojection error).
-SparseModel TriangulateScene(const Scene& scene, const std::vector<ImagePose>& poses,
-                             const ObservationMask* keep, const TriangulationOptions& options,
-                             TriangulationStats* stats = nullptr);
+// and the points (id Point3DIdOfTrack, error = mean reprojection error).
+Reconstruction TriangulateScene(const Scene& scene, const std::vector<ImagePose>& poses,
+                                const ObservationMask* keep, const TriangulationOptions& options,
+                                TriangulationStats* stats = nullptr);
 
 // Re-triangulates the tracks of `scene` (masked by `keep`) with the
 // model's current poses and cameras: existing points are replaced by the
 // new triangulation (which may regain dropped observations), failed
 // tracks are removed, new points added. Images not in the model are ignored.
 TriangulationStats RetriangulateScene(const Scene& scene, const ObservationMask* keep,
-                                      const TriangulationOptions& options, SparseModel* model);
+                                      const TriangulationOptions& options, Reconstruction* model);
 
 // Poses of the registered model images, indexed like scene.images
 // (matched by image_id).
-std::vector<ImagePose> PosesFromModel(const Scene& scene, const SparseModel& model);
+std::vector<ImagePose> PosesFromModel(const Scene& scene, const Reconstruction& model);
 
 }  // namespace deepaat

@@ -1,6 +1,7 @@
 // The geometry primitives every layer shares, one implementation each:
 // the behind-the-camera rule and projection (camera_models.h), the rotation
-// angle (pose.h) and the Umeyama similarity (sim3.h).
+// angle (pose.h), the Umeyama similarity (sim3.h) and the rigid transform
+// (rigid3.h).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -9,6 +10,7 @@
 
 #include "colmap_ext/camera_models.h"
 #include "colmap_ext/geometry/pose.h"
+#include "colmap_ext/geometry/rigid3.h"
 #include "colmap_ext/geometry/sim3.h"
 
 namespace deepaat {
@@ -42,6 +44,23 @@ TEST(ProjectToImage, ProjectsPointsInFrontAndRefusesThoseBehind) {
   const Eigen::Vector2d before = pixel;
   EXPECT_FALSE(camera.ProjectToImage({-0.2, 0.1, -2.0}, &pixel));
   EXPECT_EQ(pixel, before);
+}
+
+TEST(Rigid3d, CamFromWorldMapsWorldPointsIntoTheCameraAndItsCentreToZero) {
+  const Eigen::Matrix3d R = AxisAngle(30.0, {0.2, -0.4, 1.0});
+  const Eigen::Vector3d t(1.5, -2.0, 7.0);
+  const Rigid3d cam_from_world(R, t);
+  const Eigen::Vector3d x(-3.0, 4.0, 0.5);
+  EXPECT_LT((cam_from_world * x - (R * x + t)).norm(), 1e-12);
+  EXPECT_LT((cam_from_world.RotationMatrix() - R).norm(), 1e-15);
+  EXPECT_LT((cam_from_world.Center() - (-R.transpose() * t)).norm(), 1e-12);
+  EXPECT_LT((cam_from_world * cam_from_world.Center()).norm(), 1e-12);
+  const Eigen::Matrix<double, 3, 4> matrix = cam_from_world.ToMatrix();
+  EXPECT_LT((matrix * x.homogeneous() - cam_from_world * x).norm(), 1e-12);
+  // world_from_cam takes the camera's origin to its centre, and back.
+  const Rigid3d world_from_cam = cam_from_world.Inverse();
+  EXPECT_LT((world_from_cam * Eigen::Vector3d::Zero() - cam_from_world.Center()).norm(), 1e-12);
+  EXPECT_LT((world_from_cam * (cam_from_world * x) - x).norm(), 1e-12);
 }
 
 TEST(RotationAngle, IsTheAngleOfTheRelativeRotationDownToMicroDegrees) {

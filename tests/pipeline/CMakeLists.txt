@@ -1,6 +1,6 @@
 deepaat_add_test(pipeline_unit_test
   SOURCES clustering_test.cc pipeline_stages_test.cc gps_outliers_test.cc mapper_flags_test.cc
-          evaluation_test.cc
+          evaluation_test.cc sparse_model_conversion_test.cc
           ../sfm/synthetic_scene.cc
   LIBS deepaat_pipeline deepaat_io deepaat_mapper_flags nlohmann_json::nlohmann_json)
 # End-to-end tests run the `deepaat` binary (and the real `colmap`).

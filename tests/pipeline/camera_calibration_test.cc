@@ -10,7 +10,7 @@
 #include <string>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/model_io.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/sfm/camera_calibration.h"
 #include "mapper/pipeline/mapper.h"
 #include "mapper/pipeline/evaluation.h"
@@ -103,7 +103,7 @@ TEST_F(WideLensSurvey, ThroughTheCalibratedCameraTheMapperFindsTheBlock) {
   ASSERT_EQ(result.models.size(), 1u);
   EXPECT_EQ(result.models[0].images.size(), 100u);
   const EvaluationResult accuracy =
-      Evaluate(result.models[0], ReadModel(survey_ + "/reference"), EvaluationOptions());
+      Evaluate(result.models[0], ReadReconstruction(survey_ + "/reference"), EvaluationOptions());
   EXPECT_LT(accuracy.position_error_m.mean, 2.0);
   EXPECT_LT(accuracy.rotation_error_deg.mean, 1.0);
   EXPECT_LT(result.models[0].MeanReprojectionError(), 1.0);

@@ -6,21 +6,21 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "colmap_ext/model_io.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "tests/sfm/synthetic_scene.h"
 #include "tests/test_util.h"
 
 namespace deepaat {
 namespace {
 
-SparseModel SmallModel() {
+Reconstruction SmallModel() {
   test::SyntheticSceneOptions options;
   options.num_points = 300;
   return test::MakeSyntheticScene(options).ground_truth;
 }
 
 TEST(EvaluationTest, ModelAgainstItselfHasZeroError) {
-  const SparseModel model = SmallModel();
+  const Reconstruction model = SmallModel();
   for (const bool align : {false, true}) {
     EvaluationOptions options;
     options.align = align;
@@ -37,13 +37,13 @@ TEST(EvaluationTest, ModelAgainstItselfHasZeroError) {
 }
 
 TEST(EvaluationTest, ReportsTheErrorOfAKnownTransform) {
-  const SparseModel reference = SmallModel();
-  SparseModel model = reference;
+  const Reconstruction reference = SmallModel();
+  Reconstruction model = reference;
   // Shift every camera by 2 m east and rotate it by 0.5 degrees about its
   // own optical axis: not a similarity of the whole block if done per image
   // in alternating directions.
   for (size_t i = 0; i < model.images.size(); ++i) {
-    ModelImage& image = model.images[i];
+    Image& image = model.images[i];
     const double sign = i % 2 == 0 ? 1.0 : -1.0;
     const Eigen::Vector3d center = image.ProjectionCenter() + Eigen::Vector3d(sign * 2.0, 0, 0);
     const Eigen::Matrix3d R =
@@ -60,7 +60,7 @@ TEST(EvaluationTest, ReportsTheErrorOfAKnownTransform) {
   EXPECT_NEAR(result.rotation_error_deg.mean, 0.5, 1e-9);
 
   // A whole-model sim3 vanishes after alignment, and is the error without.
-  SparseModel moved = reference;
+  Reconstruction moved = reference;
   Sim3 sim3;
   sim3.scale = 1.0;
   sim3.t = Eigen::Vector3d(3, 4, 0);  // 5 m
@@ -75,8 +75,8 @@ TEST(EvaluationTest, ReportsTheErrorOfAKnownTransform) {
 }
 
 TEST(EvaluationTest, ClassifiesInlierDecisions) {
-  const SparseModel model = SmallModel();
-  const ModelImage& image = model.images[0];
+  const Reconstruction model = SmallModel();
+  const Image& image = model.images[0];
   size_t tracked = 0, untracked = 0;
   while (image.points2D[tracked].point3D_id == kInvalidPoint3DId) ++tracked;
   while (image.points2D[untracked].point3D_id != kInvalidPoint3DId) ++untracked;
@@ -127,7 +127,7 @@ TEST(EvaluationTest, ReadsLabelFiles) {
 }
 
 TEST(EvaluationTest, JsonHasTheFixedKeys) {
-  const SparseModel model = SmallModel();
+  const Reconstruction model = SmallModel();
   const std::vector<ObservationLabel> labels = {{model.images[0].image_id, 0, true}};
   const nlohmann::json json =
       nlohmann::json::parse(EvaluationToJson(Evaluate(model, model, EvaluationOptions(), &labels)));
@@ -146,8 +146,8 @@ TEST(EvaluationTest, JsonHasTheFixedKeys) {
 
 TEST(EvaluateCommandTest, ModelAgainstItselfAndAShiftedCopy) {
   test::TempDir dir;
-  const SparseModel model = SmallModel();
-  WriteModel(model, dir.path().string(), ModelFormat::kBinary);
+  const Reconstruction model = SmallModel();
+  WriteModel(ToSparseModel(model), dir.path().string(), ModelFormat::kBinary);
   const std::string binary = test::DeepaatBinary();
   test::CommandResult result = test::RunCommand(binary + " evaluate --model_path " +
                                                 dir.path().string() + " --reference_path " +
@@ -158,12 +158,12 @@ TEST(EvaluateCommandTest, ModelAgainstItselfAndAShiftedCopy) {
   EXPECT_LT(json["position_error_m"]["max"].get<double>(), 1e-9);
 
   // Shifted by 5 m: 5 m unaligned, 0 aligned; the table by default.
-  SparseModel moved = model;
+  Reconstruction moved = model;
   Sim3 sim3;
   sim3.t = Eigen::Vector3d(0, 3, 4);
   TransformModel(sim3, &moved);
   std::filesystem::create_directories(dir.path() / "moved");
-  WriteModel(moved, (dir.path() / "moved").string(), ModelFormat::kText);
+  WriteModel(ToSparseModel(moved), (dir.path() / "moved").string(), ModelFormat::kText);
   result = test::RunCommand(binary + " evaluate --model_path " + (dir / "moved") +
                             " --reference_path " + dir.path().string() + " --align 0 --json");
   ASSERT_EQ(result.exit_code, 0) << result.output;

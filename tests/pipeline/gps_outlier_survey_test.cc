@@ -13,7 +13,7 @@
 #include <regex>
 #include <set>
 
-#include "colmap_ext/model_io.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/pipeline/evaluation.h"
 #include "network/pose_network.h"
 #include "tests/pipeline/pipeline_test_util.h"
@@ -61,7 +61,7 @@ test::CommandResult Map(const std::string& database, const std::string& out,
 std::map<std::string, double> CentreErrors(const std::string& model_dir,
                                            const std::string& survey) {
   const EvaluationResult result =
-      Evaluate(ReadModel(model_dir), ReadModel(survey + "/reference"), EvaluationOptions());
+      Evaluate(ReadReconstruction(model_dir), ReadReconstruction(survey + "/reference"), EvaluationOptions());
   std::map<std::string, double> errors;
   for (const ImageError& image : result.per_image) errors[image.name] = image.position_error;
   return errors;
@@ -72,14 +72,14 @@ std::map<std::string, double> CentreErrors(const std::string& model_dir,
 // centres (a misplaced image pulls that fit, and still shows).
 std::map<std::string, double> CentreDeviations(const std::string& model_dir,
                                                const std::string& reference_dir) {
-  SparseModel model = ReadModel(model_dir);
-  const SparseModel reference = ReadModel(reference_dir);
+  Reconstruction model = ReadReconstruction(model_dir);
+  const Reconstruction reference = ReadReconstruction(reference_dir);
   Sim3 to_reference;
   if (!AlignModels(model, reference, nullptr, &to_reference)) return {};
   TransformModel(to_reference, &model);
   std::map<std::string, double> deviations;
-  for (const ModelImage& image : model.images) {
-    const ModelImage* other = reference.FindImageByName(image.name);
+  for (const Image& image : model.images) {
+    const Image* other = reference.FindImageByName(image.name);
     if (other != nullptr) {
       deviations[image.name] = (image.ProjectionCenter() - other->ProjectionCenter()).norm();
     }
@@ -222,7 +222,7 @@ TEST_F(GpsOutlierSurveys, AnImageWithTooFewObservationsIsLeftOutNotPlacedByItsGp
   EXPECT_NE(run.output.find("image IMG_00050.JPG left unregistered: "), std::string::npos)
       << run.output;
   EXPECT_NE(run.output.find("Registered images: 99 / 100"), std::string::npos) << run.output;
-  EXPECT_EQ(ReadModel(out + "/0").FindImageByName("IMG_00050.JPG"), nullptr);
+  EXPECT_EQ(ReadReconstruction(out + "/0").FindImageByName("IMG_00050.JPG"), nullptr);
   ExpectAsAccurateAsTheCleanSurvey(out + "/0", clean_, kNumImages - 1, {});
 }
 
@@ -257,15 +257,15 @@ TEST_P(GpsOutliersBrightonBeach, TwoMovedFixesAreNamedAndTheBlockKeepsItsShape) 
   EXPECT_EQ(named.size(), 2u) << run.output;
   EXPECT_TRUE(NamedGpsOutliers(untouched.output).empty()) << untouched.output;
 
-  const SparseModel reference = ReadModel(temp / "untouched/0");
-  SparseModel model = ReadModel(temp / "moved/0");
+  const Reconstruction reference = ReadReconstruction(temp / "untouched/0");
+  Reconstruction model = ReadReconstruction(temp / "moved/0");
   ASSERT_EQ(model.images.size(), 18u);
   Sim3 to_reference;
   ASSERT_TRUE(AlignModels(model, reference, nullptr, &to_reference));
   TransformModel(to_reference, &model);
   double worst = 0.0;
-  for (const ModelImage& image : model.images) {
-    const ModelImage* other = reference.FindImageByName(image.name);
+  for (const Image& image : model.images) {
+    const Image* other = reference.FindImageByName(image.name);
     ASSERT_NE(other, nullptr) << image.name;
     const double distance = (image.ProjectionCenter() - other->ProjectionCenter()).norm();
     worst = std::max(worst, distance);

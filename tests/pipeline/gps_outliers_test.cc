@@ -77,7 +77,7 @@ void Correspondences(const test::SyntheticScene& synthetic, uint32_t i,
     for (const TrackObservation& obs : synthetic.scene.tracks[t].observations) {
       if (obs.image_index != i) continue;
       pixels->push_back(synthetic.scene.images[i].keypoints[obs.point2D_idx]);
-      points->push_back(synthetic.ground_truth.FindPoint3D(t + 1)->xyz);
+      points->push_back(synthetic.ground_truth.FindPoint3D(Point3DIdOfTrack(t))->xyz);
     }
   }
 }
@@ -98,8 +98,9 @@ TEST(Resection, PlacesAnImageByItsObservationsDespiteWrongMatches) {
   ASSERT_TRUE(pose.success);
   // 0.5 px keypoint noise at f = 1000 px: centimetres and a few hundredths
   // of a degree (a pose pulled by the wrong third would be metres off).
-  EXPECT_LT((pose.Center() - synthetic.poses[i].Center()).norm(), 0.2);
-  EXPECT_LT(Eigen::AngleAxisd(pose.R * synthetic.poses[i].R.transpose()).angle() * 180 / M_PI,
+  EXPECT_LT((pose.cam_from_world.Center() - synthetic.poses[i].cam_from_world.Center()).norm(), 0.2);
+  EXPECT_LT(pose.cam_from_world.rotation.angularDistance(synthetic.poses[i].cam_from_world.rotation) *
+                180 / M_PI,
             0.1);
   EXPECT_GT(pose.num_inliers, points.size() / 2);
   EXPECT_LT(pose.num_inliers, points.size() * 3 / 4);
@@ -127,21 +128,23 @@ TEST(GpsOutliers, MovedFixesAreNamedAndTheirImagesPlacedByTheObservations) {
   std::normal_distribution<double> noise(0.0, 1.0);
   GpsPriors gps;
   for (const SceneImage& image : scene.images) {
-    gps[image.image_id] = synthetic.true_centers.at(image.image_id) +
-                          Eigen::Vector3d(noise(rng), noise(rng), 2.0 * noise(rng));
+    gps[image.image_id].position = synthetic.true_centers.at(image.image_id).position +
+                                   Eigen::Vector3d(noise(rng), noise(rng), 2.0 * noise(rng));
   }
   std::vector<ImagePose> start = synthetic.poses;
   const std::vector<uint32_t> moved = {7, 16};  // scene indices
   for (uint32_t i : moved) {
     const uint32_t id = scene.images[i].image_id;
-    gps[id] += Eigen::Vector3d(i == 7 ? 60.0 : 0.0, i == 7 ? 0.0 : 60.0, 0.0);
-    start[i].R = Eigen::AngleAxisd(15 * M_PI / 180, Eigen::Vector3d(0.3, 0.2, 1).normalized())
-                     .matrix() * start[i].R;
-    start[i].t = -start[i].R * gps[id];
+    gps[id].position += Eigen::Vector3d(i == 7 ? 60.0 : 0.0, i == 7 ? 0.0 : 60.0, 0.0);
+    Rigid3d& cam_from_world = start[i].cam_from_world;
+    cam_from_world.rotation =
+        Eigen::AngleAxisd(15 * M_PI / 180, Eigen::Vector3d(0.3, 0.2, 1).normalized()) *
+        cam_from_world.rotation;
+    cam_from_world.translation = -(cam_from_world.rotation * gps[id].position);
   }
   GlobalRefinementOptions refinement;
   refinement.triangulation.max_reproj_error_px = 16.0;  // a coarse first triangulation
-  SparseModel model = TriangulateScene(scene, start, nullptr, refinement.triangulation);
+  Reconstruction model = TriangulateScene(scene, start, nullptr, refinement.triangulation);
   refinement.triangulation = TriangulationOptions();
   RefineGlobally(refinement, &scene, nullptr, &gps, &model);
 
@@ -162,9 +165,9 @@ TEST(GpsOutliers, MovedFixesAreNamedAndTheirImagesPlacedByTheObservations) {
 
   ASSERT_EQ(model.images.size(), scene.images.size());
   std::vector<Eigen::Vector3d> placed, truth;
-  for (const ModelImage& image : model.images) {
+  for (const Image& image : model.images) {
     placed.push_back(image.ProjectionCenter());
-    truth.push_back(synthetic.true_centers.at(image.image_id));
+    truth.push_back(synthetic.true_centers.at(image.image_id).position);
   }
   Sim3 to_truth;
   ASSERT_TRUE(EstimateSim3(placed, truth, &to_truth));

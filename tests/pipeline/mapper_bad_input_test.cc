@@ -124,7 +124,7 @@ TEST_F(MapperBadInput, BadOptionValues) {
 }
 
 TEST_F(MapperBadInput, OneOrTwoImagesNeverCrash) {
-  const SparseModel truth = ReadModel(survey_ + "/reference");
+  const Reconstruction truth = ReadReconstruction(survey_ + "/reference");
   const std::string one = *temp_ / "one.txt", two = *temp_ / "two.txt";
   std::ofstream(one) << truth.images[0].name << "\n";
   std::ofstream(two) << truth.images[0].name << "\n" << truth.images[1].name << "\n";
@@ -138,7 +138,7 @@ TEST_F(MapperBadInput, OneOrTwoImagesNeverCrash) {
       out + " --DeepAAT.pose_init gps_rotavg --image_list_path " + two);
   ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 1) << run.output;
   if (run.exit_code == 0) {
-    const SparseModel model = ReadModel(out + "/0");
+    const Reconstruction model = ReadReconstruction(out + "/0");
     EXPECT_LE(model.images.size(), 2u);
   } else {
     EXPECT_NE(run.output.find("error: "), std::string::npos) << run.output;
@@ -155,7 +155,7 @@ TEST_F(MapperBadInput, GpsOnlyBaselineWritesTextInEcef) {
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(fs::exists(out + "/0/images.txt"));
   EXPECT_FALSE(fs::exists(out + "/0/origin.txt"));  // ECEF needs no origin
-  const SparseModel model = ReadModel(out + "/0");
+  const Reconstruction model = ReadReconstruction(out + "/0");
   ASSERT_FALSE(model.images.empty());
   // ECEF: camera centres are about one Earth radius from its centre.
   const double radius = model.images.front().ProjectionCenter().norm();
@@ -165,7 +165,7 @@ TEST_F(MapperBadInput, GpsOnlyBaselineWritesTextInEcef) {
 
 TEST_F(MapperBadInput, DisconnectedImagesAreLeftOutWithAReason) {
   // Remove every verified pair of one image: it cannot be registered.
-  const SparseModel truth = ReadModel(survey_ + "/reference");
+  const Reconstruction truth = ReadReconstruction(survey_ + "/reference");
   const uint32_t id = truth.images[5].image_id;
   const std::string db = ModifiedDatabase(
       "isolated.db", "DELETE FROM two_view_geometries WHERE pair_id / 2147483647 = " +
@@ -180,7 +180,7 @@ TEST_F(MapperBadInput, DisconnectedImagesAreLeftOutWithAReason) {
   EXPECT_NE(run.output.find("image " + truth.images[5].name + " left unregistered"),
             std::string::npos)
       << run.output;
-  const SparseModel model = ReadModel(out + "/0");
+  const Reconstruction model = ReadReconstruction(out + "/0");
   EXPECT_EQ(model.images.size(), truth.images.size() - 1);
   EXPECT_EQ(model.FindImageByName(truth.images[5].name), nullptr);
 }

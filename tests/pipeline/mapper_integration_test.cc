@@ -15,7 +15,7 @@
 
 #include "colmap_ext/database.h"
 #include "colmap_ext/util/error.h"
-#include "colmap_ext/model_io.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/pipeline/mapper.h"
 #include "mapper/pipeline/evaluation.h"
 #include "mapper/sim/survey.h"
@@ -87,8 +87,8 @@ class MapperIntegration : public ::testing::Test {
     double max_mean_rotation_deg;
   };
 
-  void ExpectAccurate(const SparseModel& model, const Bounds& bounds) {
-    const SparseModel truth = ReadModel(survey_ + "/reference");
+  void ExpectAccurate(const Reconstruction& model, const Bounds& bounds) {
+    const Reconstruction truth = ReadReconstruction(survey_ + "/reference");
     EXPECT_EQ(model.images.size(), 160u);
     EXPECT_GT(model.points3D.size(), 3000u);
     EvaluationOptions absolute;
@@ -110,7 +110,7 @@ class MapperIntegration : public ::testing::Test {
   }
 
   // A model of Solve (the scene's ENU frame) in the reference's frame.
-  SparseModel InReferenceFrame(SparseModel model, const Scene& scene) {
+  Reconstruction InReferenceFrame(Reconstruction model, const Scene& scene) {
     TransformModel(test::EnuToEnu(scene.enu_frame, EnuFrame::Read(survey_ + "/reference/origin.txt")),
                    &model);
     model.RebuildIndex();

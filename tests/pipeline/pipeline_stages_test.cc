@@ -20,7 +20,7 @@
 #include <thread>
 
 #include "colmap_ext/util/error.h"
-#include "colmap_ext/model_io.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "colmap_ext/geometry/pose.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/image_checks.h"
@@ -72,8 +72,8 @@ TEST(GpsBaseline, FlightDirectionsFollowStripsAndIgnoreTurns) {
 }
 
 // Two components: images 1, 2 (points 1, 2) and image 3, 4, 5 (point 3).
-SparseModel TwoComponentModel() {
-  SparseModel model;
+Reconstruction TwoComponentModel() {
+  Reconstruction model;
   Camera camera;
   camera.camera_id = 1;
   camera.model = CameraModelId::kSimplePinhole;
@@ -82,16 +82,16 @@ SparseModel TwoComponentModel() {
   camera.params = {100, 50, 50};
   model.cameras.push_back(camera);
   for (uint32_t id = 1; id <= 5; ++id) {
-    ModelImage image;
+    Image image;
     image.image_id = id;
     image.camera_id = 1;
     image.name = "img" + std::to_string(id);
-    image.tvec = Eigen::Vector3d(-double(id), 0, 10);
+    image.cam_from_world.translation = Eigen::Vector3d(-double(id), 0, 10);
     image.points2D.resize(2);
     model.images.push_back(image);
   }
   auto add_point = [&](uint64_t id, std::vector<uint32_t> images, uint32_t idx) {
-    ModelPoint3D point;
+    Point3D point;
     point.point3D_id = id;
     for (uint32_t image_id : images) {
       point.track.push_back({image_id, idx});
@@ -116,8 +116,8 @@ void StoreTrueGeometry(const test::SyntheticScene& synthetic, StoredGeometry kin
                        double ground_z, ImagePair* pair) {
   const ImagePose& a = synthetic.poses[pair->image_index1];
   const ImagePose& b = synthetic.poses[pair->image_index2];
-  const Eigen::Matrix3d R = b.R * a.R.transpose();
-  const Eigen::Vector3d t = b.t - R * a.t;
+  const Eigen::Matrix3d R = b.cam_from_world.RotationMatrix() * a.cam_from_world.RotationMatrix().transpose();
+  const Eigen::Vector3d t = b.cam_from_world.translation - R * a.cam_from_world.translation;
   if (kind == StoredGeometry::kDamaged) {  // NaN E, singular H: unusable rows
     pair->config = pair->image_index1 % 2 ? TwoViewConfig::kCalibrated
                                           : TwoViewConfig::kPlanarOrPanoramic;
@@ -131,8 +131,8 @@ void StoreTrueGeometry(const test::SyntheticScene& synthetic, StoredGeometry kin
     pair->E = EssentialMatrixFromPose(R, t);
   } else {
     pair->config = TwoViewConfig::kPlanarOrPanoramic;
-    const Eigen::Vector3d n = a.R * Eigen::Vector3d::UnitZ();  // plane normal, camera a
-    const double d = ground_z + n.dot(a.t);                    // n^T X_a = d on the plane
+    const Eigen::Vector3d n = a.cam_from_world.rotation * Eigen::Vector3d::UnitZ();  // plane normal, camera a
+    const double d = ground_z + n.dot(a.cam_from_world.translation);                    // n^T X_a = d on the plane
     const Eigen::Matrix3d K = synthetic.scene.cameras.front().CalibrationMatrix();
     pair->H = K * (R + t * n.transpose() / d) * K.inverse();
   }
@@ -176,7 +176,7 @@ std::vector<double> PairRotationErrors(const test::SyntheticScene& synthetic,
   std::iota(cluster.begin(), cluster.end(), 0u);
   std::vector<double> errors;
   for (const RelativePose& edge : EstimateClusterRelativePoses(scene, image_tracks, cluster, options)) {
-    const Eigen::Matrix3d truth = synthetic.poses[edge.j].R * synthetic.poses[edge.i].R.transpose();
+    const Eigen::Matrix3d truth = synthetic.poses[edge.j].cam_from_world.RotationMatrix() * synthetic.poses[edge.i].cam_from_world.RotationMatrix().transpose();
     errors.push_back(RotationAngleDeg(edge.R_ij, truth));
   }
   return errors;
@@ -371,7 +371,7 @@ class RecordingInitializer : public PoseInitializer {
     ClusterInitialization result;
     for (uint32_t i : cluster) {
       ImagePose pose;
-      pose.t = Eigen::Vector3d(cluster.front(), 0, 0);
+      pose.cam_from_world.translation = Eigen::Vector3d(cluster.front(), 0, 0);
       result.images.push_back(i);
       result.poses.push_back(pose);
     }
@@ -418,7 +418,7 @@ TEST(PoseInitialisation, ClustersRunSideBySideAndTheirResultsAreMerged) {
   for (const auto& cluster : clusters) {
     for (uint32_t i : cluster) {
       ASSERT_TRUE(initial.poses[i].registered) << i;
-      EXPECT_EQ(initial.poses[i].t.x(), cluster.front()) << i;
+      EXPECT_EQ(initial.poses[i].cam_from_world.translation.x(), cluster.front()) << i;
     }
   }
   for (size_t t = 0; t < synthetic.scene.tracks.size(); ++t) {
@@ -456,10 +456,10 @@ TEST(PoseInitialisation, GpsRotationAveragingGivesTheSameClustersOnOneOrTwoThrea
   const InitialPoses two = InitializePoses(scene, clusters, 2, CreatePoseInitializer(options).get());
   for (size_t i = 0; i < scene.images.size(); ++i) {
     ASSERT_TRUE(one.poses[i].registered && two.poses[i].registered) << i;
-    EXPECT_EQ(one.poses[i].R, two.poses[i].R) << i;
-    EXPECT_EQ(one.poses[i].t, two.poses[i].t) << i;
+    EXPECT_EQ(one.poses[i].cam_from_world.RotationMatrix(), two.poses[i].cam_from_world.RotationMatrix()) << i;
+    EXPECT_EQ(one.poses[i].cam_from_world.translation, two.poses[i].cam_from_world.translation) << i;
     // And they are the truth's rotations, up to the pairs' accuracy.
-    EXPECT_LT(RotationAngleDeg(one.poses[i].R, synthetic.poses[i].R), 2.0) << i;
+    EXPECT_LT(RotationAngleDeg(one.poses[i].cam_from_world.RotationMatrix(), synthetic.poses[i].cam_from_world.RotationMatrix()), 2.0) << i;
   }
 }
 
@@ -470,7 +470,7 @@ InitialPoses PosesAFewPixelsOff(const test::SyntheticScene& synthetic) {
   initial.poses = synthetic.poses;
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 0.3);
-  for (ImagePose& pose : initial.poses) pose.t += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  for (ImagePose& pose : initial.poses) pose.cam_from_world.translation += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
   for (const Track& track : synthetic.scene.tracks) {
     initial.keep.emplace_back(track.observations.size(), 1);
   }
@@ -508,7 +508,7 @@ TEST(InitialReconstruction, RoundsStartingAboveTheHoldThresholdKeepTheIntrinsics
     InitialReconstructionOptions options;
     options.hold_intrinsics_above_px = hold_above_px;
     InitialReconstructionSummary summary;
-    const SparseModel model =
+    const Reconstruction model =
         BuildInitialReconstruction(synthetic.scene, initial, options, nullptr, &summary);
     EXPECT_GE(summary.coarse_adjustments.size(), 1u);
     return model.cameras.at(0).params;
@@ -519,7 +519,7 @@ TEST(InitialReconstruction, RoundsStartingAboveTheHoldThresholdKeepTheIntrinsics
 }
 
 TEST(ImageChecks, RemovingAnImageDropsPointsLeftWithOneView) {
-  SparseModel model = TwoComponentModel();
+  Reconstruction model = TwoComponentModel();
   RemoveImages({2, 5}, &model);
   EXPECT_EQ(model.images.size(), 3u);
   ASSERT_EQ(model.points3D.size(), 1u);  // points 1, 2 had only images 1, 2
@@ -538,7 +538,7 @@ TEST(ImageChecks, ImagesOfACameraWithBogusIntrinsicsFail) {
   lenient.max_mean_reproj_error_px = 1e9;
   lenient.skip_pair_rotation_check = true;
   auto failures = [&](const std::vector<double>& params) {
-    SparseModel model = TwoComponentModel();
+    Reconstruction model = TwoComponentModel();
     model.cameras[0].model = CameraModelId::kSimpleRadial;
     model.cameras[0].params = params;
     testing::internal::CaptureStdout();
@@ -583,7 +583,7 @@ TEST(ImageChecks, PairsAreJudgedThroughTheModelsRefinedCameras) {
   int prior_off = 0;
   std::vector<double> refit_errors;
   for (RelativePose edge : EstimateClusterRelativePoses(scene, image_tracks, cluster, options.pairs)) {
-    const Eigen::Matrix3d truth = synthetic.poses[edge.j].R * synthetic.poses[edge.i].R.transpose();
+    const Eigen::Matrix3d truth = synthetic.poses[edge.j].cam_from_world.RotationMatrix() * synthetic.poses[edge.i].cam_from_world.RotationMatrix().transpose();
     prior_off += RotationAngleDeg(edge.R_ij, truth) > options.max_pair_rotation_disagreement_deg;
     ASSERT_TRUE(RefitRelativePose(scene, image_tracks, edge.i, edge.j, refined, refined,
                                   options.pairs, &edge));
@@ -597,13 +597,13 @@ TEST(ImageChecks, PairsAreJudgedThroughTheModelsRefinedCameras) {
   EXPECT_LT(Median(refit_errors), 0.5);
   EXPECT_LT(*std::max_element(refit_errors.begin(), refit_errors.end()), 2.5);
 
-  SparseModel model = synthetic.ground_truth;
+  Reconstruction model = synthetic.ground_truth;
   testing::internal::CaptureStdout();
   EXPECT_TRUE(CheckImages(options, scene, {}, &model).empty());
   testing::internal::GetCapturedStdout();
 
-  SparseModel wrong = synthetic.ground_truth;
-  ModelImage& turned = wrong.images[7];
+  Reconstruction wrong = synthetic.ground_truth;
+  Image& turned = wrong.images[7];
   const Eigen::Matrix3d R =
       Eigen::AngleAxisd(10.0 * M_PI / 180, Eigen::Vector3d::UnitZ()) * turned.Rotation();
   turned.SetPose(R, -R * turned.ProjectionCenter());  // turned about its own centre
@@ -639,7 +639,7 @@ TEST(ModelOutput, WritesEveryComponentWithOriginAndNoStagingLeft) {
     EXPECT_TRUE(entry.path().filename() == "0" || entry.path().filename() == "1");
   }
   EXPECT_EQ(entries, 2u);
-  EXPECT_EQ(ReadModel(temp / "0").images.size(), 3u);
+  EXPECT_EQ(ReadReconstruction(temp / "0").images.size(), 3u);
   EXPECT_NEAR(EnuFrame::Read(temp / "1/origin.txt").origin_wgs84().x(), 47.0, 1e-9);
   // A second run must not overwrite: checked up front, and at the rename.
   EXPECT_THROW(CheckOutputPath(temp.path().string()), Error);
@@ -678,15 +678,15 @@ TEST(PointColors, MeanOfBilinearSamplesOverTheTrackAsColmap) {
   ASSERT_TRUE(cv::imwrite(temp / "img2.png",
                           cv::Mat(10, 20, CV_8UC3, cv::Scalar(50, 60, 70))));
   Scene scene;
-  SparseModel model = TwoComponentModel();  // images img1..img5, 2 points2D each
-  for (const ModelImage& image : model.images) {
+  Reconstruction model = TwoComponentModel();  // images img1..img5, 2 points2D each
+  for (const Image& image : model.images) {
     SceneImage scene_image;
     scene_image.image_id = image.image_id;
     scene_image.name = image.name + ".png";
     scene_image.keypoints = {Eigen::Vector2d(3.5, 2.5), Eigen::Vector2d(3.0, 2.5)};
     scene.images.push_back(scene_image);
   }
-  for (ModelImage& image : model.images) {
+  for (Image& image : model.images) {
     image.name += ".png";
     for (size_t k = 0; k < image.points2D.size(); ++k) {
       image.points2D[k].xy = scene.images[image.image_id - 1].keypoints[k];

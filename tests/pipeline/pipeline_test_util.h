@@ -3,8 +3,8 @@
 // the reference's ENU frame.
 #include <string>
 
-#include "colmap_ext/model.h"
-#include "colmap_ext/model_io.h"
+#include "mapper/scene/reconstruction.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/scene/enu_frame.h"
 #include "mapper/sfm/similarity_alignment.h"
 #include "tests/test_util.h"
@@ -22,8 +22,8 @@ inline Sim3 EnuToEnu(const EnuFrame& from, const EnuFrame& to) {
 
 // Reads the model in DIR and expresses it in the ENU frame of
 // reference_dir/origin.txt (both models carry an origin.txt).
-inline SparseModel ReadModelInFrameOf(const std::string& dir, const std::string& reference_dir) {
-  SparseModel model = ReadModel(dir);
+inline Reconstruction ReadModelInFrameOf(const std::string& dir, const std::string& reference_dir) {
+  Reconstruction model = ReadReconstruction(dir);
   const EnuFrame from = EnuFrame::Read(dir + "/origin.txt");
   const EnuFrame to = EnuFrame::Read(reference_dir + "/origin.txt");
   TransformModel(EnuToEnu(from, to), &model);

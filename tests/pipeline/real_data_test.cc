@@ -6,7 +6,7 @@
 
 #include <filesystem>
 
-#include "colmap_ext/model_io.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/pipeline/evaluation.h"
 #include "network/pose_network.h"
 #include "tests/pipeline/pipeline_test_util.h"
@@ -40,8 +40,8 @@ TEST_P(MapperRealData, MatchesColmapReference) {
       test::DeepaatBinary() + " mapper --database_path " + dir + "/database.db --image_path " +
       dir + "/images --output_path " + out + " --DeepAAT.pose_init " + param.pose_init);
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  const SparseModel model = ReadModel(out + "/0");
-  const SparseModel reference = ReadModel(dir + "/reference");
+  const Reconstruction model = ReadReconstruction(out + "/0");
+  const Reconstruction reference = ReadReconstruction(dir + "/reference");
   const EvaluationResult result = Evaluate(model, reference, EvaluationOptions());
   const double reference_error = reference.MeanReprojectionError();
   // Errors are in the reference's arbitrary units; the alignment's scale

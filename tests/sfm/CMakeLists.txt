@@ -6,4 +6,4 @@ deepaat_add_test(sfm_test
 
 # Benchmark helper (scripts/bench_ba.sh), not a test.
 add_executable(perturb_model perturb_model.cc synthetic_scene.cc)
-target_link_libraries(perturb_model PRIVATE deepaat_sfm ${TCMALLOC_LIBRARY})
+target_link_libraries(perturb_model PRIVATE deepaat_sfm deepaat_io ${TCMALLOC_LIBRARY})

@@ -9,7 +9,7 @@
 #include <regex>
 
 #include "colmap_ext/util/error.h"
-#include "colmap_ext/model_io.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/pipeline/evaluation.h"
 #include "mapper/sfm/similarity_alignment.h"
 #include "tests/sfm/synthetic_scene.h"
@@ -25,7 +25,7 @@ struct PoseErrors {
   double max_rotation_deg = 0.0;
 };
 
-PoseErrors CompareToTruth(const SparseModel& model, const SparseModel& truth, bool align) {
+PoseErrors CompareToTruth(const Reconstruction& model, const Reconstruction& truth, bool align) {
   EvaluationOptions options;
   options.align = align;
   const EvaluationResult result = Evaluate(model, truth, options);
@@ -48,12 +48,12 @@ TEST_F(BundleAdjustmentTest, ConvergesFromPerturbedGroundTruth) {
   options.max_points_per_image = 0;  // every point in the joint problem
   options.max_num_iterations = 100;
   // The noise level: the optimum reached from the true poses.
-  SparseModel optimum = synthetic_.ground_truth;
+  Reconstruction optimum = synthetic_.ground_truth;
   ASSERT_TRUE(BundleAdjust(options, nullptr, &optimum).success);
 
   // Several degrees and metres off, points a few metres off, focal 2% off
   // and no distortion.
-  SparseModel model = test::PerturbModel(synthetic_.ground_truth, 3.0, 3.0, 2.0, 11);
+  Reconstruction model = test::PerturbModel(synthetic_.ground_truth, 3.0, 3.0, 2.0, 11);
   model.cameras[0].params[0] *= 1.02;
   model.cameras[0].params[3] = 0.0;
   model.UpdatePointErrors();
@@ -83,8 +83,8 @@ TEST_F(BundleAdjustmentTest, ConvergesFromPerturbedGroundTruth) {
 }
 
 TEST_F(BundleAdjustmentTest, SubsetStrategyMatchesFullAdjustment) {
-  const SparseModel start = test::PerturbModel(synthetic_.ground_truth, 2.0, 2.0, 1.0, 5);
-  SparseModel full = start, subset = start;
+  const Reconstruction start = test::PerturbModel(synthetic_.ground_truth, 2.0, 2.0, 1.0, 5);
+  Reconstruction full = start, subset = start;
   BundleAdjustmentOptions options;
   options.max_points_per_image = 0;
   const BundleAdjustmentSummary full_summary = BundleAdjust(options, nullptr, &full);
@@ -110,7 +110,7 @@ TEST_F(BundleAdjustmentTest, SubsetStrategyMatchesFullAdjustment) {
 TEST_F(BundleAdjustmentTest, GpsPriorFixesTheGauge) {
   // Start from the truth moved as a whole (a sim3 the reprojection cannot
   // see) and perturbed: only the GPS prior can bring it back.
-  SparseModel model = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 3);
+  Reconstruction model = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 3);
   Sim3 drift;
   drift.scale = 1.05;
   drift.R = Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.2, 0.3, 1).normalized()).matrix();
@@ -121,11 +121,13 @@ TEST_F(BundleAdjustmentTest, GpsPriorFixesTheGauge) {
   GpsPriors gps = synthetic_.true_centers;
   std::mt19937_64 rng(2);
   std::normal_distribution<double> normal(0.0, 1.0);
-  for (auto& [id, center] : gps) center += Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+  for (auto& [id, prior] : gps) {
+    prior.position += Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+  }
 
   BundleAdjustmentOptions options;
   options.gps_sigma_m = 1.0;
-  SparseModel without_gps = model;
+  Reconstruction without_gps = model;
   ASSERT_TRUE(BundleAdjust(options, nullptr, &without_gps).success);
   ASSERT_TRUE(BundleAdjust(options, &gps, &model).success);
   EXPECT_LE(model.MeanReprojectionError(), 0.5);
@@ -139,8 +141,8 @@ TEST_F(BundleAdjustmentTest, GpsPriorFixesTheGauge) {
 }
 
 TEST_F(BundleAdjustmentTest, FiltersAndRefinesGlobally) {
-  const SparseModel start = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 9);
-  SparseModel model = start;
+  const Reconstruction start = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 9);
+  Reconstruction model = start;
   // Wrong matches: 30 px off in one observation of every 50th track seen
   // at least 4 times (in two views an error along the baseline cannot be
   // told from depth). The scene is what re-triangulation reads: corrupt
@@ -161,12 +163,12 @@ TEST_F(BundleAdjustmentTest, FiltersAndRefinesGlobally) {
   ASSERT_EQ(summary.adjustments.size(), 2u);
   EXPECT_LE(model.MeanReprojectionError(), 0.5);
   // No observation left above the threshold, and the wrong ones are gone.
-  SparseModel check = model;
+  Reconstruction check = model;
   EXPECT_EQ(FilterObservationsByReprojError(options.max_reproj_error_px, &check), 0u);
   size_t kept_corrupted = 0;
   for (size_t p : corrupted) {
     const TrackObservation& obs = scene.tracks[p].observations[0];
-    const ModelImage* image = model.FindImage(scene.images[obs.image_index].image_id);
+    const Image* image = model.FindImage(scene.images[obs.image_index].image_id);
     kept_corrupted += image->points2D[obs.point2D_idx].point3D_id != kInvalidPoint3DId;
   }
   EXPECT_EQ(kept_corrupted, 0u);
@@ -175,7 +177,7 @@ TEST_F(BundleAdjustmentTest, FiltersAndRefinesGlobally) {
 }
 
 TEST_F(BundleAdjustmentTest, ReprojectionFilterLeavesTheKeptPointsErrorsCurrent) {
-  SparseModel model = synthetic_.ground_truth;
+  Reconstruction model = synthetic_.ground_truth;
   size_t corrupted = 0;
   for (size_t p = 0; p < model.points3D.size(); p += 20) {
     if (model.points3D[p].track.size() < 3) continue;
@@ -184,9 +186,9 @@ TEST_F(BundleAdjustmentTest, ReprojectionFilterLeavesTheKeptPointsErrorsCurrent)
     ++corrupted;
   }
   ASSERT_GT(corrupted, 10u);
-  for (ModelPoint3D& point : model.points3D) point.error = 0.0;  // stale on purpose
+  for (Point3D& point : model.points3D) point.error = 0.0;  // stale on purpose
   EXPECT_EQ(FilterObservationsByReprojError(4.0, &model), corrupted);
-  SparseModel check = model;
+  Reconstruction check = model;
   check.UpdatePointErrors();
   for (size_t p = 0; p < model.points3D.size(); ++p) {
     ASSERT_NEAR(model.points3D[p].error, check.points3D[p].error, 1e-9) << p;
@@ -194,18 +196,18 @@ TEST_F(BundleAdjustmentTest, ReprojectionFilterLeavesTheKeptPointsErrorsCurrent)
 }
 
 TEST_F(BundleAdjustmentTest, FilterByTriangulationAngle) {
-  SparseModel model = synthetic_.ground_truth;
+  Reconstruction model = synthetic_.ground_truth;
   // Move one point 10 km up: its rays become nearly parallel.
   model.points3D[0].xyz.z() += 10000.0;
   EXPECT_EQ(FilterPointsByTriangulationAngle(1.5, &model), 1u);
   EXPECT_EQ(model.points3D.size(), synthetic_.ground_truth.points3D.size() - 1);
-  for (const ModelImage& image : model.images) {
-    for (const ModelPoint2D& point : image.points2D) EXPECT_NE(point.point3D_id, 1u);
+  for (const Image& image : model.images) {
+    for (const Point2D& point : image.points2D) EXPECT_NE(point.point3D_id, 1u);
   }
 }
 
 TEST_F(BundleAdjustmentTest, ReportsProgressOnlyAfterTheInterval) {
-  SparseModel model = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 3);
+  Reconstruction model = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 3);
   BundleAdjustmentOptions options;
   options.progress_interval_s = 1e-9;  // every iteration
   testing::internal::CaptureStdout();
@@ -227,7 +229,7 @@ TEST_F(BundleAdjustmentTest, ReportsProgressOnlyAfterTheInterval) {
 }
 
 TEST_F(BundleAdjustmentTest, DoglegWhereTheSolverIsExactLevenbergMarquardtOtherwise) {
-  const SparseModel start = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 13);
+  const Reconstruction start = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 13);
   struct Case {
     int dense_max_images, sparse_max_images;
     TrustRegionStrategy requested;
@@ -246,7 +248,7 @@ TEST_F(BundleAdjustmentTest, DoglegWhereTheSolverIsExactLevenbergMarquardtOtherw
     options.dense_max_images = c.dense_max_images;
     options.sparse_max_images = c.sparse_max_images;
     options.trust_region = c.requested;
-    SparseModel model = start;
+    Reconstruction model = start;
     const BundleAdjustmentSummary summary = BundleAdjust(options, nullptr, &model);
     ASSERT_TRUE(summary.success) << summary.ToString();
     EXPECT_EQ(summary.linear_solver, c.solver);
@@ -263,7 +265,7 @@ TEST_F(BundleAdjustmentTest, DoglegWhereTheSolverIsExactLevenbergMarquardtOtherw
 }
 
 TEST_F(BundleAdjustmentTest, EmptyModelFailsSoftly) {
-  SparseModel model;
+  Reconstruction model;
   EXPECT_FALSE(BundleAdjust(BundleAdjustmentOptions(), nullptr, &model).success);
 }
 
@@ -280,7 +282,7 @@ double ColmapMeanReprojectionError(const std::string& model_dir) {
 TEST(BundleAdjustmentRealDataTest, OdmReferenceDoesNotGetWorse) {
   DEEPAAT_REQUIRE_SHARED_DATA_SET(dataset, "odm_test_data");
   const std::string reference_dir = dataset + "/reference";
-  SparseModel model = ReadModel(reference_dir);
+  Reconstruction model = ReadReconstruction(reference_dir);
   const double colmap_error = ColmapMeanReprojectionError(reference_dir);
   ASSERT_GT(colmap_error, 0.0) << "colmap model_analyzer failed on " << reference_dir;
 
@@ -294,7 +296,7 @@ TEST(BundleAdjustmentRealDataTest, OdmReferenceDoesNotGetWorse) {
             << model.MeanReprojectionError() << " px, " << model.points3D.size() << " points"
             << std::endl;
   EXPECT_LE(model.MeanReprojectionError(), colmap_error);
-  EXPECT_EQ(model.images.size(), ReadModel(reference_dir).images.size());
+  EXPECT_EQ(model.images.size(), ReadReconstruction(reference_dir).images.size());
 }
 
 }  // namespace

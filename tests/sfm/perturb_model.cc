@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "colmap_ext/model_io.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "tests/sfm/synthetic_scene.h"
 
 int main(int argc, char** argv) {
@@ -14,13 +15,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   try {
-    const deepaat::SparseModel model = deepaat::ReadModel(argv[1]);
-    deepaat::SparseModel perturbed = deepaat::test::PerturbModel(
+    const deepaat::Reconstruction model = deepaat::ReadReconstruction(argv[1]);
+    deepaat::Reconstruction perturbed = deepaat::test::PerturbModel(
         model, std::atof(argv[3]), std::atof(argv[4]), std::atof(argv[5]),
         argc > 6 ? std::strtoull(argv[6], nullptr, 10) : 1);
     perturbed.UpdatePointErrors();
     std::filesystem::create_directories(argv[2]);
-    deepaat::WriteModel(perturbed, argv[2], deepaat::ModelFormat::kBinary);
+    deepaat::WriteModel(deepaat::ToSparseModel(perturbed), argv[2], deepaat::ModelFormat::kBinary);
     std::cout << "perturbed " << perturbed.images.size() << " images, " << perturbed.points3D.size()
               << " points: mean reprojection error " << perturbed.MeanReprojectionError()
               << " px\n";

@@ -81,19 +81,19 @@ TEST(SimilarityAlignmentTest, RobustVariantIgnoresOutliers) {
 TEST(SimilarityAlignmentTest, AlignsModelsByImageName) {
   test::SyntheticSceneOptions scene_options;
   scene_options.num_points = 200;
-  const SparseModel truth = test::MakeSyntheticScene(scene_options).ground_truth;
-  SparseModel moved = truth;
+  const Reconstruction truth = test::MakeSyntheticScene(scene_options).ground_truth;
+  Reconstruction moved = truth;
   TransformModel(KnownSim3(), &moved);
   // Reprojection is invariant under a sim3.
-  SparseModel check = moved;
+  Reconstruction check = moved;
   check.UpdatePointErrors();
   EXPECT_NEAR(check.MeanReprojectionError(), truth.MeanReprojectionError(), 1e-6);
   // Drop a few images and reverse the order: matching is by name.
   moved.images.erase(moved.images.begin(), moved.images.begin() + 3);
   std::reverse(moved.images.begin(), moved.images.end());
   moved.points3D.clear();
-  for (ModelImage& image : moved.images) {
-    for (ModelPoint2D& point : image.points2D) point.point3D_id = kInvalidPoint3DId;
+  for (Image& image : moved.images) {
+    for (Point2D& point : image.points2D) point.point3D_id = kInvalidPoint3DId;
   }
 
   Sim3 truth_to_moved;

@@ -47,8 +47,8 @@ SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options) {
       const Eigen::Matrix3d world_from_cam =
           nadir * Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).matrix();
       ImagePose pose;
-      pose.R = world_from_cam.transpose();
-      pose.t = -pose.R * center;
+      pose.cam_from_world =
+          Rigid3d(Eigen::Matrix3d(world_from_cam.transpose()), -world_from_cam.transpose() * center);
       pose.registered = true;
       SceneImage image;
       image.image_id = static_cast<uint32_t>(scene.images.size() + 1);
@@ -59,7 +59,7 @@ SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options) {
       image.gps_enu = center;
       scene.images.push_back(image);
       result.poses.push_back(pose);
-      result.true_centers[image.image_id] = center;
+      result.true_centers[image.image_id].position = center;
     }
   }
 
@@ -77,7 +77,7 @@ SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options) {
     Track track;
     std::vector<Eigen::Vector2d> pixels;
     for (size_t i = 0; i < scene.images.size(); ++i) {
-      const Eigen::Vector3d local = result.poses[i].R * X + result.poses[i].t;
+      const Eigen::Vector3d local = result.poses[i].cam_from_world * X;
       if (local.z() <= 0) continue;
       const Eigen::Vector2d pixel = camera.CamToImage(local.hnormalized());
       if (pixel.x() < 5 || pixel.y() < 5 || pixel.x() > camera.width - 5 ||
@@ -106,19 +106,19 @@ SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options) {
     }
   }
 
-  SparseModel& gt = result.ground_truth;
+  Reconstruction& gt = result.ground_truth;
   for (size_t i = 0; i < scene.images.size(); ++i) {
-    ModelImage image;
+    Image image;
     image.image_id = scene.images[i].image_id;
     image.camera_id = 1;
     image.name = scene.images[i].name;
-    image.SetPose(result.poses[i].R, result.poses[i].t);
+    image.cam_from_world = result.poses[i].cam_from_world;
     for (const Eigen::Vector2d& kp : scene.images[i].keypoints) image.points2D.push_back({kp});
     gt.images.push_back(image);
   }
   for (size_t t = 0; t < scene.tracks.size(); ++t) {
-    ModelPoint3D point;
-    point.point3D_id = t + 1;
+    Point3D point;
+    point.point3D_id = Point3DIdOfTrack(t);
     point.xyz = points[t];
     for (const TrackObservation& obs : scene.tracks[t].observations) {
       point.track.push_back({gt.images[obs.image_index].image_id, obs.point2D_idx});
@@ -130,13 +130,13 @@ SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options) {
   return result;
 }
 
-SparseModel PerturbModel(const SparseModel& model, double rotation_deg, double translation_m,
-                         double point_m, uint64_t seed) {
+Reconstruction PerturbModel(const Reconstruction& model, double rotation_deg, double translation_m,
+                            double point_m, uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   auto random_vector = [&] { return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)); };
-  SparseModel perturbed = model;
-  for (ModelImage& image : perturbed.images) {
+  Reconstruction perturbed = model;
+  for (Image& image : perturbed.images) {
     const Eigen::Vector3d axis = random_vector().normalized();
     const Eigen::Matrix3d dR =
         Eigen::AngleAxisd(rotation_deg * M_PI / 180.0, axis).toRotationMatrix();
@@ -144,7 +144,7 @@ SparseModel PerturbModel(const SparseModel& model, double rotation_deg, double t
     const Eigen::Matrix3d R = dR * image.Rotation();
     image.SetPose(R, -R * center);
   }
-  for (ModelPoint3D& point : perturbed.points3D) point.xyz += point_m * random_vector();
+  for (Point3D& point : perturbed.points3D) point.xyz += point_m * random_vector();
   perturbed.RebuildIndex();
   return perturbed;
 }

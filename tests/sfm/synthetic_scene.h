@@ -4,7 +4,7 @@
 // with Gaussian pixel noise. Self-contained (no dependency on mapper/sim).
 #include <cstdint>
 
-#include "colmap_ext/model.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/scene/scene.h"
 #include "mapper/sfm/bundle_adjustment.h"
 #include "mapper/sfm/triangulation.h"
@@ -28,9 +28,9 @@ struct SyntheticSceneOptions {
 
 struct SyntheticScene {
   Scene scene;                     // noisy keypoints, one track per point
-  SparseModel ground_truth;        // true poses, cameras, points (id = track + 1)
+  Reconstruction ground_truth;        // true poses, cameras, points (ids Point3DIdOfTrack)
   std::vector<ImagePose> poses;    // true poses, indexed like scene.images
-  GpsPriors true_centers;          // image_id -> true camera centre
+  GpsPriors true_centers;          // image_id -> true camera centre (as a prior)
 };
 
 SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options);
@@ -38,7 +38,7 @@ SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options);
 // Copy of `model` with every pose rotated by about rotation_deg around a
 // random axis and moved by about translation_m, and every point moved by
 // about point_m (Gaussian, deterministic in `seed`).
-SparseModel PerturbModel(const SparseModel& model, double rotation_deg, double translation_m,
-                         double point_m, uint64_t seed);
+Reconstruction PerturbModel(const Reconstruction& model, double rotation_deg, double translation_m,
+                            double point_m, uint64_t seed);
 
 }  // namespace deepaat::test

@@ -191,27 +191,28 @@ TEST(TriangulationTest, TriangulateSceneBuildsTheModel) {
   keep[masked_track][0] = 0;
 
   TriangulationStats stats;
-  const SparseModel model = TriangulateScene(scene, poses, &keep, TriangulationOptions(), &stats);
+  const Reconstruction model = TriangulateScene(scene, poses, &keep, TriangulationOptions(), &stats);
   EXPECT_EQ(model.images.size(), scene.images.size() - 1);
   EXPECT_EQ(model.cameras.size(), 1u);
   EXPECT_EQ(stats.num_points, model.points3D.size());
   EXPECT_GT(model.points3D.size(), scene.tracks.size() * 9 / 10);
   // Every keypoint is a points2D entry; ids are track index + 1.
-  for (const ModelImage& image : model.images) {
+  for (const Image& image : model.images) {
     EXPECT_NE(image.image_id, scene.images[3].image_id);
     const SceneImage& scene_image = scene.images[image.image_id - 1];
     ASSERT_EQ(image.points2D.size(), scene_image.keypoints.size());
   }
   size_t checked = 0;
   double sum_error = 0.0;
-  for (const ModelPoint3D& point : model.points3D) {
-    const Track& track = scene.tracks[point.point3D_id - 1];
-    const Eigen::Vector3d truth = synthetic.ground_truth.points3D[point.point3D_id - 1].xyz;
+  for (const Point3D& point : model.points3D) {
+    const Track& track = scene.tracks[TrackIndexOfPoint3DId(point.point3D_id)];
+    const Eigen::Vector3d truth =
+        synthetic.ground_truth.points3D[TrackIndexOfPoint3DId(point.point3D_id)].xyz;
     EXPECT_LT((point.xyz - truth).norm(), 2.0);  // 0.5 px noise, 30 m baselines at 100 m
     sum_error += (point.xyz - truth).norm();
     EXPECT_LT(point.error, 4.0);
     for (const TrackElement& element : point.track) {
-      const ModelImage* image = model.FindImage(element.image_id);
+      const Image* image = model.FindImage(element.image_id);
       ASSERT_NE(image, nullptr);
       EXPECT_EQ(image->points2D[element.point2D_idx].point3D_id, point.point3D_id);
     }
@@ -230,8 +231,8 @@ TEST(TriangulationTest, RetriangulateSceneRecoversDroppedObservations) {
   test::SyntheticSceneOptions scene_options;
   scene_options.num_points = 300;
   const test::SyntheticScene synthetic = test::MakeSyntheticScene(scene_options);
-  SparseModel model = TriangulateScene(synthetic.scene, synthetic.poses, nullptr,
-                                       TriangulationOptions());
+  Reconstruction model = TriangulateScene(synthetic.scene, synthetic.poses, nullptr,
+                                          TriangulationOptions());
   const size_t num_observations = model.NumObservations();
   // Unlink half of the points entirely.
   for (size_t p = 0; p < model.points3D.size(); p += 2) {

@@ -7,7 +7,7 @@ deepaat_add_test(sim_randomization_test
   LIBS deepaat_sim colmap_ext)
 deepaat_add_test(sim_colmap_mapper_test
   SOURCES colmap_mapper_test.cc
-  LIBS deepaat_sim deepaat_sfm colmap_ext)
+  LIBS deepaat_sim deepaat_sfm deepaat_io colmap_ext)
 deepaat_add_test(sim_render_test
   SOURCES render_test.cc
   LIBS deepaat_sim colmap_ext deepaat_scene opencv_core)

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "colmap_ext/model_io.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/sfm/similarity_alignment.h"
 #include "mapper/sim/survey_writer.h"
 #include "tests/test_util.h"
@@ -41,8 +42,8 @@ TEST(SimulatorIntegration, ColmapMapperRecoversTheTrueCameraCentres) {
   ASSERT_EQ(result.exit_code, 0) << result.output;
   ASSERT_TRUE(fs::exists(temp / "sparse/0/images.bin")) << result.output;
 
-  const SparseModel colmap_model = ReadModel(temp / "sparse/0");
-  const SparseModel truth = ReadModel(dir + "/reference");
+  const Reconstruction colmap_model = ReadReconstruction(temp / "sparse/0");
+  const Reconstruction truth = ReadReconstruction(dir + "/reference");
   Sim3 to_truth;
   ASSERT_TRUE(AlignModels(colmap_model, truth, nullptr, &to_truth));
   std::vector<Eigen::Vector3d> estimated, expected;
