@@ -13,6 +13,7 @@
 #include "mapper/cli/commands.h"
 #include "mapper/cli/mapper_flags.h"
 #include "mapper/cli/option_flags.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/pipeline/global_refinement.h"
 #include "colmap_ext/util/timer.h"
 
@@ -21,7 +22,7 @@ namespace {
 
 // COLMAP writes into an existing OUT; we write a sibling folder first and
 // move the three files in, so an interrupted run leaves OUT as it was.
-void WriteIntoExistingFolder(const SparseModel& model, const std::string& output_path,
+void WriteIntoExistingFolder(const Reconstruction& model, const std::string& output_path,
                              ModelFormat format) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(output_path)) {
@@ -30,7 +31,7 @@ void WriteIntoExistingFolder(const SparseModel& model, const std::string& output
   const fs::path staging = fs::path(output_path) / ".deepaat_bundle_adjuster_tmp";
   fs::remove_all(staging);
   fs::create_directories(staging);
-  WriteModel(model, staging.string(), format);
+  WriteModel(ToSparseModel(model), staging.string(), format);
   for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
     fs::rename(entry.path(), fs::path(output_path) / entry.path().filename());
   }
@@ -80,7 +81,7 @@ OptionFlags AddBundleAdjusterFlags(CLI::App* app, BundleAdjusterFlags* f) {
 }
 
 // One adjustment, or (--BundleAdjustment.filter) adjust, filter, adjust.
-void Adjust(const BundleAdjusterFlags& flags, SparseModel* model) {
+void Adjust(const BundleAdjusterFlags& flags, Reconstruction* model) {
   if (flags.filter) {
     GlobalRefinementOptions options;
     options.bundle_adjustment = flags.ba;
@@ -110,7 +111,7 @@ int RunBundleAdjuster(int argc, char** argv) {
   registry.Check([&] { flags.Check(); });
   const ModelFormat format = flags.output_type;
 
-  SparseModel model = ReadModel(flags.input_path);
+  Reconstruction model = FromSparseModel(ReadModel(flags.input_path));
   model.UpdatePointErrors();
   std::cout << "Model: " << model.images.size() << " images, " << model.points3D.size()
             << " points, " << model.NumObservations() << " observations, mean reprojection "

@@ -15,7 +15,7 @@ GlobalRefinementOptions::GlobalRefinementOptions() {
 
 GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
                                        const Scene* scene, const ObservationMask* keep,
-                                       const GpsPriors* gps, SparseModel* model) {
+                                       const GpsPriors* gps, Reconstruction* model) {
   const Timer timer;
   GlobalRefinementSummary summary;
   TriangulationOptions triangulation = options.triangulation;

@@ -23,8 +23,8 @@ class GlobalRefinementTest : public ::testing::Test {
 };
 
 TEST_F(GlobalRefinementTest, FiltersAndRefinesGlobally) {
-  const SparseModel start = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 9);
-  SparseModel model = start;
+  const Reconstruction start = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 9);
+  Reconstruction model = start;
   // Wrong matches: 30 px off in one observation of every 50th track seen
   // at least 4 times (in two views an error along the baseline cannot be
   // told from depth). The scene is what re-triangulation reads: corrupt
@@ -45,12 +45,12 @@ TEST_F(GlobalRefinementTest, FiltersAndRefinesGlobally) {
   ASSERT_EQ(summary.adjustments.size(), 2u);
   EXPECT_LE(model.MeanReprojectionError(), 0.5);
   // No observation left above the threshold, and the wrong ones are gone.
-  SparseModel check = model;
+  Reconstruction check = model;
   EXPECT_EQ(FilterObservationsByReprojError(options.max_reproj_error_px, &check), 0u);
   size_t kept_corrupted = 0;
   for (size_t p : corrupted) {
     const TrackObservation& obs = scene.tracks[p].observations[0];
-    const ModelImage* image = model.FindImage(scene.images[obs.image_index].image_id);
+    const Image* image = model.FindImage(scene.images[obs.image_index].image_id);
     kept_corrupted += image->points2D[obs.point2D_idx].point3D_id != kInvalidPoint3DId;
   }
   EXPECT_EQ(kept_corrupted, 0u);

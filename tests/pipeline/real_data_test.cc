@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <regex>
 
-#include "colmap_ext/model_io.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/pipeline/evaluation.h"
 #include "mapper/pipeline/global_refinement.h"
 #include "network/pose_network.h"
@@ -42,8 +42,8 @@ TEST_P(MapperRealData, MatchesColmapReference) {
       test::DeepaatBinary() + " mapper --database_path " + dir + "/database.db --image_path " +
       dir + "/images --output_path " + out + " --DeepAAT.pose_init " + param.pose_init);
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  const SparseModel model = ReadModel(out + "/0");
-  const SparseModel reference = ReadModel(dir + "/reference");
+  const Reconstruction model = ReadReconstruction(out + "/0");
+  const Reconstruction reference = ReadReconstruction(dir + "/reference");
   const EvaluationResult result = Evaluate(model, reference, EvaluationOptions());
   const double reference_error = reference.MeanReprojectionError();
   // Errors are in the reference's arbitrary units; the alignment's scale
@@ -87,7 +87,7 @@ double ColmapMeanReprojectionError(const std::string& model_dir) {
 TEST(GlobalRefinementRealDataTest, OdmReferenceDoesNotGetWorse) {
   DEEPAAT_REQUIRE_SHARED_DATA_SET(dataset, "odm_test_data");
   const std::string reference_dir = dataset + "/reference";
-  SparseModel model = ReadModel(reference_dir);
+  Reconstruction model = ReadReconstruction(reference_dir);
   const double colmap_error = ColmapMeanReprojectionError(reference_dir);
   ASSERT_GT(colmap_error, 0.0) << "colmap model_analyzer failed on " << reference_dir;
 
@@ -101,7 +101,7 @@ TEST(GlobalRefinementRealDataTest, OdmReferenceDoesNotGetWorse) {
             << model.MeanReprojectionError() << " px, " << model.points3D.size() << " points"
             << std::endl;
   EXPECT_LE(model.MeanReprojectionError(), colmap_error);
-  EXPECT_EQ(model.images.size(), ReadModel(reference_dir).images.size());
+  EXPECT_EQ(model.images.size(), ReadReconstruction(reference_dir).images.size());
 }
 
 }  // namespace
