@@ -85,7 +85,7 @@ MapperReport RunMapperPipeline(
   const std::unique_ptr<PointColorReader> colors =
       StartColorReader(options, paths.image_path, scene);
 
-  MapperResult result = mapper.Solve(&scene, "database " + paths.database_path);
+  MapperResult result = mapper.Solve(scene, "database " + paths.database_path);
   MapperReport& report = result.report;
   report.options = flag_values;
   report.timings.read_s = read_s;

@@ -266,9 +266,9 @@ void AddStageTimes(const MapperTimings& other, MapperTimings* timings) {
 
 }  // namespace
 
-MapperResult Mapper::Solve(Scene* scene, const std::string& source) {
-  CheckReconstructable(*scene, source, options_.scene.min_num_matches);
-  MapperResult result = SolveWithRestart(*scene);
+MapperResult Mapper::Solve(const Scene& scene, const std::string& source) {
+  CheckReconstructable(scene, source, options_.scene.min_num_matches);
+  MapperResult result = SolveWithRestart(scene);
   if (ShouldRecalibrate(result)) RecalibrateAndSolve(scene, &result);
   if (result.models.empty()) {
     throw Error("no model could be reconstructed from " + source +
@@ -308,9 +308,8 @@ bool Mapper::ShouldRecalibrate(const MapperResult& result) const {
          options_.calibration.min_registered_fraction * double(initialised);
 }
 
-void Mapper::RecalibrateAndSolve(Scene* scene, MapperResult* result) {
-  const std::vector<Camera> database_cameras = scene->cameras;
-  const std::vector<char> database_flags = scene->cameras_recalibrated;
+void Mapper::RecalibrateAndSolve(const Scene& scene, MapperResult* result) {
+  Scene calibrated_scene = scene;
   double calibration_s = 0.0;
   std::vector<CameraCalibration> calibrations;
   {
@@ -319,25 +318,20 @@ void Mapper::RecalibrateAndSolve(Scene* scene, MapperResult* result) {
               << NumInitialisedImages(result->report)
               << " initialised images registered: calibrating the cameras' radial distortion "
                  "from their pairs";
-    calibrations = CalibrateRadialDistortion(options_.Calibration(), scene);
+    calibrations = CalibrateRadialDistortion(options_.Calibration(), &calibrated_scene);
     for (const CameraCalibration& c : calibrations) LOG(INFO) << "  " << FormatCameraCalibration(c);
   }
   const bool calibrated = std::any_of(calibrations.begin(), calibrations.end(),
                                       [](const CameraCalibration& c) { return c.applied; });
   if (calibrated) {
     LOG(INFO) << "  running again through the calibrated cameras";
-    MapperResult recalibrated = SolveWithRestart(*scene);
+    MapperResult recalibrated = SolveWithRestart(calibrated_scene);
     const size_t before = result->report.NumRegisteredImages();
     const size_t after = recalibrated.report.NumRegisteredImages();
     const bool keep = after > before;
     LOG(INFO) << "  kept the " << (keep ? "calibrated" : "database") << " cameras' run (" << after
               << " against " << before << " images registered)";
-    if (keep) {
-      std::swap(*result, recalibrated);
-    } else {
-      scene->cameras = database_cameras;
-      scene->cameras_recalibrated = database_flags;
-    }
+    if (keep) std::swap(*result, recalibrated);
     AddStageTimes(recalibrated.report.timings, &result->report.timings);
     result->report.kept_recalibrated = keep;
   }

@@ -111,13 +111,14 @@ class Mapper {
   // network only).
   SceneLoaderOptions SceneOptions() const;
 
-  // Reconstructs `scene`, progress on stdout; after a run that lost most
-  // images its uncalibrated cameras may take the radial distortion their
-  // pairs show (camera_calibration.h; `scene` keeps them then). Throws
-  // deepaat::Error if the scene cannot be reconstructed (fewer than 2
-  // images, no verified pair) or no model survives; `source` names the
-  // scene in those messages.
-  MapperResult Solve(Scene* scene, const std::string& source = "the scene");
+  // Reconstructs `scene` (left as it is), progress in the log; after a run
+  // that lost most images, a copy of it whose uncalibrated cameras take the
+  // radial distortion their pairs show is reconstructed too
+  // (camera_calibration.h), and the models carry the cameras of the run
+  // kept. Throws deepaat::Error if the scene cannot be reconstructed (fewer
+  // than 2 images, no verified pair) or no model survives; `source` names
+  // the scene in those messages.
+  MapperResult Solve(const Scene& scene, const std::string& source = "the scene");
 
  private:
   // SolveOnce, and for a network start that lost initialised images the
@@ -125,10 +126,10 @@ class Mapper {
   MapperResult SolveWithRestart(const Scene& scene);
   // A run that registered fewer than calibration.min_registered_fraction of
   // its initialised images is made again through cameras calibrated from
-  // their pairs (camera_calibration.h); the run registering more is kept,
-  // and with it the calibrated cameras (else `scene` gets its own back).
+  // their pairs (camera_calibration.h), on a copy of the scene (the rare
+  // path pays for it); the run registering more is kept.
   bool ShouldRecalibrate(const MapperResult& result) const;
-  void RecalibrateAndSolve(Scene* scene, MapperResult* result);
+  void RecalibrateAndSolve(const Scene& scene, MapperResult* result);
   // Solve without the classical restart; models may be empty.
   MapperResult SolveOnce(const Scene& scene);
   bool ShouldRestartClassically(const MapperResult& result) const;

@@ -84,7 +84,8 @@ TEST_F(WideLensSurvey, CalibratedCamerasAndSkippedRunsAreKept) {
   EXPECT_EQ(scene.cameras[0].params[3], 0.0);
 }
 
-MapperResult SolveFromAveragedRotations(const CameraCalibrationOptions& calibration, Scene* scene) {
+MapperResult SolveFromAveragedRotations(const CameraCalibrationOptions& calibration,
+                                        const Scene& scene) {
   MapperOptions options;
   options.pose_init.type = PoseInitType::kGpsRotationAveraging;
   options.calibration = calibration;
@@ -97,7 +98,7 @@ MapperResult SolveFromAveragedRotations(const CameraCalibrationOptions& calibrat
 TEST_F(WideLensSurvey, ThroughTheCalibratedCameraTheMapperFindsTheBlock) {
   Scene scene = LoadSurvey();
   ASSERT_TRUE(CalibrateRadialDistortion(CameraCalibrationOptions(), &scene)[0].applied);
-  const MapperResult result = SolveFromAveragedRotations(CameraCalibrationOptions(), &scene);
+  const MapperResult result = SolveFromAveragedRotations(CameraCalibrationOptions(), scene);
   EXPECT_TRUE(result.report.camera_calibrations.empty());  // nothing lost: no second run
   ASSERT_EQ(result.models.size(), 1u);
   EXPECT_EQ(result.models[0].images.size(), 100u);
@@ -111,24 +112,25 @@ TEST_F(WideLensSurvey, ThroughTheCalibratedCameraTheMapperFindsTheBlock) {
 
 // A run below min_registered_fraction (here: any run) is made again through
 // the calibrated camera; the run registering more is kept, the database's
-// on a tie, and the scene keeps the camera of the run kept.
-TEST_F(WideLensSurvey, ALossyRunIsMadeAgainAndTheSceneKeepsTheKeptRunsCamera) {
-  Scene scene = LoadSurvey();
+// on a tie; the caller's scene stays the database's either way.
+TEST_F(WideLensSurvey, ALossyRunIsMadeAgainAndTheInputSceneStaysAsItWas) {
+  const Scene scene = LoadSurvey();
   CameraCalibrationOptions calibration;
   calibration.min_registered_fraction = 1.01;
-  const MapperResult result = SolveFromAveragedRotations(calibration, &scene);
+  const MapperResult result = SolveFromAveragedRotations(calibration, scene);
   ASSERT_EQ(result.report.camera_calibrations.size(), 1u);
   const CameraCalibration& c = result.report.camera_calibrations[0];
   EXPECT_TRUE(c.applied);
   EXPECT_GT(result.report.timings.calibration_s, 0.0);
   ASSERT_EQ(result.models.size(), 1u);
-  if (result.report.kept_recalibrated) {
-    EXPECT_EQ(scene.cameras[0].params[3], c.k_estimated);
-    EXPECT_TRUE(scene.Recalibrated(scene.images[0]));
-  } else {
-    EXPECT_EQ(scene.cameras[0].params[3], 0.0);
-    EXPECT_FALSE(scene.Recalibrated(scene.images[0]));
-  }
+  EXPECT_EQ(scene.cameras[0].params[3], 0.0);
+  EXPECT_FALSE(scene.Recalibrated(scene.images[0]));
+  // The model's camera is the kept run's: when that is the calibrated one,
+  // its k (refined by the BA from the calibrated value) is nearer the
+  // calibrated k than the database's 0.
+  ASSERT_EQ(result.models[0].cameras.size(), 1u);
+  const double k = result.models[0].cameras[0].params[3];
+  if (result.report.kept_recalibrated) EXPECT_LT(std::abs(k - c.k_estimated), std::abs(k));
   // Either way the kept run is the one through the calibrated camera or one
   // registering at least as many images: the calibrated run registers all.
   EXPECT_EQ(result.models[0].images.size(), 100u);

@@ -66,7 +66,7 @@ class MapperIntegration : public ::testing::Test {
     Mapper mapper(options);
     const Database database(survey_ + "/database.db");
     Scene loaded = LoadScene(database, mapper.SceneOptions());
-    MapperResult result = mapper.Solve(&loaded);
+    MapperResult result = mapper.Solve(loaded);
     if (scene != nullptr) *scene = std::move(loaded);
     return result;
   }
