@@ -111,8 +111,7 @@ std::vector<int> Camera::FocalLengthIdxs() const { return Info(model).focal_idxs
 std::vector<int> Camera::PrincipalPointIdxs() const { return Info(model).principal_point_idxs; }
 std::vector<int> Camera::ExtraParamsIdxs() const { return Info(model).extra_idxs; }
 
-bool Camera::ProjectToImage(const Eigen::Vector3d& point_in_camera,
-                            Eigen::Vector2d* pixel) const {
+bool Camera::ProjectToImage(const Eigen::Vector3d& point_in_camera, Eigen::Vector2d* pixel) const {
   if (!InFrontOfCamera(point_in_camera)) return false;
   *pixel = CamToImage(point_in_camera.hnormalized());
   return true;

@@ -9,8 +9,8 @@
 #include <map>
 #include <set>
 
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/sqlite_util.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {
@@ -20,8 +20,7 @@ using sqlite::Statement;
 const char* const kRequiredTables[] = {"cameras",     "images",  "keypoints",
                                        "descriptors", "matches", "two_view_geometries"};
 
-std::set<std::string> TableColumns(sqlite3* db, const std::string& path,
-                                   const std::string& table) {
+std::set<std::string> TableColumns(sqlite3* db, const std::string& path, const std::string& table) {
   Statement stmt(db, path, "PRAGMA table_info(" + table + ")");
   std::set<std::string> columns;
   while (stmt.Step()) columns.insert(stmt.ColumnText(1));
@@ -52,9 +51,8 @@ std::string PairName(uint64_t pair_id) {
 // into a row-major Matrix after checking the blob size against rows x cols.
 // `where` names the table and row for errors.
 template <typename Matrix>
-Matrix ReadMatrixBlob(const Statement& stmt, int rows_col, int data_col,
-                      const std::string& path, const std::string& where,
-                      const std::set<int64_t>& allowed_cols) {
+Matrix ReadMatrixBlob(const Statement& stmt, int rows_col, int data_col, const std::string& path,
+                      const std::string& where, const std::set<int64_t>& allowed_cols) {
   using Scalar = typename Matrix::Scalar;
   const int64_t rows = stmt.ColumnInt64(rows_col);
   const int64_t cols = stmt.ColumnInt64(rows_col + 1);
@@ -107,8 +105,8 @@ void CheckAllReferenced(const std::string& path, const std::vector<DatabaseImage
   for (const auto& [data_id, frame] : camera_frames) {
     if (image_ids.count(data_id)) continue;
     throw Error(path + ": table frame_data: frame " + std::to_string(frame.frame_id) +
-                " names image (data) id " + std::to_string(data_id) +
-                " of camera " + std::to_string(frame.camera_id) + ", which is not in images");
+                " names image (data) id " + std::to_string(data_id) + " of camera " +
+                std::to_string(frame.camera_id) + ", which is not in images");
   }
 }
 
@@ -206,8 +204,10 @@ void Database::DetectLayout(const std::set<std::string>& tables) {
     }
   }
   if (num_rig_tables > 0 && num_rig_tables < 4) {
-    throw Error(path_ + ": incomplete rig tables (COLMAP >= 3.12 has rigs, rig_sensors, frames "
-                "and frame_data; missing " + missing_rig_tables + ")");
+    throw Error(path_ +
+                ": incomplete rig tables (COLMAP >= 3.12 has rigs, rig_sensors, frames "
+                "and frame_data; missing " +
+                missing_rig_tables + ")");
   }
   const bool has_rig_tables = num_rig_tables == 4;
   layout_ = has_rig_tables ? DatabaseLayout::kColmap312 : DatabaseLayout::kColmap38;
@@ -220,11 +220,12 @@ void Database::DetectLayout(const std::set<std::string>& tables) {
       layout_ = DatabaseLayout::kColmap40;
     } else if (has("image_id") && has("position") && has("coordinate_system")) {
       if (!has_rig_tables) {
-        layout_ = has("position_covariance") ? DatabaseLayout::kColmap311
-                                             : DatabaseLayout::kColmap310;
+        layout_ =
+            has("position_covariance") ? DatabaseLayout::kColmap311 : DatabaseLayout::kColmap310;
       }
     } else {
-      throw Error(path_ + ": unsupported pose_priors table (expected the columns of COLMAP 3.10 "
+      throw Error(path_ +
+                  ": unsupported pose_priors table (expected the columns of COLMAP 3.10 "
                   "(image_id, position, coordinate_system), 3.11-3.13 (+ position_covariance) "
                   "or 4.0-4.1 (corr_data_id, corr_sensor_id, corr_sensor_type, position, "
                   "position_covariance, gravity, coordinate_system))");
@@ -232,8 +233,10 @@ void Database::DetectLayout(const std::set<std::string>& tables) {
   }
   if (has_descriptor_type_) layout_ = DatabaseLayout::kColmap40;
   if (layout_ == DatabaseLayout::kColmap40 && !has_rig_tables) {
-    throw Error(path_ + ": COLMAP 4 pose_priors or descriptors.type without the rig and frame "
-                "tables (missing " + missing_rig_tables + ")");
+    throw Error(path_ +
+                ": COLMAP 4 pose_priors or descriptors.type without the rig and frame "
+                "tables (missing " +
+                missing_rig_tables + ")");
   }
 }
 
@@ -250,15 +253,18 @@ void Database::CheckDescriptorTypes() const {
     const std::string count = std::to_string(stmt.ColumnInt64(1));
     const std::string example = "e.g. image_id " + std::to_string(stmt.ColumnInt64(2));
     if (type == -1 && (stmt.ColumnInt64(3) != 128 || stmt.ColumnInt64(4) != 128)) {
-      throw Error(path_ + ": table descriptors: " + count + " images have descriptors of type "
-                  "UNDEFINED that are not 128-byte SIFT (" + example + ")");
+      throw Error(path_ + ": table descriptors: " + count +
+                  " images have descriptors of type "
+                  "UNDEFINED that are not 128-byte SIFT (" +
+                  example + ")");
     }
     if (type == 0 || type == -1) continue;
     const std::string name = type == 1   ? "ALIKED_N16ROT"
                              : type == 2 ? "ALIKED_N32"
                                          : "unknown type " + std::to_string(type);
     throw Error(path_ + ": table descriptors: " + count + " images have " + name +
-                " descriptors (" + example + "); DeepAAT reads SIFT only (extract with "
+                " descriptors (" + example +
+                "); DeepAAT reads SIFT only (extract with "
                 "--FeatureExtraction.type SIFT)");
   }
 }
@@ -315,12 +321,13 @@ std::vector<DatabaseImage> Database::ReadAllImages() const {
     image.image_id = static_cast<uint32_t>(stmt.ColumnInt64(0));
     image.name = stmt.ColumnText(1);
     image.camera_id = static_cast<uint32_t>(stmt.ColumnInt64(2));
-    const std::string where = "image '" + image.name + "' (image_id " +
-                              std::to_string(image.image_id) + ")";
+    const std::string where =
+        "image '" + image.name + "' (image_id " + std::to_string(image.image_id) + ")";
     if (HasRigTables()) {
       const auto frame = camera_frames.find(image.image_id);
       if (frame == camera_frames.end()) {
-        throw Error(path_ + ": " + where + " has no frame_data row (every image of a COLMAP "
+        throw Error(path_ + ": " + where +
+                    " has no frame_data row (every image of a COLMAP "
                     ">= 3.12 database belongs to a frame)");
       }
       if (frame->second.camera_id != image.camera_id) {
@@ -339,8 +346,8 @@ std::vector<DatabaseImage> Database::ReadAllImages() const {
                !stmt.ColumnIsNull(5)) {
       // COLMAP 3.8: EXIF latitude, longitude, altitude; NULL (NaN) = none.
       PositionPrior prior;
-      prior.position = Eigen::Vector3d(stmt.ColumnDouble(3), stmt.ColumnDouble(4),
-                                       stmt.ColumnDouble(5));
+      prior.position =
+          Eigen::Vector3d(stmt.ColumnDouble(3), stmt.ColumnDouble(4), stmt.ColumnDouble(5));
       prior.coordinate_system = PriorCoordinateSystem::kWGS84;
       image.position_prior = prior;
     }
@@ -373,8 +380,8 @@ std::vector<ImagePairMatches> Database::ReadAllMatches() const {
     const uint64_t pair_id = static_cast<uint64_t>(stmt.ColumnInt64(0));
     ImagePairMatches matches;
     PairIdToImagePair(pair_id, &matches.image_id1, &matches.image_id2);
-    matches.matches = ReadMatrixBlob<FeatureMatches>(
-        stmt, 1, 3, path_, "table matches, " + PairName(pair_id), {2});
+    matches.matches = ReadMatrixBlob<FeatureMatches>(stmt, 1, 3, path_,
+                                                     "table matches, " + PairName(pair_id), {2});
     all_matches.push_back(std::move(matches));
   }
   return all_matches;

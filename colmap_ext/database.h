@@ -1,15 +1,15 @@
 #pragma once
 // Read-only access to a COLMAP database in any layout from 3.8 to 4.1
-// (DatabaseLayout; detected from the tables' columns, docs/formats.md). The file is opened with SQLITE_OPEN_READONLY
-// (and as immutable unless a non-empty -wal file shows an active writer):
+// (DatabaseLayout; detected from the tables' columns, docs/formats.md). The file is opened with
+// SQLITE_OPEN_READONLY (and as immutable unless a non-empty -wal file shows an active writer):
 // nothing here writes to the user's database or creates files beside it.
 // Blob sizes are checked against their rows x cols; a mismatch is a
 // deepaat::Error naming the file, table and image / image pair.
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
-#include <memory>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -22,10 +22,8 @@ struct sqlite3;
 namespace deepaat {
 
 // Keypoints as stored: N rows of 2, 4 or 6 floats; columns 0, 1 are x, y.
-using FeatureKeypoints =
-    Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-using FeatureDescriptors =
-    Eigen::Matrix<uint8_t, Eigen::Dynamic, 128, Eigen::RowMajor>;
+using FeatureKeypoints = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using FeatureDescriptors = Eigen::Matrix<uint8_t, Eigen::Dynamic, 128, Eigen::RowMajor>;
 // Each row: (point2D_idx in image1, point2D_idx in image2).
 using FeatureMatches = Eigen::Matrix<uint32_t, Eigen::Dynamic, 2, Eigen::RowMajor>;
 

@@ -11,8 +11,8 @@
 #include <set>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/sqlite_util.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {
@@ -97,8 +97,7 @@ bool RigHasCamera(const DatabaseRig& rig, uint32_t camera_id) {
 // (UNDEFINED system or NaN position, as COLMAP writes for "none").
 std::optional<PositionPrior> ReadPriorColumns(const Statement& stmt, int position_col,
                                               int covariance_col, int system_col,
-                                              const std::string& path,
-                                              const std::string& where) {
+                                              const std::string& path, const std::string& where) {
   PositionPrior prior;
   size_t num_bytes = 0;
   const void* data = stmt.ColumnBlob(position_col, &num_bytes);
@@ -194,8 +193,8 @@ std::map<uint32_t, PositionPrior> Database::ReadPosePriors(
                  "position_covariance, coordinate_system FROM pose_priors");
   while (stmt.Step()) {
     const int64_t data_id = stmt.ColumnInt64(1), sensor_id = stmt.ColumnInt64(2);
-    const std::string where = "table pose_priors, pose_prior_id " +
-                              std::to_string(stmt.ColumnInt64(0));
+    const std::string where =
+        "table pose_priors, pose_prior_id " + std::to_string(stmt.ColumnInt64(0));
     if (ParseSensorType(stmt.ColumnInt64(3), path_, where) != SensorType::kCamera) {
       throw Error(path_ + ": " + where + ": a prior of IMU " + std::to_string(sensor_id) +
                   "; DeepAAT reads camera (image) position priors only");

@@ -6,8 +6,8 @@
 #include <Eigen/LU>
 #include <filesystem>
 
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/sqlite_util.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {
@@ -147,10 +147,13 @@ void DatabaseWriter::WriteImage(const DatabaseImage& image) {
 void DatabaseWriter::WriteKeypoints(uint32_t image_id, const FeatureKeypoints& keypoints) {
   CheckOpen();
   if (keypoints.cols() != 2 && keypoints.cols() != 4 && keypoints.cols() != 6) {
-    throw Error(path_ + ": image_id " + std::to_string(image_id) + ": keypoints need 2, 4 or 6 "
-                "columns, got " + std::to_string(keypoints.cols()));
+    throw Error(path_ + ": image_id " + std::to_string(image_id) +
+                ": keypoints need 2, 4 or 6 "
+                "columns, got " +
+                std::to_string(keypoints.cols()));
   }
-  Statement stmt(db_, path_, "INSERT INTO keypoints(image_id, rows, cols, data) VALUES(?, ?, ?, ?)");
+  Statement stmt(db_, path_,
+                 "INSERT INTO keypoints(image_id, rows, cols, data) VALUES(?, ?, ?, ?)");
   stmt.BindInt64(1, image_id);
   stmt.BindInt64(2, keypoints.rows());
   stmt.BindInt64(3, keypoints.cols());

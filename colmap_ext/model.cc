@@ -149,8 +149,7 @@ double ReprojectionErrors::Squared(const TrackElement& element, uint64_t point3D
                                    const Eigen::Vector3d& xyz) const {
   const ModelImage* image = model_.FindImage(element.image_id);
   const size_t i = image == nullptr ? 0 : static_cast<size_t>(image - model_.images.data());
-  if (image == nullptr || cameras_[i] == nullptr ||
-      element.point2D_idx >= image->points2D.size()) {
+  if (image == nullptr || cameras_[i] == nullptr || element.point2D_idx >= image->points2D.size()) {
     throw Error("point3D " + std::to_string(point3D_id) +
                 ": track refers to a missing image, camera or 2D point");
   }

@@ -7,10 +7,10 @@
 #include <filesystem>
 
 #include "colmap_ext/binary_io.h"
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io_binary.h"
 #include "colmap_ext/model_io_text.h"
 #include "colmap_ext/rigs_frames_io.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {
@@ -38,12 +38,12 @@ SparseModel ReadModel(const std::string& dir) {
     const bool has_rigs = fs::exists(root / "rigs.bin");
     const bool has_frames = fs::exists(root / "frames.bin");
     if (has_rigs != has_frames) {
-      throw Error(dir + ": " + (has_rigs ? "rigs.bin without frames.bin" : "frames.bin without rigs.bin") +
+      throw Error(dir + ": " +
+                  (has_rigs ? "rigs.bin without frames.bin" : "frames.bin without rigs.bin") +
                   " (COLMAP 4 writes both)");
     }
     if (has_rigs) {
-      ReadRigsAndFramesBinary((root / "rigs.bin").string(), (root / "frames.bin").string(),
-                              &model);
+      ReadRigsAndFramesBinary((root / "rigs.bin").string(), (root / "frames.bin").string(), &model);
     }
   } else if (AllExist(root, ".txt")) {
     model.cameras = ReadCamerasText((root / "cameras.txt").string());

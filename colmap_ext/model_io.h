@@ -23,7 +23,6 @@ void WriteModel(const SparseModel& model, const std::string& dir, ModelFormat fo
 
 // Writes into a temporary sibling folder, then renames it to DIR (which
 // must not exist yet), so an interrupted run never leaves a partial model.
-void WriteModelAtomically(const SparseModel& model, const std::string& dir,
-                          ModelFormat format);
+void WriteModelAtomically(const SparseModel& model, const std::string& dir, ModelFormat format);
 
 }  // namespace deepaat

@@ -150,8 +150,7 @@ std::vector<ModelImage> ReadImagesText(const std::string& path) {
     image.name = tokens.Next();
     if (!tokens.AtEnd()) tokens.Fail("unexpected text after the image name");
     if (!file.NextLine(&line)) {
-      throw Error(path + ": image " + std::to_string(image.image_id) +
-                  " lacks its POINTS2D line");
+      throw Error(path + ": image " + std::to_string(image.image_id) + " lacks its POINTS2D line");
     }
     LineTokens points(path, file.line_number(), line);
     while (!points.AtEnd()) {
@@ -201,8 +200,8 @@ std::string CamerasText(const std::vector<Camera>& cameras) {
   for (const Camera& camera : cameras) {
     camera.Validate();
     std::ostringstream line = PreciseStream();
-    line << camera.camera_id << " " << CameraModelName(camera.model) << " " << camera.width
-         << " " << camera.height << " ";
+    line << camera.camera_id << " " << CameraModelName(camera.model) << " " << camera.width << " "
+         << camera.height << " ";
     for (const double param : camera.params) line << param << " ";
     out << WithoutLastChar(line.str()) << "\n";
   }

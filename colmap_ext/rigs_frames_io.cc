@@ -17,9 +17,9 @@ constexpr int32_t kCameraSensor = 0;  // COLMAP's SensorType::CAMERA (src/colmap
 
 // Which rig holds which camera and which frame which image.
 struct Assignment {
-  std::map<uint32_t, uint32_t> rig_camera;   // rig id -> camera id
-  std::map<uint32_t, size_t> frame_image;    // frame id -> index into model.images
-  std::vector<uint32_t> image_rig;           // per index into model.images
+  std::map<uint32_t, uint32_t> rig_camera;  // rig id -> camera id
+  std::map<uint32_t, size_t> frame_image;   // frame id -> index into model.images
+  std::vector<uint32_t> image_rig;          // per index into model.images
 };
 
 // The images' own ids if they describe one-camera rigs and one-image frames.
@@ -47,7 +47,8 @@ Assignment AssignRigsAndFrames(const SparseModel& model) {
   Assignment given;
   if (AssignGivenIds(model, &given)) return given;
   Assignment defaults;
-  for (const Camera& camera : model.cameras) defaults.rig_camera[camera.camera_id] = camera.camera_id;
+  for (const Camera& camera : model.cameras)
+    defaults.rig_camera[camera.camera_id] = camera.camera_id;
   for (size_t i = 0; i < model.images.size(); ++i) {
     defaults.frame_image[model.images[i].image_id] = i;
     defaults.image_rig.push_back(model.images[i].camera_id);
@@ -154,8 +155,8 @@ void ReadRigsAndFramesBinary(const std::string& rigs_path, const std::string& fr
   reader.ExpectEnd();
   for (const ModelImage& image : model->images) {
     if (image.frame_id == 0) {
-      throw Error(frames_path + ": image " + std::to_string(image.image_id) + " ('" +
-                  image.name + "') is in no frame");
+      throw Error(frames_path + ": image " + std::to_string(image.image_id) + " ('" + image.name +
+                  "') is in no frame");
     }
   }
   model->rigs_and_frames = true;

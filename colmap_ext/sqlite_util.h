@@ -17,8 +17,7 @@ inline std::string Describe(sqlite3* db, const std::string& path, const std::str
 
 class Statement {
  public:
-  Statement(sqlite3* db, const std::string& path, const std::string& sql)
-      : db_(db), path_(path) {
+  Statement(sqlite3* db, const std::string& path, const std::string& sql) : db_(db), path_(path) {
     if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) {
       const std::string message = Describe(db, path, "cannot prepare '" + sql + "'");
       sqlite3_finalize(stmt_);
@@ -58,9 +57,9 @@ class Statement {
   bool ColumnIsNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
   std::string ColumnText(int col) const {
     const unsigned char* text = sqlite3_column_text(stmt_, col);
-    return text == nullptr ? std::string()
-                           : std::string(reinterpret_cast<const char*>(text),
-                                         sqlite3_column_bytes(stmt_, col));
+    return text == nullptr
+               ? std::string()
+               : std::string(reinterpret_cast<const char*>(text), sqlite3_column_bytes(stmt_, col));
   }
   // Blob pointer (nullptr for NULL or empty) and its size in bytes.
   const void* ColumnBlob(int col, size_t* num_bytes) const {

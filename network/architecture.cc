@@ -36,12 +36,12 @@ bool ModelOptions::operator==(const ModelOptions& other) const {
 
 nlohmann::json ToJson(const ModelOptions& options) {
   nlohmann::json json = {{"width", options.width},
-          {"depth", options.depth},
-          {"pe_levels", options.pe_levels},
-          {"embed_width", options.embed_width},
-          {"use_gps", options.use_gps},
-          {"use_descriptors", options.use_descriptors},
-          {"use_view_geometry", options.use_view_geometry}};
+                         {"depth", options.depth},
+                         {"pe_levels", options.pe_levels},
+                         {"embed_width", options.embed_width},
+                         {"use_gps", options.use_gps},
+                         {"use_descriptors", options.use_descriptors},
+                         {"use_view_geometry", options.use_view_geometry}};
   if (options.rotation_output != RotationOutput::kQuaternion) {
     json["rotation_output"] = RotationOutputName(options.rotation_output);
   }
@@ -52,10 +52,10 @@ nlohmann::json ToJson(const ModelOptions& options) {
 ModelOptions ModelOptionsFromJson(const nlohmann::json& json, const std::string& source) {
   if (!json.is_object()) throw Error(source + ": the architecture is not a JSON object");
   ModelOptions options;
-  const std::set<std::string> known = {"width",   "depth",           "pe_levels",
-                                       "embed_width", "use_gps", "use_descriptors",
-                                       "use_view_geometry", "rotation_output",
-                                       "camera_moments"};
+  const std::set<std::string> known = {
+      "width",         "depth",           "pe_levels",         "embed_width",
+      "use_gps",       "use_descriptors", "use_view_geometry", "rotation_output",
+      "camera_moments"};
   for (const auto& item : json.items()) {
     if (known.count(item.key()) == 0) {
       throw Error(source + ": unsupported architecture option '" + item.key() +
@@ -93,9 +93,9 @@ ModelOptions ModelOptionsFromJson(const nlohmann::json& json, const std::string&
   if (options.camera_moments && !options.use_view_geometry) {
     throw Error(source + ": architecture option 'camera_moments' needs use_view_geometry");
   }
-  if (options.width < 2 || options.width > 4096 || options.depth < 1 ||
-      options.depth > 64 || options.pe_levels < 0 || options.pe_levels > 16 ||
-      options.embed_width < 1 || options.embed_width > 4096) {
+  if (options.width < 2 || options.width > 4096 || options.depth < 1 || options.depth > 64 ||
+      options.pe_levels < 0 || options.pe_levels > 16 || options.embed_width < 1 ||
+      options.embed_width > 4096) {
     throw Error(source + ": implausible architecture (" + options.Describe() + ")");
   }
   return options;

@@ -3,9 +3,8 @@
 // forward passes are built from (the libtorch model, torch_model.h, and the
 // torch-free one, native_network.h). A new architecture option is added
 // here (field, JSON key, parameter table) and in the two forward passes.
-#include <nlohmann/json_fwd.hpp>
-
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -45,9 +44,7 @@ struct ModelOptions {
   // means, moments.
   int64_t RotationInputs() const { return width + GeometryChannels() + MomentChannels(); }
   // Channels entering the first residual block.
-  int64_t InputChannels() const {
-    return embed_width + 2 * EncodedChannels() + GeometryChannels();
-  }
+  int64_t InputChannels() const { return embed_width + 2 * EncodedChannels() + GeometryChannels(); }
 };
 
 // The architecture as the weights file's JSON object (every field).

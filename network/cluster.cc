@@ -7,8 +7,8 @@
 #include <string>
 
 #include "colmap_ext/util/error.h"
-#include "colmap_ext/util/threading.h"
 #include "colmap_ext/util/math.h"
+#include "colmap_ext/util/threading.h"
 
 namespace deepaat {
 

@@ -45,7 +45,7 @@ struct ClusterInput {
   // Camera-major: grouped by camera (BuildClusterInput also sorts by point
   // within a camera; nothing relies on that).
   std::vector<ClusterObservation> observations;
-  std::vector<float> measurements;   // [nnz x 2] row-major: K^-1 undistorted (x/z, y/z)
+  std::vector<float> measurements;  // [nnz x 2] row-major: K^-1 undistorted (x/z, y/z)
   // SIFT descriptors as stored (uint8), not copied (on a large block they
   // were a fifth of the network's working memory): observation i's is row
   // descriptor_rows[i] of a [rows x 128] row-major table the input does not

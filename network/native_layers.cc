@@ -71,10 +71,14 @@ NativeNetwork::Layers TakeLayers(const WeightsFile& weights) {
     layers.blocks.push_back(std::move(block));
     in = architecture.width;
   }
-  for (auto [layer, name] : {std::pair{&layers.head1, "head1"}, {&layers.head2, "head2"},
-                             {&layers.head3, "head3"}, {&layers.rot1, "rot1"},
-                             {&layers.rot2, "rot2"}, {&layers.pos_gps, "pos_gps"},
-                             {&layers.pos1, "pos1"}, {&layers.pos2, "pos2"}}) {
+  for (auto [layer, name] : {std::pair{&layers.head1, "head1"},
+                             {&layers.head2, "head2"},
+                             {&layers.head3, "head3"},
+                             {&layers.rot1, "rot1"},
+                             {&layers.rot2, "rot2"},
+                             {&layers.pos_gps, "pos_gps"},
+                             {&layers.pos1, "pos1"},
+                             {&layers.pos2, "pos2"}}) {
     *layer = native::TakeDense(weights, name);
   }
   return layers;
@@ -187,9 +191,8 @@ Rows Workspace::TrackGps(const Matrix& gps, const Rows& camera_gps) {
   return track_gps;
 }
 
-Workspace::SquareSums Workspace::ViewGeometryRows(const ClusterInput& input,
-                                                  const Rows& camera_gps, const Rows& track_gps,
-                                                  const Rows& channels,
+Workspace::SquareSums Workspace::ViewGeometryRows(const ClusterInput& input, const Rows& camera_gps,
+                                                  const Rows& track_gps, const Rows& channels,
                                                   const Rows& row_moments) const {
   const bool with_moments = options.camera_moments;
   SquareSums sums{std::vector<double>(team.size(), 0.0), std::vector<double>(team.size(), 0.0)};
@@ -252,17 +255,17 @@ void Workspace::Residual(const ResidualBlock& block, int64_t in_channels) {
   std::swap(x, y);
 }
 
-void Workspace::PermutationEquivariantLayer(const Rows& in, const PeLayer& layer,
-                                            const Rows& out, const Standardization* pending,
-                                            ChunkSums* out_sums) {
+void Workspace::PermutationEquivariantLayer(const Rows& in, const PeLayer& layer, const Rows& out,
+                                            const Standardization* pending, ChunkSums* out_sums) {
   const std::vector<float> global_term = MeanTerms(in, layer, out.cols, pending);
   const Rows point_term = point_means.Columns(0, out.cols);
   const Rows camera_term = camera_means.Columns(0, out.cols);
   ChunkSums* sums = StartChunkSums(out, out_sums);
-  ApplyDenseBlocks(in, layer.a, team, [&](int chunk, int64_t begin, int64_t end, const Rows& block) {
-    CombineTerms(block, begin, end, point_term, camera_term, global_term, out,
-                 sums != nullptr ? &(*sums)[chunk * out.cols] : nullptr);
-  });
+  ApplyDenseBlocks(in, layer.a, team,
+                   [&](int chunk, int64_t begin, int64_t end, const Rows& block) {
+                     CombineTerms(block, begin, end, point_term, camera_term, global_term, out,
+                                  sums != nullptr ? &(*sums)[chunk * out.cols] : nullptr);
+                   });
 }
 
 std::vector<float> Workspace::MeanTerms(const Rows& in, const PeLayer& layer, int64_t out_cols,

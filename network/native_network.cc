@@ -75,8 +75,7 @@ std::vector<float> OutlierLogits(const Layers& layers, int64_t width, Workspace&
   native::ApplyDense(normalized, layers.head2, work.team, head);
   work.ContextNormRelu(head, normalized);
   std::vector<float> logits(work.x.rows);
-  native::ApplyDense(normalized, layers.head3, work.team,
-                     Rows{logits.data(), work.x.rows, 1, 1});
+  native::ApplyDense(normalized, layers.head3, work.team, Rows{logits.data(), work.x.rows, 1, 1});
   return logits;
 }
 
@@ -111,8 +110,7 @@ void DecodeRotations(const Layers& layers, const ModelOptions& options, Matrix& 
 
 // Position head on [pooled features, pos_gps(gps)] per camera: mean-free
 // offsets (images fix the cluster's shape, not where it sits).
-std::vector<float> DecodeOffsets(const Layers& layers, int64_t width, Matrix& pooled,
-                                 Matrix& gps) {
+std::vector<float> DecodeOffsets(const Layers& layers, int64_t width, Matrix& pooled, Matrix& gps) {
   const int64_t w = width, h = w / 2, m = pooled.rows;
   Matrix position_in(m, w + h);
   for (int64_t j = 0; j < m; ++j) std::copy_n(pooled.Row(j), w, position_in.Row(j));
@@ -177,7 +175,8 @@ NativeOutput NativeNetwork::Forward(const ClusterInput& input, int num_threads) 
 ClusterPrediction NativeNetwork::Predict(const ClusterInput& input, int num_threads) const {
   const NativeOutput output = Forward(input, num_threads);
   std::vector<float> scores(output.logits.size());
-  for (size_t i = 0; i < scores.size(); ++i) scores[i] = 1.0f / (1.0f + std::exp(-output.logits[i]));
+  for (size_t i = 0; i < scores.size(); ++i)
+    scores[i] = 1.0f / (1.0f + std::exp(-output.logits[i]));
   const bool six_d = architecture_.rotation_output == RotationOutput::kSixD;
   return MakeClusterPrediction(input, options_, std::move(scores), architecture_.rotation_output,
                                six_d ? output.six_d : output.quats, output.offsets);

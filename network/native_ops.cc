@@ -190,7 +190,8 @@ ChannelStats ComputeChannelStats(const Rows& x, ThreadTeam& team, const ChunkSum
       total(first_sums != nullptr ? *first_sums : reduce([d](const float* row, float* sums) {
         for (int64_t c = 0; c < d; ++c) sums[c] += row[c];
       }));
-  for (int64_t c = 0; c < d; ++c) stats.mean[c] = static_cast<float>(sums[c] / std::max<int64_t>(1, n));
+  for (int64_t c = 0; c < d; ++c)
+    stats.mean[c] = static_cast<float>(sums[c] / std::max<int64_t>(1, n));
   const float* mean = stats.mean.data();
   const std::vector<double> squares = total(reduce([d, mean](const float* row, float* sums) {
     for (int64_t c = 0; c < d; ++c) {
@@ -199,7 +200,8 @@ ChannelStats ComputeChannelStats(const Rows& x, ThreadTeam& team, const ChunkSum
     }
   }));
   for (int64_t c = 0; c < d; ++c) {
-    const float variance = static_cast<float>(squares[c]) / static_cast<float>(std::max<int64_t>(1, n));
+    const float variance =
+        static_cast<float>(squares[c]) / static_cast<float>(std::max<int64_t>(1, n));
     stats.inv_std[c] = static_cast<float>(1.0 / std::sqrt(static_cast<double>(variance) + 1e-5));
   }
   return stats;

@@ -20,7 +20,8 @@ ClusterPrediction MakeClusterPrediction(const ClusterInput& input, const Network
     Eigen::Vector4d qvec;
     if (rotation_output == RotationOutput::kQuaternion) {
       qvec = Eigen::Vector4d(rotations[4 * m], rotations[4 * m + 1], rotations[4 * m + 2],
-                             rotations[4 * m + 3]).normalized();
+                             rotations[4 * m + 3])
+                 .normalized();
     } else {
       const Eigen::Quaterniond quaternion(rotation);
       qvec = Eigen::Vector4d(quaternion.w(), quaternion.x(), quaternion.y(), quaternion.z());

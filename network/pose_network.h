@@ -23,9 +23,7 @@ struct ClusterPrediction {
   std::vector<Eigen::Vector3d> centers;    // [M] camera centres in the scene's ENU frame
   float inlier_threshold = 0.5f;
 
-  bool IsInlier(size_t observation) const {
-    return inlier_scores[observation] > inlier_threshold;
-  }
+  bool IsInlier(size_t observation) const { return inlier_scores[observation] > inlier_threshold; }
   // t = -R c, for COLMAP's image pose.
   Eigen::Vector3d Translation(size_t camera) const { return -rotations[camera] * centers[camera]; }
 };

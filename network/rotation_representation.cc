@@ -6,9 +6,7 @@
 
 namespace deepaat {
 
-int RotationOutputSize(RotationOutput output) {
-  return output == RotationOutput::kSixD ? 6 : 4;
-}
+int RotationOutputSize(RotationOutput output) { return output == RotationOutput::kSixD ? 6 : 4; }
 
 std::string RotationOutputName(RotationOutput output) {
   return output == RotationOutput::kSixD ? "6d" : "quaternion";
@@ -17,7 +15,8 @@ std::string RotationOutputName(RotationOutput output) {
 RotationOutput RotationOutputFromName(const std::string& name, const std::string& source) {
   if (name == "quaternion") return RotationOutput::kQuaternion;
   if (name == "6d") return RotationOutput::kSixD;
-  throw Error(source + ": unknown rotation_output '" + name + "' (this build knows quaternion, 6d)");
+  throw Error(source + ": unknown rotation_output '" + name +
+              "' (this build knows quaternion, 6d)");
 }
 
 SixD SixDFromRotation(const Eigen::Matrix3d& rotation) {

@@ -9,8 +9,7 @@ torch::Tensor SixDToMatrices(const torch::Tensor& six_d) {
   const auto along_rows = F::NormalizeFuncOptions().dim(1).eps(1e-12);
   const torch::Tensor b1 = F::normalize(six_d.slice(1, 0, 3), along_rows);
   const torch::Tensor a2 = six_d.slice(1, 3, 6);
-  const torch::Tensor b2 =
-      F::normalize(a2 - (b1 * a2).sum(1, /*keepdim=*/true) * b1, along_rows);
+  const torch::Tensor b2 = F::normalize(a2 - (b1 * a2).sum(1, /*keepdim=*/true) * b1, along_rows);
   const torch::Tensor b3 = torch::cross(b1, b2, 1);
   return torch::stack({b1, b2, b3}, /*dim=*/2);
 }

@@ -65,8 +65,7 @@ struct SegmentMeanFunction : public torch::autograd::Function<SegmentMeanFunctio
   }
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
                                                  torch::autograd::variable_list grad) {
-    return {(grad[0] / Saved(ctx, "count")).index_select(0, Saved(ctx, "index")),
-            torch::Tensor()};
+    return {(grad[0] / Saved(ctx, "count")).index_select(0, Saved(ctx, "index")), torch::Tensor()};
   }
 };
 
@@ -102,8 +101,7 @@ void ForEachObservation(const torch::Tensor& rows, const torch::Tensor& per_poin
   });
 }
 
-struct CombineSegmentTermsFunction
-    : public torch::autograd::Function<CombineSegmentTermsFunction> {
+struct CombineSegmentTermsFunction : public torch::autograd::Function<CombineSegmentTermsFunction> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, torch::Tensor rows,
                                torch::Tensor per_point, torch::Tensor per_camera,
                                torch::Tensor global, double scale, const SparseStructure& s) {
@@ -199,8 +197,8 @@ torch::Tensor SegmentIndex::Gather(const torch::Tensor& y) const {
   return SegmentGatherFunction::apply(y, *this);
 }
 
-SparseStructure::SparseStructure(torch::Tensor cam_idx, torch::Tensor pt_idx,
-                                 int64_t num_cameras, int64_t num_points)
+SparseStructure::SparseStructure(torch::Tensor cam_idx, torch::Tensor pt_idx, int64_t num_cameras,
+                                 int64_t num_points)
     : cameras(std::move(cam_idx), num_cameras), points(std::move(pt_idx), num_points) {}
 
 }  // namespace deepaat

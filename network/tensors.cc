@@ -14,15 +14,15 @@ ModelInput ToModelInput(const ClusterInput& input, double descriptor_scale) {
     pt[i] = input.observations[i].point;
   }
   ModelInput model_input;
-  model_input.structure = SparseStructure(cam_idx, pt_idx, m, static_cast<int64_t>(input.NumPoints()));
+  model_input.structure =
+      SparseStructure(cam_idx, pt_idx, m, static_cast<int64_t>(input.NumPoints()));
   model_input.measurements =
       torch::from_blob(const_cast<float*>(input.measurements.data()), {nnz, 2}, torch::kFloat32)
           .clone();
   std::vector<uint8_t> descriptors = input.CopyDescriptors();
-  model_input.descriptors =
-      torch::from_blob(descriptors.data(), {nnz, 128}, torch::kUInt8)
-          .to(torch::kFloat32)
-          .mul_(descriptor_scale);
+  model_input.descriptors = torch::from_blob(descriptors.data(), {nnz, 128}, torch::kUInt8)
+                                .to(torch::kFloat32)
+                                .mul_(descriptor_scale);
   model_input.gps = torch::empty({m, 3}, torch::kFloat32);
   float* gps = model_input.gps.data_ptr<float>();
   for (int64_t j = 0; j < m; ++j) {

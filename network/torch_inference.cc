@@ -37,8 +37,7 @@ ClusterPrediction TorchNetwork::Predict(const ClusterInput& input, int num_threa
   const torch::Tensor offsets = output.offsets.contiguous();
   return MakeClusterPrediction(
       input, options_,
-      std::vector<float>(scores.data_ptr<float>(), scores.data_ptr<float>() + scores.numel()),
-      kind,
+      std::vector<float>(scores.data_ptr<float>(), scores.data_ptr<float>() + scores.numel()), kind,
       std::vector<float>(rotations.data_ptr<float>(),
                          rotations.data_ptr<float>() + rotations.numel()),
       std::vector<float>(offsets.data_ptr<float>(), offsets.data_ptr<float>() + offsets.numel()));

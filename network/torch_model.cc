@@ -86,8 +86,8 @@ DeepAATModelImpl::DeepAATModelImpl(const ModelOptions& options) : options_(optio
   head2_ = register_module("head2", torch::nn::Linear(2 * h, h));
   head3_ = register_module("head3", torch::nn::Linear(2 * h, 1));
   rot1_ = register_module("rot1", torch::nn::Linear(options.RotationInputs(), w));
-  rot2_ = register_module("rot2",
-                          torch::nn::Linear(w, RotationOutputSize(options.rotation_output)));
+  rot2_ =
+      register_module("rot2", torch::nn::Linear(w, RotationOutputSize(options.rotation_output)));
   pos_gps_ = register_module("pos_gps", torch::nn::Linear(3, h));
   pos1_ = register_module("pos1", torch::nn::Linear(w + h, w));
   pos2_ = register_module("pos2", torch::nn::Linear(w, 3));
@@ -117,7 +117,8 @@ ModelOutput DeepAATModelImpl::forward(const ModelInput& input) {
       embed, PositionalEncoding(input.measurements, options_.pe_levels)};
   // Both the view geometry and the camera moments use it: computed once.
   torch::Tensor toward_track;
-  if (options_.use_view_geometry || options_.camera_moments) toward_track = TowardTrack(input.gps, s);
+  if (options_.use_view_geometry || options_.camera_moments)
+    toward_track = TowardTrack(input.gps, s);
   torch::Tensor geometry;
   if (options_.use_view_geometry) {
     geometry = ViewGeometryFeatures(input.measurements, toward_track);

@@ -22,11 +22,11 @@ struct ModelInput {
 };
 
 struct ModelOutput {
-  torch::Tensor logits;     // [nnz]
+  torch::Tensor logits;  // [nnz]
   // World->camera rotation, as the architecture's rotation_output says:
-  torch::Tensor quats;      // [M, 4] unit (w, x, y, z), sign not fixed (quaternion)
-  torch::Tensor six_d;      // [M, 6] raw two columns, Gram-Schmidt gives R (6d)
-  torch::Tensor offsets;    // [M, 3] normalised centre = gps + offset; mean-free
+  torch::Tensor quats;    // [M, 4] unit (w, x, y, z), sign not fixed (quaternion)
+  torch::Tensor six_d;    // [M, 6] raw two columns, Gram-Schmidt gives R (6d)
+  torch::Tensor offsets;  // [M, 3] normalised centre = gps + offset; mean-free
 };
 
 // Per observation, the normalised GPS vector from its camera to the mean

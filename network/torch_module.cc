@@ -45,14 +45,15 @@ const TorchModule* Load(std::string* error) {
     }
     return entry();
   }
-  *error = std::string("network module ") + kModuleFileName + " not found (looked in " +
-           looked_in + ")";
+  *error =
+      std::string("network module ") + kModuleFileName + " not found (looked in " + looked_in + ")";
   return nullptr;
 }
 #else
 const TorchModule* Load(std::string* error) {
-  *error = "this build has no libtorch (configured with -DDEEPAAT_WITH_TORCH=OFF): "
-           "`deepaat train` and `deepaat convert_weights` need a build with it";
+  *error =
+      "this build has no libtorch (configured with -DDEEPAAT_WITH_TORCH=OFF): "
+      "`deepaat train` and `deepaat convert_weights` need a build with it";
   return nullptr;
 }
 #endif
@@ -60,7 +61,6 @@ const TorchModule* Load(std::string* error) {
 }  // namespace
 
 const TorchModule& LoadTorchModule() {
-
   // A function-local static: initialised once, concurrent callers wait.
   static std::string error;
   static const TorchModule* const module = Load(&error);

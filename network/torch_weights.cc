@@ -71,8 +71,10 @@ WeightsTransfer CopyMatchingTensors(const WeightsFile& weights, DeepAATModel mod
     } else if (widen && OnlyGainsInputColumns(shape, it->second.shape)) {
       const std::vector<int64_t>& file_shape = it->second.shape;
       parameter.value().zero_();
-      parameter.value().narrow(1, 0, file_shape[1]).copy_(torch::from_blob(
-          const_cast<float*>(it->second.values.data()), file_shape, torch::kFloat32));
+      parameter.value()
+          .narrow(1, 0, file_shape[1])
+          .copy_(torch::from_blob(const_cast<float*>(it->second.values.data()), file_shape,
+                                  torch::kFloat32));
       transfer.widened.push_back(parameter.key() + " (" + c10::str(c10::IntArrayRef(file_shape)) +
                                  " -> " + c10::str(shape) + ")");
     } else if (!(shape == c10::IntArrayRef(it->second.shape))) {
@@ -80,8 +82,8 @@ WeightsTransfer CopyMatchingTensors(const WeightsFile& weights, DeepAATModel mod
                               c10::str(c10::IntArrayRef(it->second.shape)) + ", model " +
                               c10::str(shape) + ")");
     } else {
-      parameter.value().copy_(torch::from_blob(const_cast<float*>(it->second.values.data()),
-                                               shape, torch::kFloat32));
+      parameter.value().copy_(
+          torch::from_blob(const_cast<float*>(it->second.values.data()), shape, torch::kFloat32));
       transfer.taken.push_back(parameter.key());
     }
   }
@@ -160,7 +162,8 @@ DeepAATModel LoadVersion2Weights(const std::string& path, WeightsMetadata* metad
   if (!names_value.isList()) throw Error(path + ": weights entry 'parameter_names' is not a list");
   std::vector<std::string> names;
   for (const c10::IValue& name : names_value.toListRef()) {
-    if (!name.isString()) throw Error(path + ": weights entry 'parameter_names' is not a list of names");
+    if (!name.isString())
+      throw Error(path + ": weights entry 'parameter_names' is not a list of names");
     names.push_back(name.toStringRef());
   }
 
@@ -176,7 +179,8 @@ DeepAATModel LoadVersion2Weights(const std::string& path, WeightsMetadata* metad
     torch::Tensor* target = parameters.find(names[i]);
     if (target == nullptr) throw Error(path + ": unexpected weights tensor '" + names[i] + "'");
     const c10::IValue value = ReadValue(archive, "p" + std::to_string(i), path);
-    if (!value.isTensor()) throw Error(path + ": weights entry for '" + names[i] + "' is not a tensor");
+    if (!value.isTensor())
+      throw Error(path + ": weights entry for '" + names[i] + "' is not a tensor");
     const torch::Tensor tensor = value.toTensor();
     if (tensor.sizes() != target->sizes() || tensor.scalar_type() != target->scalar_type()) {
       throw Error(path + ": weights tensor '" + names[i] + "' has shape " +

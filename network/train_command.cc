@@ -1,10 +1,11 @@
 // `deepaat train --train DIR... --val DIR... --output_path FILE.weights`:
 // trains the DeepAAT network on blocks (DIR/database.db + DIR/reference/).
 // Part of the torch module: `deepaat` reaches it through TorchModule::run_train.
+#include "network/train_command.h"
+
 #include <CLI/CLI.hpp>
 
 #include "colmap_ext/util/error.h"
-#include "network/train_command.h"
 #include "network/training.h"
 
 namespace deepaat {
@@ -64,8 +65,7 @@ int RunTrainCommand(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--rotation_weight", options.loss.rotation, "Weight of the rotation term")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--position_weight", options.loss.position,
-                 "Weight of the position term (metres)")
+  app.add_option("--position_weight", options.loss.position, "Weight of the position term (metres)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--min_num_matches", options.block.min_num_matches,
                  "Mapper.min_num_matches for the blocks' tracks");

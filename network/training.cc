@@ -8,11 +8,11 @@
 
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/timer.h"
 #include "network/rotation_tensors.h"
 #include "network/tensors.h"
 #include "network/torch_threads.h"
 #include "network/torch_weights.h"
-#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 
@@ -63,8 +63,7 @@ torch::Tensor RotationErrorsDeg(const ModelOutput& output, const torch::Tensor& 
 LossTerms ComputeLoss(const ModelOutput& output, const TrainingSample& sample,
                       const LossWeights& weights) {
   LossTerms terms;
-  const torch::Tensor bce =
-      torch::binary_cross_entropy_with_logits(output.logits, sample.labels);
+  const torch::Tensor bce = torch::binary_cross_entropy_with_logits(output.logits, sample.labels);
   const torch::Tensor rotation = RotationLoss(output, sample.target_quats);
   // The block-wide part of the GPS error is unobservable (the offsets are
   // mean-free), so the target is mean-free too; the error is taken in metres
@@ -81,7 +80,8 @@ LossTerms ComputeLoss(const ModelOutput& output, const TrainingSample& sample,
   return terms;
 }
 
-std::vector<Eigen::Vector3d> PredictedCenters(const ModelOutput& output, const ClusterInput& input) {
+std::vector<Eigen::Vector3d> PredictedCenters(const ModelOutput& output,
+                                              const ClusterInput& input) {
   const torch::Tensor offsets = output.offsets.detach().to(torch::kFloat64).contiguous();
   const double* d = offsets.data_ptr<double>();
   std::vector<Eigen::Vector3d> centers;
@@ -110,7 +110,10 @@ void Metrics::Add(const ModelOutput& output, const TrainingSample& sample, float
 }
 
 void Metrics::Add(const Metrics& o) {
-  tp += o.tp; fp += o.fp; tn += o.tn; fn += o.fn;
+  tp += o.tp;
+  fp += o.fp;
+  tn += o.tn;
+  fn += o.fn;
   rotation_error_sum += o.rotation_error_sum;
   position_error_sum += o.position_error_sum;
   gps_error_sum += o.gps_error_sum;
@@ -180,7 +183,9 @@ void SaveCheckpoint(DeepAATModel model, torch::optim::Adam& optimizer, int step,
   SaveWeights(model, metadata, path);
   torch::save(optimizer, path + ".adam.tmp");
   std::filesystem::rename(path + ".adam.tmp", path + ".adam");
-  std::ofstream(path + ".json") << nlohmann::json{{"step", step}, {"best_val_loss", best_val}}.dump();
+  std::ofstream(path + ".json") << nlohmann::json{
+      {"step", step},
+      {"best_val_loss", best_val}}.dump();
 }
 
 // The checkpoint's model, which must have the requested architecture; sets
@@ -247,8 +252,7 @@ double TrainStep(const TrainOptions& options, int step,
   const TrainingBlock& block =
       *train_blocks[std::uniform_int_distribution<size_t>(0, train_blocks.size() - 1)(*rng)];
   const TrainingSample sample = DrawSample(block, options.sample, rng);
-  const double sample_seconds =
-      timer.ElapsedSeconds();
+  const double sample_seconds = timer.ElapsedSeconds();
   model->train();
   const ModelOutput output = model->forward(SampleInput(sample, options.measurement_noise));
   const LossTerms loss = ComputeLoss(output, sample, options.loss);
@@ -259,8 +263,7 @@ double TrainStep(const TrainOptions& options, int step,
   }
   Metrics metrics;
   metrics.Add(output, sample);
-  const double seconds =
-      timer.ElapsedSeconds();
+  const double seconds = timer.ElapsedSeconds();
   char line[320];
   std::snprintf(line, sizeof(line),
                 "step %d/%d loss %.4f (bce %.4f rot %.4f pos %.4f) F1 %.3f (all-inlier %.3f) "

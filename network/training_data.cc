@@ -9,12 +9,12 @@
 #include <unordered_map>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/util/error.h"
-#include "colmap_ext/model_io.h"
 #include "colmap_ext/geometry/sim3.h"
+#include "colmap_ext/model_io.h"
+#include "colmap_ext/util/error.h"
+#include "mapper/io/observation_labels.h"
 #include "mapper/scene/enu_frame.h"
 #include "mapper/scene/scene_loader.h"
-#include "mapper/io/observation_labels.h"
 
 namespace deepaat {
 
@@ -182,9 +182,9 @@ TrainingBlock::TrainingBlock(const std::string& dir, const TrainingBlockOptions&
   }
   const std::string origin_path = reference_dir + "/origin.txt";
   simulated_ = std::filesystem::exists(origin_path);
-  const ReferenceInScene frame =
-      simulated_ ? FromEnuOrigin(EnuFrame::Read(origin_path), scene_.enu_frame)
-                 : FromGpsAlignment(scene_, reference_of, dir);
+  const ReferenceInScene frame = simulated_
+                                     ? FromEnuOrigin(EnuFrame::Read(origin_path), scene_.enu_frame)
+                                     : FromGpsAlignment(scene_, reference_of, dir);
   rotations_.assign(scene_.images.size(), Eigen::Matrix3d::Identity());
   centers_.assign(scene_.images.size(), Eigen::Vector3d::Zero());
   for (size_t i = 0; i < scene_.images.size(); ++i) {
@@ -193,7 +193,8 @@ TrainingBlock::TrainingBlock(const std::string& dir, const TrainingBlockOptions&
     centers_[i] = frame.center(reference_of[i]->ProjectionCenter());
     candidates_.push_back(static_cast<uint32_t>(i));
   }
-  if (candidates_.size() < 3) throw Error(dir + ": fewer than 3 images in both database and reference");
+  if (candidates_.size() < 3)
+    throw Error(dir + ": fewer than 3 images in both database and reference");
 
   track_offsets_.resize(scene_.tracks.size() + 1, 0);
   for (size_t t = 0; t < scene_.tracks.size(); ++t) {
@@ -210,17 +211,19 @@ TrainingBlock::TrainingBlock(const std::string& dir, const TrainingBlockOptions&
     }
   }
   if (std::find(labels_.begin(), labels_.end(), 1) == labels_.end()) {
-    throw Error(dir + ": no track observation is an inlier (a reference without 3D points "
+    throw Error(dir +
+                ": no track observation is an inlier (a reference without 3D points "
                 "needs the block's labels.txt)");
   }
 
   gps_index_ = std::make_unique<GpsIndex>();
   for (const uint32_t i : candidates_) {
-    for (int c = 0; c < 3; ++c) gps_index_->data.push_back(static_cast<float>(scene_.images[i].gps_enu[c]));
+    for (int c = 0; c < 3; ++c)
+      gps_index_->data.push_back(static_cast<float>(scene_.images[i].gps_enu[c]));
   }
   const flann::Matrix<float> points(gps_index_->data.data(), candidates_.size(), 3);
-  gps_index_->index = std::make_unique<flann::Index<flann::L2<float>>>(
-      points, flann::KDTreeSingleIndexParams(8));
+  gps_index_->index =
+      std::make_unique<flann::Index<flann::L2<float>>>(points, flann::KDTreeSingleIndexParams(8));
   gps_index_->index->buildIndex();
 }
 

@@ -7,13 +7,13 @@
 // reference's tracks. The block's Scene, labels and pose targets are computed
 // once; samples are then drawn per step as the paper does (random centre
 // image, its N_c nearest neighbours by GPS).
+#include <torch/torch.h>
+
 #include <Eigen/Core>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <torch/torch.h>
 
 #include "mapper/scene/scene.h"
 #include "network/cluster.h"
@@ -65,11 +65,11 @@ class TrainingBlock {
 };
 
 struct SampleOptions {
-  int min_images = 100;  // N_c uniform in [min_images, max_images], capped
-  int max_images = 130;  // at the block's candidate count
-  size_t max_tracks = 0;  // > 0: random track subset per sample
+  int min_images = 100;        // N_c uniform in [min_images, max_images], capped
+  int max_images = 130;        // at the block's candidate count
+  size_t max_tracks = 0;       // > 0: random track subset per sample
   int min_camera_tracks = 10;  // cameras seeing fewer tracks are dropped
-  bool augment = true;  // camera/track permutation (noise is added on tensors)
+  bool augment = true;         // camera/track permutation (noise is added on tensors)
   // With augment: the world turned about the vertical through the cluster's
   // GPS centre by a uniform random angle, GPS and targets alike. A real
   // block is flown in one or two headings; turned, its photographs teach
@@ -79,9 +79,9 @@ struct SampleOptions {
 
 struct TrainingSample {
   ClusterInput input;
-  torch::Tensor labels;          // float [nnz], 1 = inlier
-  torch::Tensor target_quats;    // float [M, 4] world->camera (w, x, y, z)
-  torch::Tensor target_offsets;  // float [M, 3] normalised centre - normalised GPS
+  torch::Tensor labels;                         // float [nnz], 1 = inlier
+  torch::Tensor target_quats;                   // float [M, 4] world->camera (w, x, y, z)
+  torch::Tensor target_offsets;                 // float [M, 3] normalised centre - normalised GPS
   std::vector<Eigen::Vector3d> target_centers;  // [M] ENU metres
 };
 

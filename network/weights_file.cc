@@ -63,8 +63,10 @@ std::string ReadWholeFile(const std::string& path) {
 // Magic and version: what must hold before the rest can be interpreted.
 void CheckPreamble(const std::string& bytes, const std::string& path) {
   if (bytes.size() >= 4 && bytes.compare(0, 4, "PK\x03\x04", 4) == 0) {
-    throw Error(path + ": a weights file of format version 2 (torch archive); this build reads "
-                "version " + std::to_string(kWeightsFormatVersion) +
+    throw Error(path +
+                ": a weights file of format version 2 (torch archive); this build reads "
+                "version " +
+                std::to_string(kWeightsFormatVersion) +
                 " (convert it: deepaat convert_weights --input_path " + path +
                 " --output_path NEW)");
   }
@@ -140,10 +142,9 @@ WeightsFile ReadWeightsFile(const std::string& path) {
   }
   // The size the header states is checked first (a truncated file gets its
   // own message); a header that does not parse is left to the checksum.
-  const nlohmann::json header =
-      nlohmann::json::parse(bytes.begin() + kPreambleBytes,
-                            bytes.begin() + kPreambleBytes + header_bytes, nullptr,
-                            /*allow_exceptions=*/false);
+  const nlohmann::json header = nlohmann::json::parse(
+      bytes.begin() + kPreambleBytes, bytes.begin() + kPreambleBytes + header_bytes, nullptr,
+      /*allow_exceptions=*/false);
   if (header.is_object() && header.contains("payload_bytes") &&
       header["payload_bytes"].is_number_unsigned()) {
     const uint64_t expected_size =
@@ -182,8 +183,7 @@ WeightsFile ReadWeightsFile(const std::string& path) {
       throw Error(path + ": weights tensor '" + name + "' lies outside the payload");
     }
     tensor.values.resize(count);
-    std::memcpy(tensor.values.data(), bytes.data() + payload_start + offset,
-                count * sizeof(float));
+    std::memcpy(tensor.values.data(), bytes.data() + payload_start + offset, count * sizeof(float));
     if (!weights.tensors.emplace(name, std::move(tensor)).second) {
       throw Error(path + ": weights tensor '" + name + "' appears twice");
     }
@@ -198,7 +198,8 @@ void WriteWeightsFile(const WeightsFile& weights, const std::string& path) {
   std::string payload;
   for (const ParameterShape& parameter : ParameterShapes(weights.architecture)) {
     const WeightsTensor& tensor = weights.Tensor(parameter.name);
-    tensors.push_back({{"name", parameter.name}, {"shape", tensor.shape}, {"offset", payload.size()}});
+    tensors.push_back(
+        {{"name", parameter.name}, {"shape", tensor.shape}, {"offset", payload.size()}});
     payload.append(reinterpret_cast<const char*>(tensor.values.data()),
                    tensor.values.size() * sizeof(float));
   }

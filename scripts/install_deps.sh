@@ -15,7 +15,7 @@ case "${1:-}" in
 esac
 TRAINING_PACKAGES=(libtorch-dev)
 PACKAGES=(
-  build-essential cmake pkg-config ccache git
+  build-essential cmake pkg-config ccache git clang-format
   colmap
   libceres-dev libgoogle-glog-dev libeigen3-dev
   libopencv-dev

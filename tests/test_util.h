@@ -1,16 +1,15 @@
 #pragma once
 // Shared test helpers: temporary folders, the shared data sets, running
 // commands (the real `colmap`, our `deepaat`).
-#include <gtest/gtest.h>
-
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/file.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -99,10 +98,10 @@ inline std::string SharedDataSet(const std::string& name) {
   return std::filesystem::exists(dir / "database.db") ? dir.string() : std::string();
 }
 
-#define DEEPAAT_REQUIRE_SHARED_DATA_SET(var, name)                                   \
-  const std::string var = ::deepaat::test::SharedDataSet(name);                      \
-  if (var.empty()) {                                                                 \
-    GTEST_SKIP() << "shared data set '" << name << "' not found under "              \
+#define DEEPAAT_REQUIRE_SHARED_DATA_SET(var, name)                                      \
+  const std::string var = ::deepaat::test::SharedDataSet(name);                         \
+  if (var.empty()) {                                                                    \
+    GTEST_SKIP() << "shared data set '" << name << "' not found under "                 \
                  << ::deepaat::test::SharedDataDir() << " (only in the dev workplace)"; \
   }
 

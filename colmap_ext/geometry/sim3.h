@@ -36,8 +36,7 @@ inline bool EstimateSim3Umeyama(const Eigen::Matrix3Xd& src, const Eigen::Matrix
   if (src.cols() < 3 || src.cols() != dst.cols()) return false;
   const Eigen::Matrix3Xd centered = src.colwise() - src.rowwise().mean();
   const Eigen::Vector3d spectrum =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(centered * centered.transpose())
-          .eigenvalues();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(centered * centered.transpose()).eigenvalues();
   if (!(spectrum(1) > 1e-12 * std::max(spectrum(2), 1e-300))) return false;
   const Eigen::Matrix4d T = Eigen::umeyama(src, dst, /*with_scaling=*/true);
   if (!T.allFinite()) return false;

@@ -45,7 +45,9 @@ void CheckOption(bool ok, const T& field, const char* field_name, const char* re
   throw InvalidOptionError(&field, field_name, requirement, value.str());
 }
 
-inline bool IsFiniteAtLeast(double value, double min) { return std::isfinite(value) && value >= min; }
+inline bool IsFiniteAtLeast(double value, double min) {
+  return std::isfinite(value) && value >= min;
+}
 inline bool IsFiniteAbove(double value, double min) { return std::isfinite(value) && value > min; }
 
 }  // namespace deepaat

@@ -2,20 +2,19 @@
 // COLMAP's bundle_adjuster on our BA (same flag names where COLMAP has
 // them), so BA can be run and timed on any COLMAP model.
 #include <CLI/CLI.hpp>
-
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
+#include "colmap_ext/util/error.h"
+#include "colmap_ext/util/timer.h"
 #include "mapper/cli/commands.h"
 #include "mapper/cli/mapper_flags.h"
 #include "mapper/cli/option_flags.h"
 #include "mapper/io/sparse_model_conversion.h"
 #include "mapper/pipeline/global_refinement.h"
-#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 namespace {
@@ -118,8 +117,7 @@ int RunBundleAdjuster(int argc, char** argv) {
             << "error " << model.MeanReprojectionError() << " px" << std::endl;
   const Timer timer;
   Adjust(flags, &model);
-  const double seconds =
-      timer.ElapsedSeconds();
+  const double seconds = timer.ElapsedSeconds();
   std::cout << "Bundle adjustment: " << seconds << " s; " << model.images.size() << " images, "
             << model.points3D.size() << " points, mean reprojection error "
             << model.MeanReprojectionError() << " px" << std::endl;

@@ -1,7 +1,6 @@
 // `deepaat database_info --database_path DB`: reads a COLMAP database
 // completely (read-only) and prints what the mapper will work with.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <ctime>
 #include <iostream>
@@ -9,8 +8,8 @@
 #include <string>
 
 #include "colmap_ext/database.h"
-#include "mapper/cli/commands.h"
 #include "colmap_ext/util/timer.h"
+#include "mapper/cli/commands.h"
 
 namespace deepaat {
 namespace {
@@ -98,8 +97,7 @@ int RunDatabaseInfo(int argc, char** argv) {
   const Timer timer;
   const std::clock_t cpu_start = std::clock();
   const DatabaseSummary summary = ReadEverything(database_path);
-  const double seconds =
-      timer.ElapsedSeconds();
+  const double seconds = timer.ElapsedSeconds();
   const double cpu_seconds = double(std::clock() - cpu_start) / CLOCKS_PER_SEC;
 
   std::cout << "database: " << database_path << "\n";
@@ -111,8 +109,8 @@ int RunDatabaseInfo(int argc, char** argv) {
   std::cout << "cameras: " << summary.cameras.size() << "\n";
   for (const Camera& camera : summary.cameras) {
     std::cout << "  camera " << camera.camera_id << ": " << CameraModelName(camera.model) << " "
-              << camera.width << "x" << camera.height << ", f " << camera.MeanFocalLength()
-              << " px" << (camera.has_prior_focal_length ? " (prior)" : "") << "\n";
+              << camera.width << "x" << camera.height << ", f " << camera.MeanFocalLength() << " px"
+              << (camera.has_prior_focal_length ? " (prior)" : "") << "\n";
   }
   std::cout << "images: " << summary.images.size() << "\n";
   std::cout << "images with GPS prior: " << summary.num_images_with_prior;
@@ -127,8 +125,8 @@ int RunDatabaseInfo(int argc, char** argv) {
   }
   std::cout << "\n";
   char line[256];
-  std::snprintf(line, sizeof(line), "keypoints: %zu total, %.1f per image\n",
-                summary.num_keypoints, PerItem(summary.num_keypoints, summary.images.size()));
+  std::snprintf(line, sizeof(line), "keypoints: %zu total, %.1f per image\n", summary.num_keypoints,
+                PerItem(summary.num_keypoints, summary.images.size()));
   std::cout << line;
   std::cout << "descriptors: " << summary.num_descriptors << "\n";
   std::snprintf(line, sizeof(line), "matched pairs: %zu (%.1f matches per pair)\n",

@@ -2,17 +2,16 @@
 // [--labels L] [--align 0|1] [--json]`: a model against a reference (ground
 // truth or another reconstruction), and its inlier decisions against labels.
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 #include <string>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/cli/commands.h"
 #include "mapper/io/sparse_model_conversion.h"
-#include "mapper/scene/scene_loader.h"
 #include "mapper/pipeline/evaluation.h"
+#include "mapper/scene/scene_loader.h"
 
 namespace deepaat {
 namespace {
@@ -36,7 +35,8 @@ void GeoreferenceToDatabase(const std::string& database_path, Reconstruction* re
   Sim3 to_gps;
   RobustSim3Options robust;
   if (!AlignModels(*reference, gps_model, &robust, &to_gps)) {
-    throw Error(database_path + ": cannot align the reference to the GPS priors (fewer than 3 "
+    throw Error(database_path +
+                ": cannot align the reference to the GPS priors (fewer than 3 "
                 "reference images with GPS, or all on one line)");
   }
   TransformModel(to_gps, reference);
@@ -45,14 +45,14 @@ void GeoreferenceToDatabase(const std::string& database_path, Reconstruction* re
 }  // namespace
 
 int RunEvaluate(int argc, char** argv) {
-  CLI::App app("Compares a sparse model with a reference: registered images, points, "
-               "reprojection error, camera position / rotation errors, inlier decisions",
-               "evaluate");
+  CLI::App app(
+      "Compares a sparse model with a reference: registered images, points, "
+      "reprojection error, camera position / rotation errors, inlier decisions",
+      "evaluate");
   std::string model_path, reference_path, database_path, labels_path;
   int align = 1;
   bool json = false;
-  app.add_option("--model_path", model_path, "Model to evaluate (COLMAP .bin or .txt)")
-      ->required();
+  app.add_option("--model_path", model_path, "Model to evaluate (COLMAP .bin or .txt)")->required();
   app.add_option("--reference_path", reference_path,
                  "Reference model (ground truth or e.g. colmap mapper's)")
       ->required();

@@ -1,18 +1,18 @@
 // `deepaat label --survey_path DIR --database_path DB [--output_path L]`:
 // inlier labels for a COLMAP database made from the photos of a rendered
 // survey (`deepaat simulate --Render.images 1`); rule in docs/simulator.md.
-#include <CLI/CLI.hpp>
+#include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/cli/commands.h"
 #include "mapper/sim/photo_labels.h"
 #include "mapper/sim/simulation_options_io.h"
@@ -23,7 +23,9 @@ namespace {
 SimulationOptions ReadSurveyOptions(const std::string& survey_path) {
   const std::string path = survey_path + "/simulation.json";
   std::ifstream file(path);
-  if (!file) throw Error(path + " not found: --survey_path must be a `deepaat simulate --Render.images 1` folder");
+  if (!file)
+    throw Error(path +
+                " not found: --survey_path must be a `deepaat simulate --Render.images 1` folder");
   std::stringstream text;
   text << file.rdbuf();
   SimulationOptions options = SimulationOptionsFromJson(text.str());
@@ -39,9 +41,11 @@ void CheckSameTruth(const sim::SimulatedSurvey& survey, const std::string& surve
     throw Error(survey_path + "/reference does not match simulation.json");
   }
   for (size_t i = 0; i < survey.images.size(); ++i) {
-    const double shift = (reference.images[i].ProjectionCenter() - survey.images[i].pose.Center()).norm();
+    const double shift =
+        (reference.images[i].ProjectionCenter() - survey.images[i].pose.Center()).norm();
     if (reference.images[i].name != survey.images[i].name || shift > 1e-6) {
-      throw Error(survey_path + ": this deepaat regenerates another survey from simulation.json "
+      throw Error(survey_path +
+                  ": this deepaat regenerates another survey from simulation.json "
                   "(made by another version?); render it again");
     }
   }
@@ -50,12 +54,14 @@ void CheckSameTruth(const sim::SimulatedSurvey& survey, const std::string& surve
 }  // namespace
 
 int RunLabel(int argc, char** argv) {
-  CLI::App app("Inlier labels for a COLMAP database made from a rendered survey's photos "
-               "(deepaat simulate --Render.images 1): 'image_id keypoint_index inlier' lines",
-               "deepaat label");
+  CLI::App app(
+      "Inlier labels for a COLMAP database made from a rendered survey's photos "
+      "(deepaat simulate --Render.images 1): 'image_id keypoint_index inlier' lines",
+      "deepaat label");
   std::string survey_path, database_path, output_path;
   sim::PhotoLabelOptions options;
-  app.add_option("--survey_path", survey_path, "Rendered survey folder (simulation.json, reference/)")
+  app.add_option("--survey_path", survey_path,
+                 "Rendered survey folder (simulation.json, reference/)")
       ->required();
   app.add_option("--database_path", database_path, "COLMAP database of its images (read only)")
       ->required();
@@ -79,11 +85,12 @@ int RunLabel(int argc, char** argv) {
   const std::string temp = output_path + ".partial-" + std::to_string(getpid());
   sim::WritePhotoLabels(labels, temp);
   std::filesystem::rename(temp, output_path);
-  std::printf("label: %zu tracks, %zu observations, %zu inliers (%.1f %%), %zu keypoints see the "
-              "sky; wrote %s\n",
-              stats.num_tracks, stats.num_observations, stats.num_inliers,
-              100.0 * stats.num_inliers / std::max<size_t>(1, stats.num_observations),
-              stats.num_without_surface, output_path.c_str());
+  std::printf(
+      "label: %zu tracks, %zu observations, %zu inliers (%.1f %%), %zu keypoints see the "
+      "sky; wrote %s\n",
+      stats.num_tracks, stats.num_observations, stats.num_inliers,
+      100.0 * stats.num_inliers / std::max<size_t>(1, stats.num_observations),
+      stats.num_without_surface, output_path.c_str());
   return 0;
 }
 

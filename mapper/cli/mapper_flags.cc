@@ -55,15 +55,16 @@ void AddInputOutputFlags(OptionFlags* flags, MapperFlags* f) {
       ->required();
   flags->Add("--image_path", &f->paths.image_path, "Image folder (for point colours)")
       ->check(CLI::ExistingDirectory);
-  flags->Add("--output_path", &f->paths.output_path,
-             "Existing folder; models go to OUT/0, OUT/1...")
+  flags
+      ->Add("--output_path", &f->paths.output_path, "Existing folder; models go to OUT/0, OUT/1...")
       ->required()
       ->check(kOutputFolderExists);
   flags->Add("--image_list_path", &f->image_list_path, "Only reconstruct the images named here")
       ->check(CLI::ExistingFile);
-  flags->Add("--report_path", &f->paths.report_path,
-             "Write the run report (JSON: timings, per-image outcome and reason, per-cluster "
-             "guard and network figures, the options; docs/formats.md) to this file")
+  flags
+      ->Add("--report_path", &f->paths.report_path,
+            "Write the run report (JSON: timings, per-image outcome and reason, per-cluster "
+            "guard and network figures, the options; docs/formats.md) to this file")
       ->check(kFolderExists);
   ModelWriterOptions& writer = f->writer;
   flags->AddNamed<ModelFormat>("--output_type", &writer.format, ParseModelFormat, ModelFormatName,
@@ -92,8 +93,9 @@ void AddPoseInitFlags(OptionFlags* flags, PoseInitOptions* o) {
       "--DeepAAT.pose_init", &o->type, PoseInitTypeFromName, PoseInitTypeName,
       "network (the DeepAAT network), gps (GPS-only baseline: nadir, flight yaw) or "
       "gps_rotavg (GPS centres, rotations averaged from the pairs)");
-  flags->Add("--DeepAAT.weights_path", &o->weights_path,
-             "Network weights (default: " + DefaultWeightsPath() + ")")
+  flags
+      ->Add("--DeepAAT.weights_path", &o->weights_path,
+            "Network weights (default: " + DefaultWeightsPath() + ")")
       ->check(CLI::ExistingFile);
   flags->Add("--DeepAAT.inlier_threshold", &o->inlier_threshold,
              "Observation kept iff its inlier score > this");
@@ -163,12 +165,11 @@ void AddImageCheckFlags(OptionFlags* flags, ImageCheckOptions* o) {
   flags->Add("--DeepAAT.min_observation_spread", &o->min_observation_spread,
              "Image check: std of the observations' pixels along their weaker axis, as a "
              "fraction of the image's larger side");
-  flags->AddDeprecated("--DeepAAT.min_image_observation_spread",
-                       "--DeepAAT.min_observation_spread", &o->min_observation_spread);
+  flags->AddDeprecated("--DeepAAT.min_image_observation_spread", "--DeepAAT.min_observation_spread",
+                       &o->min_observation_spread);
   flags->Add("--DeepAAT.skip_pair_rotation_check", &o->skip_pair_rotation_check,
              "1: no image check of the rotation against its verified pairs");
-  flags->Add("--DeepAAT.max_pair_rotation_disagreement_deg",
-             &o->max_pair_rotation_disagreement_deg,
+  flags->Add("--DeepAAT.max_pair_rotation_disagreement_deg", &o->max_pair_rotation_disagreement_deg,
              "Image check: deg; fails when most of its verified pairs (and >= 2) disagree by more");
   flags->AddDeprecated("--DeepAAT.max_pair_rotation_disagreement",
                        "--DeepAAT.max_pair_rotation_disagreement_deg",
@@ -233,7 +234,8 @@ void CheckMapperFlags(const OptionFlags& registry, const MapperFlags& flags) {
 
 MapperOptions ResolveMapperFlags(const MapperFlags& flags) {
   MapperOptions options = flags.options;
-  if (!flags.image_list_path.empty()) options.scene.image_names = ReadImageList(flags.image_list_path);
+  if (!flags.image_list_path.empty())
+    options.scene.image_names = ReadImageList(flags.image_list_path);
   return options;
 }
 

@@ -4,7 +4,6 @@
 // under --Mapper.*, ours under --DeepAAT.<field> (option_flags.h). A library
 // apart from the command so that tests parse them in-process.
 #include <CLI/CLI.hpp>
-
 #include <string>
 #include <vector>
 

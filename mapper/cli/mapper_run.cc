@@ -7,9 +7,9 @@
 #include "colmap_ext/database.h"
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/timer.h"
 #include "mapper/io/point_colors.h"
 #include "network/blas_threads.h"
-#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 namespace {

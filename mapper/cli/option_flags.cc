@@ -63,10 +63,14 @@ void OptionFlags::Remember(const void* field, CLI::Option* option,
 
 std::string LossFunctionTypeName(LossFunctionType type) {
   switch (type) {
-    case LossFunctionType::kTrivial: return "trivial";
-    case LossFunctionType::kHuber: return "huber";
-    case LossFunctionType::kCauchy: return "cauchy";
-    case LossFunctionType::kSoftL1: return "soft_l1";
+    case LossFunctionType::kTrivial:
+      return "trivial";
+    case LossFunctionType::kHuber:
+      return "huber";
+    case LossFunctionType::kCauchy:
+      return "cauchy";
+    case LossFunctionType::kSoftL1:
+      return "soft_l1";
   }
   return "";
 }
@@ -105,7 +109,8 @@ void AddBundleAdjustmentFlags(OptionFlags* flags, BundleAdjustmentFlagStyle styl
       "dogleg, or levenberg_marquardt (COLMAP's; iterative solves always use it)");
   flags->Add(ours + "rms_tolerance_px", &ba->rms_tolerance_px,
              "px; an adjustment stops when its RMS improves by less (0: Ceres' own stops)");
-  if (mapper) flags->AddDeprecated(ours + "rms_tolerance", ours + "rms_tolerance_px", &ba->rms_tolerance_px);
+  if (mapper)
+    flags->AddDeprecated(ours + "rms_tolerance", ours + "rms_tolerance_px", &ba->rms_tolerance_px);
   flags->Add(ours + "max_points_per_image", &ba->max_points_per_image,
              "Tracks per image in the joint problem (<= 0: all); the rest are refined alone "
              "with the cameras fixed");

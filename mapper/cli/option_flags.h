@@ -5,7 +5,6 @@
 // effective value for the run report. One Add*Flags function per options
 // struct, shared by the commands that offer it.
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <map>
 #include <sstream>

@@ -2,7 +2,6 @@
 // a synthetic UAV survey as a COLMAP database with exact ground truth
 // (docs/simulator.md).
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 #include <string>
 
@@ -52,7 +51,8 @@ void AddFlightFlags(CLI::App* app, FlightOptions* flight) {
   app->add_option("--Flight.crossing_grid", flight->crossing_grid)->capture_default_str();
   app->add_option("--Flight.fixed_camera_heading", flight->fixed_camera_heading,
                   "0: the camera turns with the drone; 1: the gimbal holds the grid's heading "
-                  "(return strips look backwards)")->capture_default_str();
+                  "(return strips look backwards)")
+      ->capture_default_str();
   app->add_option("--Flight.mixed_camera_heading", flight->mixed_camera_heading,
                   "1: each strip draws one of the two (overrides --Flight.fixed_camera_heading)")
       ->capture_default_str();
@@ -183,21 +183,21 @@ void PrintRandomizedSummary(const SimulationOptions& options) {
   std::cout << "simulate: randomised (seed " << options.seed << "): " << options.num_images
             << " images, heading " << sim::HeadingMode(options.flight) << " "
             << options.flight.heading_deg << " deg, altitude " << options.flight.altitude_agl_m
-            << " m, focal " << options.camera.focal_length_px << " px ("
-            << options.camera.width << "x" << options.camera.height << "), oblique "
-            << options.flight.oblique_angle_deg << " deg, hills "
-            << options.terrain.hill_height_m << " m, GPS bias "
-            << options.gps.bias_horizontal_m << " m" << (options.gps.rtk ? " (RTK)" : "")
-            << ", " << options.features.num_keypoints << " keypoints, outliers "
+            << " m, focal " << options.camera.focal_length_px << " px (" << options.camera.width
+            << "x" << options.camera.height << "), oblique " << options.flight.oblique_angle_deg
+            << " deg, hills " << options.terrain.hill_height_m << " m, GPS bias "
+            << options.gps.bias_horizontal_m << " m" << (options.gps.rtk ? " (RTK)" : "") << ", "
+            << options.features.num_keypoints << " keypoints, outliers "
             << options.matching.outlier_ratio << std::endl;
 }
 
 }  // namespace
 
 int RunSimulate(int argc, char** argv) {
-  CLI::App app("Simulate a UAV survey: DIR/database.db (COLMAP 3.8), DIR/reference/ (truth, "
-               "ENU), DIR/labels.txt, DIR/gps.txt, DIR/gps_outliers.txt, DIR/flight_plan.png",
-               "deepaat simulate");
+  CLI::App app(
+      "Simulate a UAV survey: DIR/database.db (COLMAP 3.8), DIR/reference/ (truth, "
+      "ENU), DIR/labels.txt, DIR/gps.txt, DIR/gps_outliers.txt, DIR/flight_plan.png",
+      "deepaat simulate");
   SimulationOptions options;
   options.verbose = true;
   std::string output_path;

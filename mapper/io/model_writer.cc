@@ -34,12 +34,14 @@ void CheckOutputPath(const std::string& output_path) {
 
 void CheckModelWriterOptions(const ModelWriterOptions& options, const EnuFrame& frame) {
   if (options.frame == OutputFrame::kEcef && frame.is_cartesian()) {
-    throw Error("--DeepAAT.output_frame ECEF: the GPS priors are CARTESIAN (the database's own "
-                "frame, no geodetic origin); write the model in that frame (ENU) instead");
+    throw Error(
+        "--DeepAAT.output_frame ECEF: the GPS priors are CARTESIAN (the database's own "
+        "frame, no geodetic origin); write the model in that frame (ENU) instead");
   }
   if (options.write_rigs_and_frames && options.format != ModelFormat::kBinary) {
-    throw Error("rigs.bin and frames.bin are binary files: use --output_type BIN with "
-                "--DeepAAT.write_rigs_frames 1");
+    throw Error(
+        "rigs.bin and frames.bin are binary files: use --output_type BIN with "
+        "--DeepAAT.write_rigs_frames 1");
   }
 }
 

@@ -25,8 +25,8 @@ std::vector<ObservationLabel> ReadObservationLabels(const std::string& path) {
       throw Error(path + ":" + std::to_string(line_number) +
                   ": expected 'image_id keypoint_index inlier(0|1)', got '" + line + "'");
     }
-    labels.push_back({static_cast<uint32_t>(image_id), static_cast<uint32_t>(point2D_idx),
-                      inlier == 1});
+    labels.push_back(
+        {static_cast<uint32_t>(image_id), static_cast<uint32_t>(point2D_idx), inlier == 1});
   }
   return labels;
 }

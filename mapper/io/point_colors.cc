@@ -68,7 +68,8 @@ PointColorStats PointColorReader::Apply(Reconstruction* model) {
   if (thread_.joinable()) thread_.join();
   PointColorStats stats;
   std::unordered_map<uint64_t, size_t> point_index;
-  for (size_t i = 0; i < model->points3D.size(); ++i) point_index[model->points3D[i].point3D_id] = i;
+  for (size_t i = 0; i < model->points3D.size(); ++i)
+    point_index[model->points3D[i].point3D_id] = i;
   std::vector<Eigen::Vector3d> sum(model->points3D.size(), Eigen::Vector3d::Zero());
   std::vector<int> count(model->points3D.size(), 0);
   for (const Image& image : model->images) {

@@ -9,9 +9,9 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "colmap_ext/geometry/pose.h"
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/util/math.h"
-#include "colmap_ext/geometry/pose.h"
 
 namespace deepaat {
 namespace {
@@ -86,8 +86,7 @@ EvaluationResult Evaluate(const Reconstruction& model, const Reconstruction& ref
   result.common_images = model_centers.size();
   if (options.align) {
     RobustSim3Result robust;
-    if (!AlignModels(model, reference, &options.alignment, &result.model_to_reference,
-                     &robust)) {
+    if (!AlignModels(model, reference, &options.alignment, &result.model_to_reference, &robust)) {
       result.alignment_failed = true;
       result.alignment_message = "cannot align: " + std::to_string(result.common_images) +
                                  " common images (need 3 not on one line)";
@@ -176,20 +175,21 @@ std::string EvaluationToTable(const EvaluationResult& result) {
   row("Points") << result.points << "\n";
   row("Observations") << result.observations << "\n";
   row("Mean track length") << std::setprecision(4) << result.mean_track_length << "\n";
-  row("Mean reprojection error [px]") << std::setprecision(4)
-                                      << result.mean_reprojection_error_px << "\n";
+  row("Mean reprojection error [px]")
+      << std::setprecision(4) << result.mean_reprojection_error_px << "\n";
   if (result.alignment_failed) {
     row("Alignment") << result.alignment_message << "\n";
   } else {
     if (result.aligned) {
-      row("Alignment (model -> reference)") << "sim3, scale " << std::setprecision(6)
-                                             << result.model_to_reference.scale << ", "
-                                             << result.alignment_inliers << " inlier images\n";
+      row("Alignment (model -> reference)")
+          << "sim3, scale " << std::setprecision(6) << result.model_to_reference.scale << ", "
+          << result.alignment_inliers << " inlier images\n";
     } else {
       row("Alignment") << "none (same frame)\n";
     }
     out << "  " << std::left << std::setw(30) << "" << std::right << std::setw(12) << "mean"
-        << std::setw(12) << "median" << std::setw(12) << "max" << "\n";
+        << std::setw(12) << "median" << std::setw(12) << "max"
+        << "\n";
     auto stats = [&](const std::string& name, const ErrorStatistics& s, int precision) {
       row(name) << std::setprecision(precision) << std::setw(12) << s.mean << std::setw(12)
                 << s.median << std::setw(12) << s.max << "\n";
@@ -202,9 +202,9 @@ std::string EvaluationToTable(const EvaluationResult& result) {
     row("Labelled observations") << o.num_labels;
     if (o.num_unmatched_labels > 0) out << " (" << o.num_unmatched_labels << " not matched)";
     out << "\n";
-    row("Inliers Acc / Pre / Rec / F1") << std::setprecision(4) << o.accuracy << " / "
-                                        << o.precision << " / " << o.recall << " / " << o.f1
-                                        << "\n";
+    row("Inliers Acc / Pre / Rec / F1")
+        << std::setprecision(4) << o.accuracy << " / " << o.precision << " / " << o.recall << " / "
+        << o.f1 << "\n";
   }
   return out.str();
 }

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "mapper/scene/reconstruction.h"
 #include "mapper/io/observation_labels.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/sfm/similarity_alignment.h"
 
 namespace deepaat {
@@ -22,7 +22,7 @@ ErrorStatistics ComputeErrorStatistics(std::vector<double> values);
 // Binary classification of observations, positive = inlier (the paper's
 // Acc / Pre / Rec / F1).
 struct InlierClassification {
-  size_t num_labels = 0;         // labelled observations of images the model has
+  size_t num_labels = 0;            // labelled observations of images the model has
   size_t num_unmatched_labels = 0;  // labels naming images / keypoints not in the model
   size_t true_positives = 0, false_positives = 0;
   size_t true_negatives = 0, false_negatives = 0;

@@ -4,18 +4,16 @@
 
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/option_check.h"
-#include "mapper/sfm/observation_filters.h"
 #include "colmap_ext/util/timer.h"
+#include "mapper/sfm/observation_filters.h"
 
 namespace deepaat {
 
-GlobalRefinementOptions::GlobalRefinementOptions() {
-  bundle_adjustment.rms_tolerance_px = 0.01;
-}
+GlobalRefinementOptions::GlobalRefinementOptions() { bundle_adjustment.rms_tolerance_px = 0.01; }
 
-GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
-                                       const Scene* scene, const ObservationMask* keep,
-                                       const GpsPriors* gps, Reconstruction* model) {
+GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options, const Scene* scene,
+                                       const ObservationMask* keep, const GpsPriors* gps,
+                                       Reconstruction* model) {
   const Timer timer;
   GlobalRefinementSummary summary;
   TriangulationOptions triangulation = options.triangulation;
@@ -52,8 +50,7 @@ GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
   }
   adjust(final_adjustment);
   filter();
-  summary.time_s =
-      timer.ElapsedSeconds();
+  summary.time_s = timer.ElapsedSeconds();
   return summary;
 }
 

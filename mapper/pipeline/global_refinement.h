@@ -44,8 +44,8 @@ struct GlobalRefinementSummary {
 // TriangulateScene makes) -> BA -> filter. scene may be nullptr (a COLMAP
 // model): then the model is filtered instead of re-triangulated and
 // adjusted again. num_filtered_* count the filters run.
-GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options,
-                                       const Scene* scene, const ObservationMask* keep,
-                                       const GpsPriors* gps, Reconstruction* model);
+GlobalRefinementSummary RefineGlobally(const GlobalRefinementOptions& options, const Scene* scene,
+                                       const ObservationMask* keep, const GpsPriors* gps,
+                                       Reconstruction* model);
 
 }  // namespace deepaat

@@ -8,8 +8,8 @@
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/math.h"
 #include "colmap_ext/util/option_check.h"
-#include "mapper/sfm/relative_pose.h"
 #include "colmap_ext/util/threading.h"
+#include "mapper/sfm/relative_pose.h"
 #include "mapper/sfm/similarity_alignment.h"
 
 namespace deepaat {

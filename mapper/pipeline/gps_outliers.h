@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "mapper/pipeline/mapper_report.h"
-#include "mapper/sfm/resection.h"
-#include "mapper/scene/scene.h"
 #include "mapper/pipeline/global_refinement.h"
+#include "mapper/pipeline/mapper_report.h"
+#include "mapper/scene/scene.h"
+#include "mapper/sfm/resection.h"
 #include "mapper/sfm/similarity_alignment.h"
 
 namespace deepaat {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
 #include "colmap_ext/util/math.h"
 
 namespace deepaat {
@@ -57,7 +58,7 @@ std::vector<Eigen::Vector3d> EstimateFlightDirections(const Scene& scene) {
 }
 
 Eigen::Matrix3d NadirRotation(const Eigen::Vector3d& forward) {
-  const Eigen::Vector3d z(0, 0, -1);             // viewing direction: down
+  const Eigen::Vector3d z(0, 0, -1);                // viewing direction: down
   const Eigen::Vector3d y = -forward.normalized();  // image down = backwards
   const Eigen::Vector3d x = y.cross(z);
   Eigen::Matrix3d R;  // rows: camera axes in world coordinates
@@ -87,10 +88,10 @@ ClusterInitialization GpsPoseInitializer::InitializeCluster(const Scene& scene,
     averaging.relative_pose.num_threads = num_threads;
     const std::vector<Eigen::Matrix3d> nadir = rotations;
     std::vector<int> component;
-    AverageClusterRotations(scene, cluster,
-                            EstimateClusterRelativePoses(scene, image_tracks_, cluster,
-                                                         averaging.relative_pose),
-                            averaging, nadir, &rotations, &component);
+    AverageClusterRotations(
+        scene, cluster,
+        EstimateClusterRelativePoses(scene, image_tracks_, cluster, averaging.relative_pose),
+        averaging, nadir, &rotations, &component);
   }
   ClusterInitialization result;
   result.images = cluster;

@@ -28,8 +28,7 @@ class GpsPoseInitializer : public PoseInitializer {
       : average_rotations_(average_rotations), options_(options) {}
   std::string Describe() const override;
   void Prepare(const Scene& scene) override;
-  ClusterInitialization InitializeCluster(const Scene& scene,
-                                          const std::vector<uint32_t>& cluster,
+  ClusterInitialization InitializeCluster(const Scene& scene, const std::vector<uint32_t>& cluster,
                                           int num_threads) const override;
 
  private:

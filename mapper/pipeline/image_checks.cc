@@ -9,8 +9,8 @@
 
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/option_check.h"
-#include "mapper/pipeline/rotation_guard.h"
 #include "colmap_ext/util/threading.h"
+#include "mapper/pipeline/rotation_guard.h"
 
 namespace deepaat {
 namespace {
@@ -29,9 +29,8 @@ struct ImageResiduals {
     const double n = static_cast<double>(num_observations);
     const Eigen::Vector2d mean = sum_xy / n;
     const Eigen::Matrix2d covariance = sum_xy_xy / n - mean * mean.transpose();
-    return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(covariance)
-                                       .eigenvalues()
-                                       .minCoeff()));
+    return std::sqrt(std::max(
+        0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(covariance).eigenvalues().minCoeff()));
   }
 };
 
@@ -166,9 +165,9 @@ void RemoveImages(const std::vector<uint32_t>& image_ids, Reconstruction* model)
   model->RebuildIndex();
 }
 
-std::vector<ImageCheckResult> CheckImages(const ImageCheckOptions& options, const Scene& scene,
-                                          const std::vector<std::vector<uint32_t>>& cluster_image_ids,
-                                          Reconstruction* model) {
+std::vector<ImageCheckResult> CheckImages(
+    const ImageCheckOptions& options, const Scene& scene,
+    const std::vector<std::vector<uint32_t>>& cluster_image_ids, Reconstruction* model) {
   model->RebuildIndex();
   const auto residuals = ComputeImageResiduals(*model);
   const auto supported = RotationsSupported(options, scene, *model);
@@ -225,8 +224,8 @@ void ImageCheckOptions::Check() const {
               "max_mean_reproj_error_px", "> 0");
   CheckOption(IsFiniteAbove(min_focal_length_ratio, 0), min_focal_length_ratio,
               "min_focal_length_ratio", "> 0");
-  CheckOption(IsFiniteAbove(max_focal_length_ratio, min_focal_length_ratio),
-              max_focal_length_ratio, "max_focal_length_ratio", "> min_focal_length_ratio");
+  CheckOption(IsFiniteAbove(max_focal_length_ratio, min_focal_length_ratio), max_focal_length_ratio,
+              "max_focal_length_ratio", "> min_focal_length_ratio");
   CheckOption(IsFiniteAbove(max_extra_param, 0), max_extra_param, "max_extra_param", "> 0");
   CheckOption(skip_pair_rotation_check || (IsFiniteAbove(max_pair_rotation_disagreement_deg, 0) &&
                                            max_pair_rotation_disagreement_deg <= 180),

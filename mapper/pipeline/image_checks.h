@@ -12,13 +12,13 @@
 #include <vector>
 
 #include "mapper/scene/reconstruction.h"
-#include "mapper/sfm/relative_pose.h"
 #include "mapper/scene/scene.h"
+#include "mapper/sfm/relative_pose.h"
 
 namespace deepaat {
 
 struct ImageCheckOptions {
-  int min_num_observations = 15;          // 2D points with a 3D point
+  int min_num_observations = 15;  // 2D points with a 3D point
   // The observations' spread: the standard deviation of their pixel
   // positions along the weaker axis, as a fraction of the image's larger
   // side. Points on a line (or in one corner) leave a pose free to turn.
@@ -59,9 +59,9 @@ struct ImageCheckResult {
 // Removes failing images from `model`; returns them in model order.
 // `clusters` (scene image ids per cluster; may be empty) gets one summary
 // line per cluster that lost images.
-std::vector<ImageCheckResult> CheckImages(const ImageCheckOptions& options, const Scene& scene,
-                                          const std::vector<std::vector<uint32_t>>& cluster_image_ids,
-                                          Reconstruction* model);
+std::vector<ImageCheckResult> CheckImages(
+    const ImageCheckOptions& options, const Scene& scene,
+    const std::vector<std::vector<uint32_t>>& cluster_image_ids, Reconstruction* model);
 
 // Removes the given images and their observations from the model (points
 // left with < 2 observations are deleted).

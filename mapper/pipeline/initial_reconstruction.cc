@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/math.h"
 #include "colmap_ext/util/option_check.h"
@@ -14,9 +15,9 @@ namespace {
 // lower of the set thresholds (0 = none).
 double HoldIntrinsicsAbove(const Scene& scene, const InitialReconstructionOptions& options) {
   double threshold = options.hold_intrinsics_above_px;
-  const bool recalibrated = std::any_of(scene.cameras_recalibrated.begin(),
-                                        scene.cameras_recalibrated.end(),
-                                        [](char flag) { return flag != 0; });
+  const bool recalibrated =
+      std::any_of(scene.cameras_recalibrated.begin(), scene.cameras_recalibrated.end(),
+                  [](char flag) { return flag != 0; });
   if (recalibrated && options.hold_recalibrated_intrinsics_above_px > 0) {
     const double other = options.hold_recalibrated_intrinsics_above_px;
     threshold = threshold > 0 ? std::min(threshold, other) : other;
@@ -54,8 +55,8 @@ Reconstruction BuildInitialReconstruction(const Scene& scene, const InitialPoses
                                           const GpsPriors* gps,
                                           InitialReconstructionSummary* summary) {
   Timer timer;
-  Reconstruction model = TriangulateScene(scene, initial.poses, &initial.keep, options.triangulation,
-                                          &summary->triangulation);
+  Reconstruction model = TriangulateScene(scene, initial.poses, &initial.keep,
+                                          options.triangulation, &summary->triangulation);
   summary->triangulation_time_s += timer.ElapsedSeconds();
   summary->initial_median_error_px = summary->final_median_error_px = MedianPointError(model);
   char line[160];
@@ -70,8 +71,7 @@ Reconstruction BuildInitialReconstruction(const Scene& scene, const InitialPoses
     if (summary->final_median_error_px <= options.target_median_error_px) break;
     if (model.points3D.empty()) break;
     BundleAdjustmentOptions ba = options.bundle_adjustment;
-    ba.loss_scale_px =
-        std::clamp(summary->final_median_error_px, 1.0, options.max_loss_scale_px);
+    ba.loss_scale_px = std::clamp(summary->final_median_error_px, 1.0, options.max_loss_scale_px);
     const double hold_above = HoldIntrinsicsAbove(scene, options);
     if (hold_above > 0 && summary->final_median_error_px > hold_above) {
       ba.refine_focal_length = ba.refine_extra_params = ba.refine_principal_point = false;

@@ -7,8 +7,8 @@
 // reprojection error is small.
 #include <vector>
 
-#include "mapper/scene/reconstruction.h"
 #include "mapper/pipeline/pose_initializer.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/sfm/bundle_adjustment.h"
 #include "mapper/sfm/triangulation.h"
 
@@ -16,8 +16,8 @@ namespace deepaat {
 
 struct InitialReconstructionOptions {
   InitialReconstructionOptions();
-  TriangulationOptions triangulation;          // lenient thresholds
-  BundleAdjustmentOptions bundle_adjustment;   // loss scale set per round
+  TriangulationOptions triangulation;         // lenient thresholds
+  BundleAdjustmentOptions bundle_adjustment;  // loss scale set per round
   int max_coarse_rounds = 4;
   // Only the triangulation: the global refinement starts from it (Check()
   // rejects a round count <= 0 without it).

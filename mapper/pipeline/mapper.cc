@@ -8,8 +8,8 @@
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/option_check.h"
-#include "mapper/sfm/image_graph.h"
 #include "colmap_ext/util/timer.h"
+#include "mapper/sfm/image_graph.h"
 
 namespace deepaat {
 namespace {
@@ -43,8 +43,7 @@ void CheckReconstructable(const Scene& scene, const std::string& source, int min
                 " usable image(s); at least 2 are needed");
   }
   if (scene.image_pairs.empty() || scene.tracks.empty()) {
-    throw Error(source + " has no verified image pairs with >= " +
-                std::to_string(min_num_matches) +
+    throw Error(source + " has no verified image pairs with >= " + std::to_string(min_num_matches) +
                 " inlier matches (run a matcher first, or lower --Mapper.min_num_matches)");
   }
 }
@@ -83,8 +82,7 @@ void ReportIsolatedImages(const ImageGroups& groups, size_t min_num_images,
     if (component.size() >= min_num_images) continue;
     for (uint32_t i : component) {
       (*images)[i].reason = "it shares no verified matches with other images";
-      LOG(INFO) << "  image " << (*images)[i].name << " left unregistered: "
-                << (*images)[i].reason;
+      LOG(INFO) << "  image " << (*images)[i].name << " left unregistered: " << (*images)[i].reason;
     }
   }
 }
@@ -359,8 +357,7 @@ MapperResult Mapper::SolveOnce(const Scene& scene) {
   report.clusters = ClusterOutcomes(scene, groups.clusters, initial);
 
   Reconstruction model = Reconstruct(scene, initial, groups.clusters, &report);
-  result.models =
-      SplitModel(model, ToImageIds(scene, groups.components), options_.min_model_size);
+  result.models = SplitModel(model, ToImageIds(scene, groups.components), options_.min_model_size);
   SettleImageOutcomes(result.models, &report.images);
   for (const Reconstruction& part : result.models) report.models.push_back(FiguresOf(part));
   return result;
@@ -390,8 +387,8 @@ Reconstruction Mapper::Reconstruct(const Scene& scene, const InitialPoses& initi
   InitialReconstructionSummary initial_summary;
   InitialReconstructionOptions initial_options = options_.InitialReconstruction();
   initial_options.skip_coarse_adjustment |= !adjust;  // predict: the network's raw result
-  Reconstruction model = BuildInitialReconstruction(scene, initial, initial_options, gps_prior,
-                                                    &initial_summary);
+  Reconstruction model =
+      BuildInitialReconstruction(scene, initial, initial_options, gps_prior, &initial_summary);
   time.triangulation_s += initial_summary.triangulation_time_s;
   time.ba_s += initial_summary.adjustment_time_s;
   report->adjustments = initial_summary.coarse_adjustments;

@@ -18,8 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "mapper/sfm/camera_calibration.h"
-#include "mapper/sfm/clustering.h"
+#include "mapper/pipeline/global_refinement.h"
 #include "mapper/pipeline/gps_outliers.h"
 #include "mapper/pipeline/image_checks.h"
 #include "mapper/pipeline/initial_reconstruction.h"
@@ -27,7 +26,8 @@
 #include "mapper/pipeline/model_split.h"
 #include "mapper/pipeline/pose_initializer.h"
 #include "mapper/scene/scene_loader.h"
-#include "mapper/pipeline/global_refinement.h"
+#include "mapper/sfm/camera_calibration.h"
+#include "mapper/sfm/clustering.h"
 
 namespace deepaat {
 

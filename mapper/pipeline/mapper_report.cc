@@ -116,13 +116,16 @@ std::string FormatMapperReport(const MapperReport& report) {
   std::ostringstream out;
   char line[160];
   out << "Timing:\n";
-  const std::pair<const char*, double> rows[] = {
-      {"read + tracks", t.read_s},   {"camera calibration", t.calibration_s},
-      {"clustering", t.clustering_s},
-      {"network / pose init", t.network_s}, {"triangulation", t.triangulation_s},
-      {"bundle adjustment", t.ba_s}, {"image checks", t.checks_s},
-      {"point colours", t.colors_s}, {"write", t.write_s},
-      {"total", t.total_s}};
+  const std::pair<const char*, double> rows[] = {{"read + tracks", t.read_s},
+                                                 {"camera calibration", t.calibration_s},
+                                                 {"clustering", t.clustering_s},
+                                                 {"network / pose init", t.network_s},
+                                                 {"triangulation", t.triangulation_s},
+                                                 {"bundle adjustment", t.ba_s},
+                                                 {"image checks", t.checks_s},
+                                                 {"point colours", t.colors_s},
+                                                 {"write", t.write_s},
+                                                 {"total", t.total_s}};
   for (const auto& [name, seconds] : rows) {
     std::snprintf(line, sizeof(line), "  %-20s %9.3f s\n", name, seconds);
     out << line;
@@ -188,8 +191,8 @@ std::string MapperReportJson(const MapperReport& report) {
   }
   json["gps_outliers"] = Json::array();
   for (const GpsOutlier& outlier : report.gps_outliers) {
-    json["gps_outliers"].push_back({{"image", outlier.image_name},
-                                    {"residual_m", outlier.residual_m}});
+    json["gps_outliers"].push_back(
+        {{"image", outlier.image_name}, {"residual_m", outlier.residual_m}});
   }
   json["bundle_adjustments"] = Json::array();
   for (const BundleAdjustmentSummary& ba : report.adjustments) {

@@ -10,16 +10,16 @@
 #include <vector>
 
 #include "mapper/scene/reconstruction.h"
-#include "mapper/sfm/camera_calibration.h"
 #include "mapper/sfm/bundle_adjustment.h"
+#include "mapper/sfm/camera_calibration.h"
 
 namespace deepaat {
 
 // Seconds per stage. Mapper::Solve fills the stages it runs; the caller
 // that reads and writes (the CLI) adds read, colours, write and total.
 struct MapperTimings {
-  double read_s = 0, calibration_s = 0, clustering_s = 0, network_s = 0, triangulation_s = 0, ba_s = 0,
-         checks_s = 0, colors_s = 0, write_s = 0, total_s = 0;
+  double read_s = 0, calibration_s = 0, clustering_s = 0, network_s = 0, triangulation_s = 0,
+         ba_s = 0, checks_s = 0, colors_s = 0, write_s = 0, total_s = 0;
 };
 
 // One image of the scene.
@@ -73,8 +73,8 @@ struct MapperReport {
   std::vector<ClusterOutcome> clusters;  // in clustering order
   std::vector<GpsOutlier> gps_outliers;
   std::vector<CameraCalibration> camera_calibrations;  // cameras the calibration stage judged
-  std::vector<ModelFigures> models;  // OUT/0, OUT/1, ...
-  std::vector<BundleAdjustmentSummary> adjustments;  // coarse + global, in order
+  std::vector<ModelFigures> models;                    // OUT/0, OUT/1, ...
+  std::vector<BundleAdjustmentSummary> adjustments;    // coarse + global, in order
   MapperTimings timings;
   // The network start left initialised images unregistered, so the run was
   // made again from the classical start (unless

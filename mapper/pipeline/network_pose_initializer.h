@@ -23,8 +23,7 @@ class NetworkPoseInitializer : public PoseInitializer {
   explicit NetworkPoseInitializer(const PoseInitOptions& options);
   std::string Describe() const override;
   void Prepare(const Scene& scene) override;
-  ClusterInitialization InitializeCluster(const Scene& scene,
-                                          const std::vector<uint32_t>& cluster,
+  ClusterInitialization InitializeCluster(const Scene& scene, const std::vector<uint32_t>& cluster,
                                           int num_threads) const override;
 
  private:
@@ -36,7 +35,7 @@ class NetworkPoseInitializer : public PoseInitializer {
   PoseInitOptions options_;
   std::string weights_path_;
   std::unique_ptr<const PoseNetwork> network_;
-  std::unique_ptr<PoseInitializer> classical_;  // for clusters whose prediction is not trusted
+  std::unique_ptr<PoseInitializer> classical_;       // for clusters whose prediction is not trusted
   std::vector<std::vector<uint32_t>> image_tracks_;  // scene-wide (Prepare)
 };
 

@@ -9,10 +9,10 @@
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/option_check.h"
-#include "mapper/pipeline/gps_pose_initializer.h"
-#include "mapper/pipeline/network_pose_initializer.h"
 #include "colmap_ext/util/threading.h"
 #include "colmap_ext/util/timer.h"
+#include "mapper/pipeline/gps_pose_initializer.h"
+#include "mapper/pipeline/network_pose_initializer.h"
 
 namespace deepaat {
 
@@ -76,8 +76,7 @@ InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<u
       failed = true;
       return;
     }
-    const double seconds =
-        timer.ElapsedSeconds();
+    const double seconds = timer.ElapsedSeconds();
     std::lock_guard<std::mutex> lock(mutex);
     for (size_t k = 0; k < result.images.size(); ++k) {
       initial.poses[result.images[k]] = result.poses[k];
@@ -96,8 +95,8 @@ InitialPoses InitializePoses(const Scene& scene, const std::vector<std::vector<u
     char line[160];
     std::snprintf(line, sizeof(line),
                   "  cluster %zu/%zu: %zu images, %zu initialised, %zu outliers, %.2f s", c + 1,
-                  clusters.size(), clusters[c].size(), result.images.size(),
-                  result.outliers.size(), seconds);
+                  clusters.size(), clusters[c].size(), result.images.size(), result.outliers.size(),
+                  seconds);
     LOG(INFO) << line;
   });
   if (failure) std::rethrow_exception(failure);

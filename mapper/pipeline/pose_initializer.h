@@ -9,15 +9,15 @@
 #include <utility>
 #include <vector>
 
-#include "mapper/sfm/rotation_averaging.h"
 #include "mapper/scene/scene.h"
+#include "mapper/sfm/rotation_averaging.h"
 #include "mapper/sfm/triangulation.h"
 
 namespace deepaat {
 
 enum class PoseInitType {
-  kNetwork,             // "network": the DeepAAT network
-  kGps,                 // "gps": GPS centres, nadir + flight-direction yaw (baseline)
+  kNetwork,               // "network": the DeepAAT network
+  kGps,                   // "gps": GPS centres, nadir + flight-direction yaw (baseline)
   kGpsRotationAveraging,  // "gps_rotavg": GPS centres, rotations from the pairs
 };
 PoseInitType PoseInitTypeFromName(const std::string& name);
@@ -25,8 +25,8 @@ std::string PoseInitTypeName(PoseInitType type);
 
 struct PoseInitOptions {
   PoseInitType type = PoseInitType::kNetwork;
-  std::string weights_path;      // network only; empty = shipped default
-  float inlier_threshold = 0.5f;  // network only: inlier iff score > tau
+  std::string weights_path;                     // network only; empty = shipped default
+  float inlier_threshold = 0.5f;                // network only: inlier iff score > tau
   RotationAveragingOptions rotation_averaging;  // gps_rotavg, and network checks
   // Network only: each predicted rotation is checked against the relative
   // rotations of its image's pairs (RotationsSupportedByPairs); an image
@@ -46,9 +46,7 @@ struct PoseInitOptions {
   // Trust the network's rotations (Check() rejects a threshold <= 0
   // without it).
   bool skip_rotation_guard = false;
-  bool RotationGuardOn() const {
-    return !skip_rotation_guard && max_rotation_disagreement_deg > 0;
-  }
+  bool RotationGuardOn() const { return !skip_rotation_guard && max_rotation_disagreement_deg > 0; }
 
   // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
   // first field with a bad value.

@@ -39,8 +39,7 @@ std::vector<bool> RotationsSupportedByPairs(const std::vector<RelativePose>& edg
                                             double max_deg) {
   std::vector<int> agree(rotations.size(), 0), total(rotations.size(), 0);
   for (const RelativePose& edge : edges) {
-    const bool ok =
-        RotationAngleDeg(rotations[edge.j], edge.R_ij * rotations[edge.i]) <= max_deg;
+    const bool ok = RotationAngleDeg(rotations[edge.j], edge.R_ij * rotations[edge.i]) <= max_deg;
     for (const uint32_t k : {edge.i, edge.j}) {
       ++total[k];
       agree[k] += ok;

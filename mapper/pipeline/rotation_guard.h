@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "mapper/scene/scene.h"
 #include "mapper/sfm/relative_pose.h"
 #include "mapper/sfm/rotation_averaging.h"
-#include "mapper/scene/scene.h"
 
 namespace deepaat {
 

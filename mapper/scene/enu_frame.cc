@@ -2,7 +2,6 @@
 
 #include <GeographicLib/Geocentric.hpp>
 #include <GeographicLib/LocalCartesian.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -40,8 +39,9 @@ EnuFrame EnuFrame::Cartesian() {
 
 void EnuFrame::CheckGeodetic() const {
   if (cartesian_) {
-    throw Error("the model is in the database's CARTESIAN pose-prior frame, which has no "
-                "geodetic origin (no WGS84 or ECEF output)");
+    throw Error(
+        "the model is in the database's CARTESIAN pose-prior frame, which has no "
+        "geodetic origin (no WGS84 or ECEF output)");
   }
 }
 

@@ -134,8 +134,7 @@ double ReprojectionErrors::Squared(const TrackElement& element, point3D_t point3
   const Image* image = reconstruction_.FindImage(element.image_id);
   const size_t i =
       image == nullptr ? 0 : static_cast<size_t>(image - reconstruction_.images.data());
-  if (image == nullptr || cameras_[i] == nullptr ||
-      element.point2D_idx >= image->points2D.size()) {
+  if (image == nullptr || cameras_[i] == nullptr || element.point2D_idx >= image->points2D.size()) {
     throw Error("point3D " + std::to_string(point3D_id) +
                 ": track refers to a missing image, camera or 2D point");
   }

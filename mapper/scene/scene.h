@@ -19,7 +19,7 @@ struct SceneImage {
   uint32_t image_id = 0;
   std::string name;
   uint32_t camera_id = 0;
-  size_t camera_index = 0;       // into Scene::cameras
+  size_t camera_index = 0;  // into Scene::cameras
   bool has_gps = false;
   Eigen::Vector3d gps_enu = Eigen::Vector3d::Zero();
   // The prior's position_covariance (m^2, ENU axes) when the database has a
@@ -46,8 +46,8 @@ struct ImagePair {
 };
 
 struct TrackObservation {
-  uint32_t image_index = 0;   // into Scene::images
-  uint32_t point2D_idx = 0;   // keypoint index in that image
+  uint32_t image_index = 0;  // into Scene::images
+  uint32_t point2D_idx = 0;  // keypoint index in that image
 };
 
 // Observations of one track, at most one per image, sorted by image_index.

@@ -1,7 +1,6 @@
 #include "mapper/scene/scene_loader.h"
 
 #include <Eigen/Cholesky>
-
 #include <algorithm>
 #include <sstream>
 #include <unordered_map>
@@ -35,9 +34,9 @@ std::vector<DatabaseImage> SelectImages(const Database& database,
         break;
       }
     }
-    throw Error(database.path() + ": " + std::to_string(wanted.size() - found.size()) +
-                " of the " + std::to_string(wanted.size()) +
-                " listed images are not in the database (e.g. '" + missing + "')");
+    throw Error(database.path() + ": " + std::to_string(wanted.size() - found.size()) + " of the " +
+                std::to_string(wanted.size()) + " listed images are not in the database (e.g. '" +
+                missing + "')");
   }
   return selected;
 }
@@ -127,8 +126,8 @@ void LogRigs(const Database& database) {
     if (rig.camera_ids.size() < 2) continue;
     std::string ids;
     for (const uint32_t id : rig.camera_ids) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
-    LOG(WARNING) << "Rig " << rig.rig_id << " has " << rig.camera_ids.size() << " cameras ("
-                 << ids << "): each is mapped as its own camera, without the rig's relative poses";
+    LOG(WARNING) << "Rig " << rig.rig_id << " has " << rig.camera_ids.size() << " cameras (" << ids
+                 << "): each is mapped as its own camera, without the rig's relative poses";
   }
 }
 
@@ -278,14 +277,12 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options) {
   TrackBuilderOptions track_options;
   track_options.min_num_matches = options.min_num_matches;
   TrackBuilderStats stats;
-  scene.tracks = BuildTracks(num_keypoints, scene.image_pairs, pair_matches, track_options,
-                             &stats);
+  scene.tracks = BuildTracks(num_keypoints, scene.image_pairs, pair_matches, track_options, &stats);
   std::vector<FeatureMatches>().swap(pair_matches);
   LOG(INFO) << "Scene: " << scene.images.size() << " images, " << scene.cameras.size()
             << " cameras, " << scene.image_pairs.size() << " verified pairs, "
-            << scene.tracks.size() << " tracks (" << scene.NumObservations()
-            << " observations; " << stats.num_conflicting_tracks
-            << " conflicting components split)";
+            << scene.tracks.size() << " tracks (" << scene.NumObservations() << " observations; "
+            << stats.num_conflicting_tracks << " conflicting components split)";
 
   if (options.load_descriptors) LoadTrackedDescriptors(database, &scene);
   return scene;

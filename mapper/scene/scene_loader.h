@@ -34,12 +34,12 @@ Scene LoadScene(const Database& database, const SceneLoaderOptions& options);
 // are kept when positive definite.
 struct GpsEnu {
   EnuFrame frame;
-  std::unordered_map<uint32_t, Eigen::Vector3d> positions;  // image_id -> ENU
+  std::unordered_map<uint32_t, Eigen::Vector3d> positions;    // image_id -> ENU
   std::unordered_map<uint32_t, Eigen::Matrix3d> covariances;  // image_id -> m^2
   size_t num_missing = 0;                                     // images without a prior
   std::string first_missing;                                  // name of one of them
-  size_t num_covariance_nan = 0;     // priors without a covariance (NaN)
-  size_t num_covariance_not_pd = 0;  // finite but not positive definite
+  size_t num_covariance_nan = 0;                              // priors without a covariance (NaN)
+  size_t num_covariance_not_pd = 0;                           // finite but not positive definite
 };
 GpsEnu ConvertGpsToEnu(const std::vector<DatabaseImage>& images, const std::string& db_path);
 

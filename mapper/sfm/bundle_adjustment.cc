@@ -6,24 +6,23 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <numeric>
 #include <sstream>
 
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/util/logging.h"
-#include "mapper/sfm/bundle_adjustment_subset.h"
-#include "colmap_ext/util/threading.h"
-#include "mapper/sfm/reprojection_cost.h"
 #include "colmap_ext/util/math.h"
 #include "colmap_ext/util/option_check.h"
+#include "colmap_ext/util/threading.h"
 #include "colmap_ext/util/timer.h"
+#include "mapper/sfm/bundle_adjustment_subset.h"
+#include "mapper/sfm/reprojection_cost.h"
 
 namespace deepaat {
 namespace {
-
 
 using PoseBlock = std::array<double, kPoseSize>;
 
@@ -137,9 +136,8 @@ void PointViews(const Reconstruction& model, const Point3D& point,
 
 void ResolveLinearSolver(const BundleAdjustmentOptions& options, size_t num_images,
                          ceres::Solver::Options* solver_options, std::string* name) {
-  const bool have_sparse =
-      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
-      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE);
+  const bool have_sparse = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
+                           ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE);
   if (static_cast<int>(num_images) <= options.dense_max_images) {
     solver_options->linear_solver_type = ceres::DENSE_SCHUR;
     if (ceres::IsDenseLinearAlgebraLibraryTypeAvailable(ceres::LAPACK)) {
@@ -166,8 +164,8 @@ double ProblemMedianError(const Reconstruction& model,
   std::vector<double> errors;
   errors.reserve(observations.size());
   for (const ProblemObservation& obs : observations) {
-    errors.push_back(std::sqrt(
-        reprojection.Squared(obs.image, obs.point2D_idx, model.points3D[obs.point].xyz)));
+    errors.push_back(
+        std::sqrt(reprojection.Squared(obs.image, obs.point2D_idx, model.points3D[obs.point].xyz)));
   }
   return Median(std::move(errors));
 }
@@ -181,7 +179,7 @@ struct AdjustmentProblem {
 
   Reconstruction* model;
   std::unordered_map<uint32_t, size_t> image_position, camera_position;
-  std::vector<PoseBlock> poses;  // per model image
+  std::vector<PoseBlock> poses;     // per model image
   std::vector<size_t> used_images;  // model image positions with a residual
   std::vector<char> camera_used;
   std::unique_ptr<ceres::LossFunction> loss;
@@ -334,8 +332,7 @@ ceres::Solver::Options MakeSolverOptions(const BundleAdjustmentOptions& options,
                                    : ResolveNumThreads(options.num_threads);
   const bool dogleg = options.trust_region == TrustRegionStrategy::kDogleg &&
                       solver_options.linear_solver_type != ceres::ITERATIVE_SCHUR;
-  solver_options.trust_region_strategy_type =
-      dogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
+  solver_options.trust_region_strategy_type = dogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
   summary->trust_region = dogleg ? "dogleg" : "LM";
   solver_options.max_num_iterations = options.max_num_iterations;
   solver_options.function_tolerance = options.function_tolerance;
@@ -382,8 +379,8 @@ std::string BundleAdjustmentSummary::ToString() const {
       << " observations";
   if (num_other_points > 0) out << "; +" << num_other_points << " points refined alone";
   out << "), " << linear_solver << " + " << trust_region << ", " << num_iterations
-      << " iterations, median error " << initial_median_error_px << " -> "
-      << final_median_error_px << " px, " << time_s << " s";
+      << " iterations, median error " << initial_median_error_px << " -> " << final_median_error_px
+      << " px, " << time_s << " s";
   if (point_refinement_time_s > 0) out << " (" << point_refinement_time_s << " s points alone)";
   if (!success) out << " (FAILED: " << message << ")";
   return out.str();
@@ -405,14 +402,14 @@ void RefinePointsWithFixedCameras(const BundleAdjustmentOptions& options,
   });
 }
 
-BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
-                                     const GpsPriors* gps, Reconstruction* model) {
+BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options, const GpsPriors* gps,
+                                     Reconstruction* model) {
   const Timer timer;
   BundleAdjustmentSummary summary;
   model->RebuildIndex();
   if (model->images.size() < 2 || model->points3D.empty()) {
-    summary.message = "nothing to adjust (" + std::to_string(model->images.size()) +
-                      " images, " + std::to_string(model->points3D.size()) + " points)";
+    summary.message = "nothing to adjust (" + std::to_string(model->images.size()) + " images, " +
+                      std::to_string(model->points3D.size()) + " points)";
     return summary;
   }
   AdjustmentProblem adjustment(options, model);
@@ -457,8 +454,8 @@ void BundleAdjustmentOptions::Check() const {
               ">= 0");
   CheckOption(IsFiniteAtLeast(gradient_tolerance, 0), gradient_tolerance, "gradient_tolerance",
               ">= 0");
-  CheckOption(IsFiniteAtLeast(parameter_tolerance, 0), parameter_tolerance,
-              "parameter_tolerance", ">= 0");
+  CheckOption(IsFiniteAtLeast(parameter_tolerance, 0), parameter_tolerance, "parameter_tolerance",
+              ">= 0");
   CheckOption(IsFiniteAtLeast(rms_tolerance_px, 0), rms_tolerance_px, "rms_tolerance_px",
               ">= 0 (0: Ceres' own stops)");
   CheckOption(dense_max_images >= 0, dense_max_images, "dense_max_images", ">= 0");

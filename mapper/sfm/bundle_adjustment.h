@@ -49,15 +49,15 @@ struct BundleAdjustmentOptions {
   bool refine_poses = true;
 
   // GPS prior (used when priors are passed): residual (c - gps) / sigma per
-  // axis, or sqrt_information (c - gps) where the priors give it. It also fixes the gauge; without priors the gauge stays free (LM
-  // damping), as in COLMAP's bundle_adjuster.
+  // axis, or sqrt_information (c - gps) where the priors give it. It also fixes the gauge; without
+  // priors the gauge stays free (LM damping), as in COLMAP's bundle_adjuster.
   double gps_sigma_m = 3.0;
   // Robust loss on the GPS residual (in sigmas; <= 0: plain squares).
   double gps_loss_scale = 3.0;
 
   // Subset of tracks adjusted jointly with the cameras (<= 0: all points).
   int max_points_per_image = 200;
-  int subset_grid_size = 4;        // grid cells per image side for the picking
+  int subset_grid_size = 4;  // grid cells per image side for the picking
   // A subset point enters the joint problem with at most this many of its
   // observations, spread along its track (<= 1: all); it is refined with all
   // of them afterwards. Bounds the Schur complement's cost (track length^2).
@@ -111,30 +111,30 @@ struct BundleAdjustmentOptions {
 };
 
 struct BundleAdjustmentSummary {
-  bool success = false;   // Ceres returned a usable solution
-  std::string message;    // Ceres termination message / why nothing was done
+  bool success = false;  // Ceres returned a usable solution
+  std::string message;   // Ceres termination message / why nothing was done
   std::string linear_solver;
   std::string trust_region;  // "dogleg" or "LM"
   size_t num_images = 0;
-  size_t num_points = 0;           // in the joint problem
-  size_t num_residuals = 0;        // reprojection residual blocks (observations)
-  size_t num_other_points = 0;     // refined afterwards with cameras fixed
+  size_t num_points = 0;        // in the joint problem
+  size_t num_residuals = 0;     // reprojection residual blocks (observations)
+  size_t num_other_points = 0;  // refined afterwards with cameras fixed
   double initial_cost = 0.0;
   double final_cost = 0.0;
   double initial_median_error_px = 0.0;  // over the joint problem's observations
   double final_median_error_px = 0.0;
   double final_mean_error_px = 0.0;  // model-wide mean point error, after (0 if not updated)
   int num_iterations = 0;
-  double time_s = 0.0;             // total, including point refinement
+  double time_s = 0.0;  // total, including point refinement
   double point_refinement_time_s = 0.0;
-  std::string ToString() const;    // one line for logs
+  std::string ToString() const;  // one line for logs
 };
 
 // Adjusts `model` in place (gps may be nullptr). Points' `error` fields are
 // updated unless options.update_point_errors is false. Fails softly
 // (success = false, model untouched) on an empty model.
-BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options,
-                                     const GpsPriors* gps, Reconstruction* model);
+BundleAdjustmentSummary BundleAdjust(const BundleAdjustmentOptions& options, const GpsPriors* gps,
+                                     Reconstruction* model);
 
 // Refines each point alone with the cameras fixed (Gauss-Newton on the
 // pixel error, robust loss as options): every point, or those with a

@@ -22,10 +22,10 @@ size_t UseObservationsInOpenCells(const Reconstruction& model,
     const Image& image = model.images[i];
     const Camera* camera = model.FindCamera(image.camera_id);
     const Eigen::Vector2d& xy = image.points2D[track[k].point2D_idx].xy;
-    const int cx = std::clamp(
-        static_cast<int>(xy.x() * grid / std::max<double>(1, camera->width)), 0, grid - 1);
-    const int cy = std::clamp(
-        static_cast<int>(xy.y() * grid / std::max<double>(1, camera->height)), 0, grid - 1);
+    const int cx = std::clamp(static_cast<int>(xy.x() * grid / std::max<double>(1, camera->width)),
+                              0, grid - 1);
+    const int cy = std::clamp(static_cast<int>(xy.y() * grid / std::max<double>(1, camera->height)),
+                              0, grid - 1);
     (*cells)[k] = static_cast<int>(i) * grid * grid + cy * grid + cx;
     if (cell_count[(*cells)[k]] < per_cell && num_used < cap) {
       (*use)[k] = 1;

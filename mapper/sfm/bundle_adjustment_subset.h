@@ -26,7 +26,6 @@ struct ProblemObservation {
 // they are refined afterwards with all observations and cameras fixed.
 std::vector<ProblemObservation> SelectProblemObservations(
     const BundleAdjustmentOptions& options, const Reconstruction& model,
-    const std::unordered_map<uint32_t, size_t>& image_position,
-    std::vector<uint8_t>* refine_alone);
+    const std::unordered_map<uint32_t, size_t>& image_position, std::vector<uint8_t>* refine_alone);
 
 }  // namespace deepaat

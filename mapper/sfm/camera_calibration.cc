@@ -8,9 +8,9 @@
 #include <cstdio>
 #include <memory>
 
-#include "mapper/sfm/relative_pose.h"
 #include "colmap_ext/util/math.h"
 #include "colmap_ext/util/option_check.h"
+#include "mapper/sfm/relative_pose.h"
 
 namespace deepaat {
 namespace {
@@ -74,8 +74,8 @@ std::vector<PairFit> CollectPairs(const Scene& scene,
   RelativePoseOptions pose_options;
   pose_options.max_pairs_per_image = 1;
   pose_options.num_threads = options.num_threads;
-  std::vector<RelativePose> poses = EstimateClusterRelativePoses(scene, image_tracks, images,
-                                                                 pose_options);
+  std::vector<RelativePose> poses =
+      EstimateClusterRelativePoses(scene, image_tracks, images, pose_options);
   std::sort(poses.begin(), poses.end(), [](const RelativePose& a, const RelativePose& b) {
     return a.num_inliers > b.num_inliers;
   });
@@ -102,8 +102,8 @@ double MedianError(const std::vector<PairFit>& pairs, double k, double focal) {
   for (const PairFit& pair : pairs) {
     for (size_t m = 0; m < pair.d1.size(); ++m) {
       double residual;
-      DistortedSampsonCost(pair.d1[m], pair.d2[m], focal)(&k, pair.q.coeffs().data(),
-                                                          pair.t.data(), &residual);
+      DistortedSampsonCost(pair.d1[m], pair.d2[m], focal)(&k, pair.q.coeffs().data(), pair.t.data(),
+                                                          &residual);
       errors.push_back(std::abs(residual));
     }
   }
@@ -178,7 +178,8 @@ std::vector<CameraCalibration> CalibrateRadialDistortion(const CameraCalibration
     // lens COLMAP's one-term model describes, and where Undistort converges.
     const double f = camera.params[0];
     const double corner = std::hypot(std::max(camera.params[1], camera.width - camera.params[1]),
-                                     std::max(camera.params[2], camera.height - camera.params[2])) / f;
+                                     std::max(camera.params[2], camera.height - camera.params[2])) /
+                          f;
     const double max_abs_k = 0.25 / (corner * corner);
     CameraCalibration calibration;
     calibration.camera_id = camera.camera_id;
@@ -189,9 +190,9 @@ std::vector<CameraCalibration> CalibrateRadialDistortion(const CameraCalibration
     Fit(options, f, max_abs_k, /*hold_k=*/false, &k, &pairs);
     calibration.k_estimated = k;
     calibration.median_error_px_after = MedianError(pairs, k, f);
-    calibration.applied = std::isfinite(k) && calibration.median_error_px_after <=
-                                                   options.max_error_ratio *
-                                                       calibration.median_error_px_before;
+    calibration.applied =
+        std::isfinite(k) && calibration.median_error_px_after <=
+                                options.max_error_ratio * calibration.median_error_px_before;
     if (calibration.applied) {
       camera.params[3] = k;
       scene->cameras_recalibrated.resize(scene->cameras.size(), 0);

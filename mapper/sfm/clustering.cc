@@ -31,8 +31,7 @@ void ApplyShiftedOperator(const ImageGraph& graph, const Eigen::VectorXd& inv_sq
 // Lanczos for the largest eigenvector of S restricted to the complement of
 // `deflate` (unit norm), restarted from the best Ritz vector.
 Eigen::VectorXd DeflatedLanczos(const ImageGraph& graph, const Eigen::VectorXd& inv_sqrt_degree,
-                                const Eigen::VectorXd& deflate,
-                                const ClusteringOptions& options) {
+                                const Eigen::VectorXd& deflate, const ClusteringOptions& options) {
   const Eigen::Index n = deflate.size();
   const int steps = int(std::min<Eigen::Index>(options.lanczos_steps, n - 1));
   auto project = [&](Eigen::VectorXd* v) { *v -= deflate.dot(*v) * deflate; };

@@ -30,9 +30,8 @@ ImageGraph::ImageGraph(size_t num_vertices, const std::vector<ImagePair>& pairs)
   edges_.reserve(raw.size());
   for (size_t v = 0; v < num_vertices; ++v) {
     auto begin = raw.begin() + counts[v], end = raw.begin() + counts[v + 1];
-    std::sort(begin, end, [](const ImageGraphEdge& a, const ImageGraphEdge& b) {
-      return a.vertex < b.vertex;
-    });
+    std::sort(begin, end,
+              [](const ImageGraphEdge& a, const ImageGraphEdge& b) { return a.vertex < b.vertex; });
     for (auto it = begin; it != end; ++it) {
       if (edges_.size() > offsets_[v] && edges_.back().vertex == it->vertex) {
         edges_.back().weight += it->weight;

@@ -76,16 +76,16 @@ bool PoseFromHomography(const cv::Mat& H, const Points& points1, const Points& p
 bool EstimatePlanarPose(const Points& points1, const Points& points2, double threshold,
                         int max_iterations, PairPose* pose) {
   cv::Mat mask;
-  const cv::Mat H = cv::findHomography(CvPoints(points1), CvPoints(points2), cv::RANSAC,
-                                       threshold, mask, max_iterations, 0.999);
+  const cv::Mat H = cv::findHomography(CvPoints(points1), CvPoints(points2), cv::RANSAC, threshold,
+                                       mask, max_iterations, 0.999);
   return !H.empty() && PoseFromHomography(H, points1, points2, mask, pose);
 }
 
 // Pose from the matcher's pixel homography, carried to normalised points
 // (exact for the distortion-free prior cameras a database starts with).
-bool StoredPlanarPose(const Eigen::Matrix3d& H_pixels, const Camera& camera1,
-                      const Camera& camera2, const Points& points1, const Points& points2,
-                      double threshold, PairPose* pose) {
+bool StoredPlanarPose(const Eigen::Matrix3d& H_pixels, const Camera& camera1, const Camera& camera2,
+                      const Points& points1, const Points& points2, double threshold,
+                      PairPose* pose) {
   const Eigen::Matrix3d H =
       camera2.CalibrationMatrix().inverse() * H_pixels * camera1.CalibrationMatrix();
   cv::Mat mask(static_cast<int>(points1.size()), 1, CV_8U);
@@ -172,7 +172,8 @@ struct SampsonCost {
 
   template <typename T>
   bool operator()(const T* quaternion, const T* translation, T* residual) const {
-    residual[0] = SampsonDistancePx<T>(quaternion, translation, x1_.cast<T>(), x2_.cast<T>(), focal_);
+    residual[0] =
+        SampsonDistancePx<T>(quaternion, translation, x1_.cast<T>(), x2_.cast<T>(), focal_);
     return true;
   }
 
@@ -194,10 +195,10 @@ bool RefitPoseToPoints(const Points& points1, const Points& points2, double foca
   problem.AddParameterBlock(q.coeffs().data(), 4, &quaternion_manifold);
   problem.AddParameterBlock(t.data(), 3, &sphere_manifold);
   for (size_t k = 0; k < points1.size(); ++k) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<SampsonCost, 1, 4, 3>(
-            new SampsonCost(points1[k], points2[k], focal)),
-        new ceres::CauchyLoss(options.ransac_threshold_px), q.coeffs().data(), t.data());
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SampsonCost, 1, 4, 3>(
+                                 new SampsonCost(points1[k], points2[k], focal)),
+                             new ceres::CauchyLoss(options.ransac_threshold_px), q.coeffs().data(),
+                             t.data());
   }
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::DENSE_QR;
@@ -212,7 +213,8 @@ bool RefitPoseToPoints(const Points& points1, const Points& points2, double foca
       SampsonInlierMask(E, points1, points2, options.ransac_threshold_px / focal);
   Eigen::Matrix3d cheiral_R;
   Eigen::Vector3d cheiral_t;
-  const int num_inliers = PoseFromEssentialMatrix(E, points1, points2, mask, &cheiral_R, &cheiral_t);
+  const int num_inliers =
+      PoseFromEssentialMatrix(E, points1, points2, mask, &cheiral_R, &cheiral_t);
   if (num_inliers < options.min_pair_inliers) return false;
   pose->R_ij = cheiral_R;
   pose->t_ij = cheiral_t;
@@ -220,8 +222,9 @@ bool RefitPoseToPoints(const Points& points1, const Points& points2, double foca
   return true;
 }
 
-bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
-                          uint32_t image1, uint32_t image2, const ImagePair& pair,
+bool EstimateRelativePose(const Scene& scene,
+                          const std::vector<std::vector<uint32_t>>& image_tracks, uint32_t image1,
+                          uint32_t image2, const ImagePair& pair,
                           const RelativePoseOptions& options, RelativePose* pose) {
   const Camera& camera1 = scene.CameraOf(scene.images[image1]);
   const Camera& camera2 = scene.CameraOf(scene.images[image2]);
@@ -233,8 +236,8 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   // The matcher already ran RANSAC on this pair and decided whether it is
   // planar; its stored geometry saves repeating RANSAC here.
   const bool forward = pair.image_index1 == image1;
-  const bool planar = pair.config == TwoViewConfig::kPlanar ||
-                      pair.config == TwoViewConfig::kPlanarOrPanoramic;
+  const bool planar =
+      pair.config == TwoViewConfig::kPlanar || pair.config == TwoViewConfig::kPlanarOrPanoramic;
   const bool use_H = options.use_stored_geometry && planar && UsableHomography(pair.H);
   const bool use_E = options.use_stored_geometry && pair.config == TwoViewConfig::kCalibrated &&
                      UsableEssentialMatrix(pair.E);
@@ -259,8 +262,8 @@ bool EstimateRelativePose(const Scene& scene, const std::vector<std::vector<uint
   pose->num_inliers = estimate.num_inliers;
   // A stored geometry through cameras recalibrated since only starts the fit.
   const bool stored = use_H || use_E;
-  if (stored && (scene.Recalibrated(scene.images[image1]) ||
-                 scene.Recalibrated(scene.images[image2]))) {
+  if (stored &&
+      (scene.Recalibrated(scene.images[image1]) || scene.Recalibrated(scene.images[image2]))) {
     return RefitPoseToPoints(points1, points2, focal, options, pose);
   }
   return true;
@@ -311,8 +314,8 @@ std::vector<SelectedPair> SelectPairs(const Scene& scene, const std::vector<uint
 
 int PoseFromEssentialMatrix(const Eigen::Matrix3d& E, const std::vector<Eigen::Vector2d>& points1,
                             const std::vector<Eigen::Vector2d>& points2,
-                            const std::vector<char>& mask, Eigen::Matrix3d* R,
-                            Eigen::Vector3d* t, double max_depth) {
+                            const std::vector<char>& mask, Eigen::Matrix3d* R, Eigen::Vector3d* t,
+                            double max_depth) {
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d U = svd.matrixU(), V = svd.matrixV();
   if (U.determinant() < 0) U = -U;

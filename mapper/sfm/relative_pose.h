@@ -15,8 +15,8 @@
 namespace deepaat {
 
 struct RelativePoseOptions {
-  int max_pairs_per_image = 5;        // strongest pairs per image used
-  int min_pair_inliers = 30;          // essential-matrix inliers
+  int max_pairs_per_image = 5;  // strongest pairs per image used
+  int min_pair_inliers = 30;    // essential-matrix inliers
   double ransac_threshold_px = 2.0;
   // A pair whose homography explains at least this fraction of the
   // essential matrix's inliers is planar (flat ground seen from above): its
@@ -74,9 +74,9 @@ T SampsonDistancePx(const T* quaternion, const T* translation, const Eigen::Matr
 
 // Relative pose of two images of a cluster from their common tracks.
 struct RelativePose {
-  uint32_t i = 0, j = 0;  // cluster-local image indices
+  uint32_t i = 0, j = 0;                               // cluster-local image indices
   Eigen::Matrix3d R_ij = Eigen::Matrix3d::Identity();  // R_j = R_ij R_i
-  Eigen::Vector3d t_ij = Eigen::Vector3d::Zero();  // unit; c_i in camera j coordinates
+  Eigen::Vector3d t_ij = Eigen::Vector3d::Zero();      // unit; c_i in camera j coordinates
   int num_inliers = 0;
 };
 
@@ -109,7 +109,7 @@ bool RefitRelativePose(const Scene& scene, const std::vector<std::vector<uint32_
 // the same mapper result.
 int PoseFromEssentialMatrix(const Eigen::Matrix3d& E, const std::vector<Eigen::Vector2d>& points1,
                             const std::vector<Eigen::Vector2d>& points2,
-                            const std::vector<char>& mask, Eigen::Matrix3d* R,
-                            Eigen::Vector3d* t, double max_depth = 50.0);
+                            const std::vector<char>& mask, Eigen::Matrix3d* R, Eigen::Vector3d* t,
+                            double max_depth = 50.0);
 
 }  // namespace deepaat

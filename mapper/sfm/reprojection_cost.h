@@ -39,8 +39,8 @@ class ReprojectionCost : public ceres::SizedCostFunction<2, kPoseSize, 3, kNumPa
     const Eigen::Vector3d p(X[0], X[1], X[2]);
     // Ceres' formula: p + 2 w (v x p) + 2 v x (v x p).
     const Eigen::Vector3d vxp = v.cross(p);
-    const Eigen::Vector3d local = p + 2.0 * w * vxp + 2.0 * v.cross(vxp) +
-                                  Eigen::Vector3d(pose[4], pose[5], pose[6]);
+    const Eigen::Vector3d local =
+        p + 2.0 * w * vxp + 2.0 * v.cross(vxp) + Eigen::Vector3d(pose[4], pose[5], pose[6]);
     const double inv_z = 1.0 / local.z();
     const double u = local.x() * inv_z, vv = local.y() * inv_z;
     // Residual-only evaluations (half of Ceres' calls) need no Jet: without
@@ -72,10 +72,9 @@ class ReprojectionCost : public ceres::SizedCostFunction<2, kPoseSize, 3, kNumPa
       Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
       Eigen::Matrix<double, 3, 4> local_q;
       local_q.col(0) = 2.0 * vxp;
-      local_q.rightCols<3>() =
-          -2.0 * w * CrossProductMatrix(p) +
-          2.0 * (v * p.transpose() + v.dot(p) * Eigen::Matrix3d::Identity() -
-                 2.0 * p * v.transpose());
+      local_q.rightCols<3>() = -2.0 * w * CrossProductMatrix(p) +
+                               2.0 * (v * p.transpose() + v.dot(p) * Eigen::Matrix3d::Identity() -
+                                      2.0 * p * v.transpose());
       J.leftCols<4>() = d_local * local_q;
       J.rightCols<3>() = d_local;
     }

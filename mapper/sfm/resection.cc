@@ -62,7 +62,8 @@ Resection ResectCamera(const Camera& camera, const std::vector<Eigen::Vector2d>&
   return result;
 }
 
-Resection ResectSceneImage(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+Resection ResectSceneImage(const Scene& scene,
+                           const std::vector<std::vector<uint32_t>>& image_tracks,
                            const Reconstruction& model, uint32_t image_index,
                            const ResectionOptions& options) {
   std::vector<Eigen::Vector2d> pixels;
@@ -91,8 +92,7 @@ Resection ResectSceneImage(const Scene& scene, const std::vector<std::vector<uin
     pixels.resize(cap);
     points.resize(cap);
   }
-  return ResectCamera(camera != nullptr ? *camera : scene.CameraOf(image), pixels, points,
-                      options);
+  return ResectCamera(camera != nullptr ? *camera : scene.CameraOf(image), pixels, points, options);
 }
 
 void ResectionOptions::Check() const {

@@ -8,8 +8,8 @@
 
 #include "colmap_ext/camera_models.h"
 #include "colmap_ext/geometry/rigid3.h"
-#include "mapper/scene/reconstruction.h"
 #include "mapper/scene/ids.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/scene/scene.h"
 
 namespace deepaat {
@@ -38,14 +38,14 @@ struct Resection {
 
 // Pose of a `camera` seeing world points `points` at `pixels`.
 Resection ResectCamera(const Camera& camera, const std::vector<Eigen::Vector2d>& pixels,
-                       const std::vector<Eigen::Vector3d>& points,
-                       const ResectionOptions& options);
+                       const std::vector<Eigen::Vector3d>& points, const ResectionOptions& options);
 
 // Resects scene image `image_index` from the model points of the tracks it
 // is in (`image_tracks` as BuildImageTrackIndex; point ids Point3DIdOfTrack,
 // as TriangulateScene makes), whether or not the model kept its own
 // observation of them, through the model's (adjusted) camera.
-Resection ResectSceneImage(const Scene& scene, const std::vector<std::vector<uint32_t>>& image_tracks,
+Resection ResectSceneImage(const Scene& scene,
+                           const std::vector<std::vector<uint32_t>>& image_tracks,
                            const Reconstruction& model, uint32_t image_index,
                            const ResectionOptions& options);
 

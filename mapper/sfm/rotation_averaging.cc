@@ -51,7 +51,8 @@ void PropagateSpanningTree(size_t num_images, const std::vector<RelativePose>& e
   }
 }
 
-void RefineRotations(const std::vector<RelativePose>& edges, const RotationAveragingOptions& options,
+void RefineRotations(const std::vector<RelativePose>& edges,
+                     const RotationAveragingOptions& options,
                      std::vector<Eigen::Matrix3d>* rotations, const std::vector<int>& component) {
   std::vector<std::vector<size_t>> incident(rotations->size());
   for (size_t e = 0; e < edges.size(); ++e) {
@@ -92,8 +93,7 @@ void AverageClusterRotations(const Scene& scene, const std::vector<uint32_t>& cl
   // Per spanning-tree component: Q (ENU -> tree frame) from a = Q b, with
   // a = R~_j^T t_ij (tree frame) and b = unit(gps_i - gps_j) (ENU), plus
   // the weak prior that the viewing axis R~^T e_z points down.
-  const int num_components =
-      tree.empty() ? 0 : *std::max_element(tree.begin(), tree.end()) + 1;
+  const int num_components = tree.empty() ? 0 : *std::max_element(tree.begin(), tree.end()) + 1;
   for (int c = 0; c < num_components; ++c) {
     std::vector<Eigen::Vector3d> a, b;
     std::vector<double> w;

@@ -9,17 +9,17 @@
 #include <vector>
 
 #include "colmap_ext/geometry/pose.h"
-#include "mapper/sfm/relative_pose.h"
 #include "mapper/scene/scene.h"
+#include "mapper/sfm/relative_pose.h"
 
 namespace deepaat {
 
 struct RotationAveragingOptions {
   RelativePoseOptions relative_pose;  // the pairs' poses it averages
   int num_refinement_iterations = 10;
-  double max_residual_deg = 10.0;     // edges disagreeing more are ignored
-  double min_gps_baseline_m = 1.0;    // pairs shorter than this do not align
-  double down_prior_weight = 0.05;    // relative to the baseline directions
+  double max_residual_deg = 10.0;   // edges disagreeing more are ignored
+  double min_gps_baseline_m = 1.0;  // pairs shorter than this do not align
+  double down_prior_weight = 0.05;  // relative to the baseline directions
 
   // Throws InvalidOptionError (colmap_ext/util/option_check.h) naming the
   // first field with a bad value.

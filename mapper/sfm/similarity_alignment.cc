@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 #include <unordered_map>
+
 #include "colmap_ext/util/math.h"
 
 namespace deepaat {
@@ -31,8 +32,7 @@ void Residuals(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen:
 
 // Trials for `confidence` that a 3-point sample is all inliers at this
 // inlier ratio (RANSAC's adaptive stop), counted from trial + 1.
-size_t AdaptiveNumTrials(size_t num_trials, size_t trial, double inlier_ratio,
-                         double confidence) {
+size_t AdaptiveNumTrials(size_t num_trials, size_t trial, double inlier_ratio, double confidence) {
   const double p_good = inlier_ratio * inlier_ratio * inlier_ratio;
   if (p_good >= 1.0) return trial + 1;
   if (!(p_good > 0.0)) return num_trials;
@@ -104,8 +104,8 @@ std::vector<size_t> RefitOnInliers(const std::vector<Eigen::Vector3d>& src,
 
 }  // namespace
 
-bool EstimateSim3(const std::vector<Eigen::Vector3d>& src,
-                  const std::vector<Eigen::Vector3d>& dst, Sim3* sim3) {
+bool EstimateSim3(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
+                  Sim3* sim3) {
   if (src.size() != dst.size()) return false;
   std::vector<size_t> all(src.size());
   for (size_t i = 0; i < all.size(); ++i) all[i] = i;
@@ -113,8 +113,8 @@ bool EstimateSim3(const std::vector<Eigen::Vector3d>& src,
 }
 
 bool EstimateSim3Robust(const std::vector<Eigen::Vector3d>& src,
-                        const std::vector<Eigen::Vector3d>& dst,
-                        const RobustSim3Options& options, RobustSim3Result* result) {
+                        const std::vector<Eigen::Vector3d>& dst, const RobustSim3Options& options,
+                        RobustSim3Result* result) {
   const size_t n = src.size();
   if (n < 3 || dst.size() != n) return false;
   // Threshold floor for noise-free data: relative to the spread of dst.

@@ -6,15 +6,15 @@
 #include <cstdint>
 #include <vector>
 
-#include "mapper/scene/reconstruction.h"
 #include "colmap_ext/geometry/sim3.h"
+#include "mapper/scene/reconstruction.h"
 
 namespace deepaat {
 
 // Least-squares dst ~ sim(src) (Umeyama 1991). Needs >= 3 non-collinear
 // pairs; false otherwise.
-bool EstimateSim3(const std::vector<Eigen::Vector3d>& src,
-                  const std::vector<Eigen::Vector3d>& dst, Sim3* sim3);
+bool EstimateSim3(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
+                  Sim3* sim3);
 
 struct RobustSim3Options {
   // Inlier threshold on |dst - sim(src)| in dst units. <= 0: adaptive,
@@ -30,15 +30,15 @@ struct RobustSim3Result {
   Sim3 sim3;
   std::vector<char> inliers;  // per pair
   size_t num_inliers = 0;
-  double threshold = 0.0;     // the threshold used
+  double threshold = 0.0;  // the threshold used
 };
 
 // RANSAC on minimal 3-point samples, the best consensus refitted on its
 // inliers (local optimisation) until stable. False if < 3 pairs or no
 // valid sample.
 bool EstimateSim3Robust(const std::vector<Eigen::Vector3d>& src,
-                        const std::vector<Eigen::Vector3d>& dst,
-                        const RobustSim3Options& options, RobustSim3Result* result);
+                        const std::vector<Eigen::Vector3d>& dst, const RobustSim3Options& options,
+                        RobustSim3Result* result);
 
 // Camera centres of the images both models register, paired by name.
 void CommonImageCenters(const Reconstruction& src, const Reconstruction& dst,

@@ -24,8 +24,8 @@ constexpr size_t kMaxNumCameraParams = 16;
 // transform and the perspective division analytically, the camera model by
 // a Jet over (u, v) only (a Jet over X through all of it did three times
 // the work). False if X is not in front of the camera.
-bool ProjectToPixel(const TriangulationView& view, const Eigen::Vector3d& X,
-                    Eigen::Vector2d* pixel, Eigen::Matrix<double, 2, 3>* jacobian = nullptr) {
+bool ProjectToPixel(const TriangulationView& view, const Eigen::Vector3d& X, Eigen::Vector2d* pixel,
+                    Eigen::Matrix<double, 2, 3>* jacobian = nullptr) {
   const auto R = view.cam_from_world.leftCols<3>();
   const Eigen::Vector3d local = R * X + view.cam_from_world.col(3);
   if (!InFrontOfCamera(local)) return false;
@@ -198,8 +198,8 @@ TriangulationStatus TriangulateWithinError(const std::vector<TriangulationView>&
     }
     if (!TriangulateDLT(poses, normalized, &X)) return TriangulationStatus::kDegenerate;
     if (options.num_refinement_iterations > 0) {
-      RefinePoint(active_views, options.num_refinement_iterations, LossFunctionType::kTrivial,
-                  1.0, &X);
+      RefinePoint(active_views, options.num_refinement_iterations, LossFunctionType::kTrivial, 1.0,
+                  &X);
     }
     size_t worst = 0;
     double worst_error = -1.0, sum = 0.0;
@@ -448,8 +448,8 @@ TriangulationStats RetriangulateScene(const Scene& scene, const ObservationMask*
     }
     geometry.cameras[i] = model->FindCamera(image.camera_id);
     if (geometry.cameras[i] == nullptr) {
-      throw Error("re-triangulation: camera " + std::to_string(image.camera_id) +
-                  " of image '" + image.name + "' is not in the model");
+      throw Error("re-triangulation: camera " + std::to_string(image.camera_id) + " of image '" +
+                  image.name + "' is not in the model");
     }
     image_position[i] = it->second;
   }

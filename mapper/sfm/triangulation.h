@@ -11,10 +11,10 @@
 
 #include "colmap_ext/camera_models.h"
 #include "colmap_ext/geometry/rigid3.h"
-#include "mapper/scene/reconstruction.h"
-#include "mapper/sfm/loss_function.h"
 #include "mapper/scene/ids.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/scene/scene.h"
+#include "mapper/sfm/loss_function.h"
 
 namespace deepaat {
 
@@ -51,7 +51,7 @@ struct TriangulationView {
 enum class TriangulationStatus {
   kSuccess,
   kTooFewObservations,
-  kDegenerate,        // DLT failed or the point is at infinity
+  kDegenerate,  // DLT failed or the point is at infinity
   kNegativeDepth,
   kSmallAngle,
   kLargeReprojError,
@@ -79,8 +79,7 @@ double MaxTriangulationAngleDeg(const std::vector<Eigen::Vector3d>& centers,
 // DLT + optional refinement + checks (positive depth in every kept view,
 // angle, reprojection error in pixels) with the optional robust retry.
 TriangulationStatus TriangulatePoint(const std::vector<TriangulationView>& views,
-                                     const TriangulationOptions& options,
-                                     TriangulatedPoint* point);
+                                     const TriangulationOptions& options, TriangulatedPoint* point);
 
 // Levenberg-damped Gauss-Newton on one point's pixel reprojection error,
 // cameras fixed, with IRLS weights for the robust loss. Keeps *xyz if no
@@ -99,9 +98,9 @@ struct ImagePose {
 using ObservationMask = std::vector<std::vector<uint8_t>>;
 
 struct TriangulationStats {
-  size_t num_tracks = 0;        // tracks with >= 2 usable observations
-  size_t num_points = 0;        // points written
-  size_t num_observations = 0;  // observations in the points' tracks
+  size_t num_tracks = 0;                        // tracks with >= 2 usable observations
+  size_t num_points = 0;                        // points written
+  size_t num_observations = 0;                  // observations in the points' tracks
   size_t num_rejected[6] = {0, 0, 0, 0, 0, 0};  // by TriangulationStatus
 };
 

@@ -42,9 +42,8 @@ class Draw {
 void DrawFlight(const DomainRandomizationOptions& r, Draw& draw, FlightOptions* flight) {
   const double mode = draw(Range{0, 1});
   flight->mixed_camera_heading = mode < r.mixed_heading_probability;
-  flight->fixed_camera_heading =
-      !flight->mixed_camera_heading &&
-      mode < r.mixed_heading_probability + r.held_heading_probability;
+  flight->fixed_camera_heading = !flight->mixed_camera_heading &&
+                                 mode < r.mixed_heading_probability + r.held_heading_probability;
   flight->heading_deg = draw(r.heading_deg);
   flight->altitude_agl_m = draw(r.altitude_agl_m);
   flight->forward_overlap = draw(r.forward_overlap);

@@ -2,9 +2,8 @@
 
 #include <cmath>
 #include <cstdint>
-#include <mutex>
-
 #include <exiv2/exiv2.hpp>
+#include <mutex>
 
 #include "colmap_ext/util/error.h"
 
@@ -28,7 +27,8 @@ Exiv2::URationalValue DegreesMinutesSeconds(double degrees) {
 
 Exiv2::URationalValue Rational(double x, uint32_t denominator) {
   Exiv2::URationalValue value;
-  value.value_.emplace_back(static_cast<uint32_t>(std::llround(std::abs(x) * denominator)), denominator);
+  value.value_.emplace_back(static_cast<uint32_t>(std::llround(std::abs(x) * denominator)),
+                            denominator);
   return value;
 }
 

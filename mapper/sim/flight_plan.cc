@@ -30,7 +30,8 @@ void PlanGrid(const SimulationOptions& options, const FlightGeometry& geometry, 
     const bool held_heading =
         options.flight.mixed_camera_heading
             ? (HashKey(options.seed, static_cast<uint64_t>(RngStream::kHeadingMode),
-                       static_cast<uint64_t>(first_strip + s)) & 1) != 0
+                       static_cast<uint64_t>(first_strip + s)) &
+               1) != 0
             : options.flight.fixed_camera_heading;
     for (int k = 0; k < per_strip && count < num_images; ++k, ++count) {
       const int position = reverse ? per_strip - 1 - k : k;
@@ -98,8 +99,9 @@ Eigen::AlignedBox2d SurveyExtent(const std::vector<PlannedImage>& plan,
   // lowest ground (hills below the mean), tilted by the oblique angle and
   // three sigma of attitude jitter.
   const double altitude = options.flight.altitude_agl_m + 2.5 * options.terrain.hill_height_m;
-  const double tilt = (std::abs(options.flight.oblique_angle_deg) +
-                       3 * options.flight.roll_pitch_jitter_deg) * kDegToRad;
+  const double tilt =
+      (std::abs(options.flight.oblique_angle_deg) + 3 * options.flight.roll_pitch_jitter_deg) *
+      kDegToRad;
   const double half_diagonal_fov =
       std::atan(0.5 * std::hypot(options.camera.width, options.camera.height) /
                 options.camera.focal_length_px);
@@ -123,9 +125,8 @@ Eigen::Matrix3d NominalRotation(const Eigen::Vector2d& image_up, double oblique_
   return Eigen::AngleAxisd(-oblique_angle_rad, Eigen::Vector3d::UnitX()).toRotationMatrix() * R;
 }
 
-std::vector<CameraPose> FlyPlan(const std::vector<PlannedImage>& plan,
-                                const FlightOptions& options, double altitude_z,
-                                std::mt19937_64& rng) {
+std::vector<CameraPose> FlyPlan(const std::vector<PlannedImage>& plan, const FlightOptions& options,
+                                double altitude_z, std::mt19937_64& rng) {
   std::vector<CameraPose> poses;
   poses.reserve(plan.size());
   const double rp = options.roll_pitch_jitter_deg * kDegToRad;

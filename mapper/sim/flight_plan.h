@@ -11,12 +11,12 @@
 namespace deepaat::sim {
 
 struct PlannedImage {
-  Eigen::Vector2d xy = Eigen::Vector2d::Zero();       // nominal (east, north)
-  Eigen::Vector2d forward = Eigen::Vector2d::UnitY();  // flight direction
+  Eigen::Vector2d xy = Eigen::Vector2d::Zero();         // nominal (east, north)
+  Eigen::Vector2d forward = Eigen::Vector2d::UnitY();   // flight direction
   Eigen::Vector2d image_up = Eigen::Vector2d::UnitY();  // where the image top points
-  int grid = 0;    // 0, or 1 for the crossing grid
-  int strip = 0;   // strip index within all strips flown
-  int flight = 0;  // battery / GPS session
+  int grid = 0;                                         // 0, or 1 for the crossing grid
+  int strip = 0;                                        // strip index within all strips flown
+  int flight = 0;                                       // battery / GPS session
   double time_s = 0.0;
 };
 
@@ -46,8 +46,7 @@ struct CameraPose {
 Eigen::Matrix3d NominalRotation(const Eigen::Vector2d& image_up, double oblique_angle_rad);
 
 // True poses: nominal position at `altitude_z` (ENU up) plus jitter.
-std::vector<CameraPose> FlyPlan(const std::vector<PlannedImage>& plan,
-                                const FlightOptions& options, double altitude_z,
-                                std::mt19937_64& rng);
+std::vector<CameraPose> FlyPlan(const std::vector<PlannedImage>& plan, const FlightOptions& options,
+                                double altitude_z, std::mt19937_64& rng);
 
 }  // namespace deepaat::sim

@@ -18,7 +18,8 @@ Eigen::Vector2d GroundHit(const SimulatedSurvey& survey, size_t image_index, dou
   const Eigen::Vector2d normalized = survey.camera.ImageToCam(Eigen::Vector2d(px, py));
   const Eigen::Vector3d ray = pose.R.transpose() * normalized.homogeneous();
   const double range = 5.0 * survey.options.flight.altitude_agl_m;
-  double lambda = ray.z() < -1e-6 ? (survey.terrain.MeanGroundHeight() - center.z()) / ray.z() : 1e30;
+  double lambda =
+      ray.z() < -1e-6 ? (survey.terrain.MeanGroundHeight() - center.z()) / ray.z() : 1e30;
   lambda = std::min(lambda, range / std::max(1e-9, ray.head<2>().norm()));
   return (center + lambda * ray).head<2>();
 }
@@ -94,10 +95,9 @@ void DrawFootprints(const SimulatedSurvey& survey, const PlotFrame& frame, cv::M
   const size_t every = std::max<size_t>(1, survey.images.size() / 150);
   for (size_t i = 0; i < survey.images.size(); i += every) {
     const double w = survey.camera.width, h = survey.camera.height;
-    std::vector<cv::Point> corners = {frame.ToPixel(GroundHit(survey, i, 0, 0)),
-                                      frame.ToPixel(GroundHit(survey, i, w, 0)),
-                                      frame.ToPixel(GroundHit(survey, i, w, h)),
-                                      frame.ToPixel(GroundHit(survey, i, 0, h))};
+    std::vector<cv::Point> corners = {
+        frame.ToPixel(GroundHit(survey, i, 0, 0)), frame.ToPixel(GroundHit(survey, i, w, 0)),
+        frame.ToPixel(GroundHit(survey, i, w, h)), frame.ToPixel(GroundHit(survey, i, 0, h))};
     cv::polylines(overlay, corners, true, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   }
   cv::addWeighted(overlay, 0.45, *image, 0.55, 0.0, *image);
@@ -108,7 +108,8 @@ void DrawFootprints(const SimulatedSurvey& survey, const PlotFrame& frame, cv::M
 void DrawFlightLines(const SimulatedSurvey& survey, const PlotFrame& frame, cv::Mat* image) {
   for (size_t i = 0; i < survey.images.size(); ++i) {
     const SimulatedImage& current = survey.images[i];
-    const cv::Scalar color = current.plan.grid == 0 ? cv::Scalar(200, 80, 20) : cv::Scalar(180, 40, 200);
+    const cv::Scalar color =
+        current.plan.grid == 0 ? cv::Scalar(200, 80, 20) : cv::Scalar(180, 40, 200);
     const cv::Point p = frame.ToPixel(current.pose.Center().head<2>());
     if (i > 0 && survey.images[i - 1].plan.flight == current.plan.flight) {
       cv::line(*image, frame.ToPixel(survey.images[i - 1].pose.Center().head<2>()), p, color, 1,
@@ -120,8 +121,7 @@ void DrawFlightLines(const SimulatedSurvey& survey, const PlotFrame& frame, cv::
              cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
 }
 
-void DrawScaleBarAndCaption(const SimulatedSurvey& survey, const PlotFrame& frame,
-                            cv::Mat* image) {
+void DrawScaleBarAndCaption(const SimulatedSurvey& survey, const PlotFrame& frame, cv::Mat* image) {
   const double bar_m = std::pow(10.0, std::floor(std::log10(frame.extent.sizes().x() / 4)));
   const cv::Point bar0(15, frame.height - 15),
       bar1(15 + static_cast<int>(bar_m * frame.scale), frame.height - 15);
@@ -142,8 +142,7 @@ void DrawScaleBarAndCaption(const SimulatedSurvey& survey, const PlotFrame& fram
 
 }  // namespace
 
-void WriteFlightPlanImage(const SimulatedSurvey& survey, const std::string& path,
-                          int max_size_px) {
+void WriteFlightPlanImage(const SimulatedSurvey& survey, const std::string& path, int max_size_px) {
   const PlotFrame frame(survey.terrain.extent(), max_size_px);
   cv::Mat image = ShadedTerrain(survey.terrain, frame);
   DrawBuildings(survey.terrain, frame, &image);

@@ -10,8 +10,8 @@ namespace deepaat::sim {
 
 std::vector<Eigen::Vector3d> SimulateGps(const std::vector<Eigen::Vector3d>& true_centers,
                                          const std::vector<double>& times_s,
-                                         const std::vector<int>& flights,
-                                         const GpsOptions& options, std::mt19937_64& rng) {
+                                         const std::vector<int>& flights, const GpsOptions& options,
+                                         std::mt19937_64& rng) {
   std::vector<Eigen::Vector3d> gps(true_centers.size());
   const Eigen::Vector3d bias_std(options.bias_horizontal_m, options.bias_horizontal_m,
                                  options.bias_vertical_m);
@@ -36,7 +36,8 @@ std::vector<Eigen::Vector3d> SimulateGps(const std::vector<Eigen::Vector3d>& tru
         // Exact discretisation of a Gauss-Markov process with stationary std.
         const double rho = std::exp(-(times_s[i] - times_s[i - 1]) / options.correlation_time_s);
         const double innovation = std::sqrt(1.0 - rho * rho);
-        for (int a = 0; a < 3; ++a) drift[a] = rho * drift[a] + innovation * Normal(rng, noise_std[a]);
+        for (int a = 0; a < 3; ++a)
+          drift[a] = rho * drift[a] + innovation * Normal(rng, noise_std[a]);
       }
       error = bias + drift;
     }
@@ -77,8 +78,8 @@ std::vector<GpsOutlierOffset> SimulateGpsOutliers(size_t num_images, const GpsOp
   std::vector<size_t> others(num_images - num_start);
   std::iota(others.begin(), others.end(), num_start);
   std::shuffle(others.begin(), others.end(), rng);
-  const size_t num_spikes =
-      std::min(others.size(), static_cast<size_t>(std::lround(options.spike_fraction * num_images)));
+  const size_t num_spikes = std::min(
+      others.size(), static_cast<size_t>(std::lround(options.spike_fraction * num_images)));
   for (size_t k = 0; k < num_spikes; ++k) {
     outliers[others[k]] = {GpsOutlierKind::kSpike, HorizontalOffset(options.spike_m, rng)};
   }

@@ -15,8 +15,8 @@ namespace deepaat::sim {
 // `times_s` during flights `flights` (a new flight restarts the receiver).
 std::vector<Eigen::Vector3d> SimulateGps(const std::vector<Eigen::Vector3d>& true_centers,
                                          const std::vector<double>& times_s,
-                                         const std::vector<int>& flights,
-                                         const GpsOptions& options, std::mt19937_64& rng);
+                                         const std::vector<int>& flights, const GpsOptions& options,
+                                         std::mt19937_64& rng);
 
 enum class GpsOutlierKind { kNone, kStartOffset, kSpike };
 const char* GpsOutlierKindName(GpsOutlierKind kind);  // "none", "start", "spike"

@@ -92,14 +92,15 @@ SparseModel BuildReferenceModel(const SimulatedSurvey& survey) {
     for (size_t k = 0; k < source.keypoints.size(); ++k) {
       image.points2D[k].xy = Eigen::Vector2d(source.keypoints[k].x, source.keypoints[k].y);
       if (source.labels[k] == KeypointLabel::kInlier) {
-        observations.push_back({source.keypoints[k].point_index, static_cast<uint32_t>(i),
-                                static_cast<uint32_t>(k)});
+        observations.push_back(
+            {source.keypoints[k].point_index, static_cast<uint32_t>(i), static_cast<uint32_t>(k)});
       }
     }
   }
-  std::sort(observations.begin(), observations.end(), [](const Observation& a, const Observation& b) {
-    return a.point != b.point ? a.point < b.point : a.image < b.image;
-  });
+  std::sort(observations.begin(), observations.end(),
+            [](const Observation& a, const Observation& b) {
+              return a.point != b.point ? a.point < b.point : a.image < b.image;
+            });
   for (size_t begin = 0; begin < observations.size();) {
     size_t end = begin;
     while (end < observations.size() && observations[end].point == observations[begin].point) ++end;
@@ -110,7 +111,8 @@ SparseModel BuildReferenceModel(const SimulatedSurvey& survey) {
       point.xyz = source.xyz;
       point.rgb << source.rgb[0], source.rgb[1], source.rgb[2];
       for (size_t o = begin; o < end; ++o) {
-        point.track.push_back({survey.images[observations[o].image].image_id, observations[o].keypoint});
+        point.track.push_back(
+            {survey.images[observations[o].image].image_id, observations[o].keypoint});
         model.images[observations[o].image].points2D[observations[o].keypoint].point3D_id =
             point.point3D_id;
       }

@@ -24,9 +24,11 @@ std::vector<std::pair<uint32_t, uint32_t>> PointKeypoints(const SimulatedImage& 
 
 class PairMatcher {
  public:
-  explicit PairMatcher(SimulatedSurvey* survey) : survey_(*survey), options_(survey->options.matching) {
+  explicit PairMatcher(SimulatedSurvey* survey)
+      : survey_(*survey), options_(survey->options.matching) {
     point_keypoints_.reserve(survey_.images.size());
-    for (const SimulatedImage& image : survey_.images) point_keypoints_.push_back(PointKeypoints(image));
+    for (const SimulatedImage& image : survey_.images)
+      point_keypoints_.push_back(PointKeypoints(image));
     for (const SimulatedImage& image : survey_.images) {
       clutter_.emplace_back();
       for (size_t k = 0; k < image.keypoints.size(); ++k) {
@@ -86,7 +88,7 @@ class PairMatcher {
   const MatchingOptions& options_;
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> point_keypoints_;
   std::vector<std::vector<uint32_t>> clutter_;  // clutter keypoints per image
-  std::vector<std::vector<uint32_t>> used_;  // stamp of the pair that used a keypoint
+  std::vector<std::vector<uint32_t>> used_;     // stamp of the pair that used a keypoint
   std::vector<std::vector<bool>> labelled_;
   uint32_t stamp_ = 0;
 };
@@ -95,7 +97,8 @@ bool PairMatcher::PickUnused(uint32_t image, const std::vector<uint32_t>& candid
                              std::mt19937_64& rng, uint32_t* keypoint) const {
   if (candidates.empty()) return false;
   for (int attempt = 0; attempt < 5; ++attempt) {
-    const uint32_t k = candidates[std::uniform_int_distribution<size_t>(0, candidates.size() - 1)(rng)];
+    const uint32_t k =
+        candidates[std::uniform_int_distribution<size_t>(0, candidates.size() - 1)(rng)];
     if (Unused(image, k)) {
       *keypoint = k;
       return true;
@@ -161,7 +164,8 @@ std::vector<std::pair<uint32_t, uint32_t>> PairMatcher::TrueMatches(
   for (size_t a = 0; a < list_i.size(); ++a) {
     while (b < list_j.size() && list_j[b].first < list_i[a].first) ++b;
     if (b < list_j.size() && list_j[b].first == list_i[a].first) {
-      if (Bernoulli(rng, options_.match_recall)) matches.emplace_back(list_i[a].second, list_j[b].second);
+      if (Bernoulli(rng, options_.match_recall))
+        matches.emplace_back(list_i[a].second, list_j[b].second);
     } else if (only_in_i != nullptr) {
       only_in_i->push_back(list_i[a].second);
     }
@@ -247,9 +251,9 @@ SimKeypoint PairMatcher::LookAlike(uint32_t i, uint32_t k, uint32_t j,
                                    const Eigen::Vector2d& position, std::mt19937_64& rng) const {
   const SimKeypoint& source = survey_.images[i].keypoints[k];
   // Orientation: the source's image direction carried through the world.
-  const Eigen::Vector3d world_dir = survey_.images[i].pose.R.transpose() *
-                                    Eigen::Vector3d(std::cos(source.orientation),
-                                                    std::sin(source.orientation), 0.0);
+  const Eigen::Vector3d world_dir =
+      survey_.images[i].pose.R.transpose() *
+      Eigen::Vector3d(std::cos(source.orientation), std::sin(source.orientation), 0.0);
   const Eigen::Vector3d dir_j = survey_.images[j].pose.R * world_dir;
   SimKeypoint look_alike;
   look_alike.prototype_key = source.prototype_key;
@@ -358,7 +362,8 @@ void MatchImages(SimulatedSurvey* survey) {
   }
   const double odds = options.outlier_ratio / (1.0 - options.outlier_ratio);
   const double wrong_per_true =
-      num_true == 0 ? 0.0 : odds * num_inliers / (1.0 + options.clutter_outlier_fraction) / num_true;
+      num_true == 0 ? 0.0
+                    : odds * num_inliers / (1.0 + options.clutter_outlier_fraction) / num_true;
   survey->pairs.assign(pairs.size(), SimulatedPair());
   size_t true_done = 0, num_outliers = 0;
   const auto num_wrong_for = [&](size_t n_true) {

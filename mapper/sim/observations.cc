@@ -14,7 +14,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Image-plane direction of a world azimuth seen by a camera.
 float ImageOrientation(const Eigen::Matrix3d& R, double world_azimuth) {
-  const Eigen::Vector3d d = R * Eigen::Vector3d(std::cos(world_azimuth), std::sin(world_azimuth), 0);
+  const Eigen::Vector3d d =
+      R * Eigen::Vector3d(std::cos(world_azimuth), std::sin(world_azimuth), 0);
   return static_cast<float>(std::atan2(d.y(), d.x()));
 }
 
@@ -36,8 +37,8 @@ void DetectInImage(const SimulatedSurvey& survey, const PointGrid& grid, size_t 
     const Eigen::Vector3d Xc = R * point.xyz + t;
     if (Xc.z() < 1.0) return;
     double x, y;
-    CamToImageT(survey.camera.model, survey.camera.params.data(), Xc.x() / Xc.z(),
-                Xc.y() / Xc.z(), &x, &y);
+    CamToImageT(survey.camera.model, survey.camera.params.data(), Xc.x() / Xc.z(), Xc.y() / Xc.z(),
+                &x, &y);
     if (x < 0 || y < 0 || x >= width || y >= height) return;
     const Eigen::Vector3d view = center - point.xyz;
     const double distance = view.norm();
@@ -47,10 +48,10 @@ void DetectInImage(const SimulatedSurvey& survey, const PointGrid& grid, size_t 
     if (survey.terrain.IsOccluded(point.xyz + 0.05 * normal, center)) return;
     SimKeypoint keypoint;
     keypoint.prototype_key = PointPrototypeKey(options.seed, p);
-    keypoint.x = static_cast<float>(std::clamp(x + Normal(rng, features.keypoint_noise_px), 0.0,
-                                               width - 1e-3));
-    keypoint.y = static_cast<float>(std::clamp(y + Normal(rng, features.keypoint_noise_px), 0.0,
-                                               height - 1e-3));
+    keypoint.x = static_cast<float>(
+        std::clamp(x + Normal(rng, features.keypoint_noise_px), 0.0, width - 1e-3));
+    keypoint.y = static_cast<float>(
+        std::clamp(y + Normal(rng, features.keypoint_noise_px), 0.0, height - 1e-3));
     keypoint.scale = static_cast<float>(focal * point.scale_m / Xc.z());
     keypoint.orientation = ImageOrientation(R, point.orientation);
     keypoint.point_index = p;
@@ -59,8 +60,8 @@ void DetectInImage(const SimulatedSurvey& survey, const PointGrid& grid, size_t 
   });
   // Clutter: texture that no other image detects (moving objects, noise,
   // specular spots), at random places.
-  const int num_clutter =
-      StochasticRound(rng, features.num_keypoints * features.clutter_fraction * Uniform(rng, 0.9, 1.1));
+  const int num_clutter = StochasticRound(
+      rng, features.num_keypoints * features.clutter_fraction * Uniform(rng, 0.9, 1.1));
   for (int k = 0; k < num_clutter; ++k) {
     SimKeypoint keypoint;
     keypoint.prototype_key = ClutterPrototypeKey(options.seed, image_index, k);

@@ -37,7 +37,8 @@ std::vector<PhotoLabel> LabelPhotoMatches(const SimulatedSurvey& survey,
                                           const PhotoLabelOptions& options,
                                           PhotoLabelStats* stats) {
   std::vector<size_t> num_keypoints;
-  for (const FeatureKeypoints& keypoints : matches.keypoints) num_keypoints.push_back(keypoints.rows());
+  for (const FeatureKeypoints& keypoints : matches.keypoints)
+    num_keypoints.push_back(keypoints.rows());
   TrackBuilderOptions track_options;
   track_options.min_num_matches = 1;  // label every verified match
   const std::vector<Track> tracks =
@@ -63,17 +64,19 @@ std::vector<PhotoLabel> LabelPhotoMatches(const SimulatedSurvey& survey,
     const auto lands_near = [&](size_t from, size_t to) {
       Eigen::Vector2d projection;
       return has_surface[from] &&
-             survey.Project(matches.survey_images[track.observations[to].image_index], surface[from],
-                            &projection) &&
+             survey.Project(matches.survey_images[track.observations[to].image_index],
+                            surface[from], &projection) &&
              (projection - pixels[to]).squaredNorm() <= max_error2;
     };
     for (size_t a = 0; a < n; ++a) {
-      for (size_t b = a + 1; b < n; ++b) agree[a][b] = agree[b][a] = lands_near(a, b) && lands_near(b, a);
+      for (size_t b = a + 1; b < n; ++b)
+        agree[a][b] = agree[b][a] = lands_near(a, b) && lands_near(b, a);
     }
     const std::vector<bool> inlier = LargestAgreeingSet(agree);
     for (size_t k = 0; k < n; ++k) {
       const TrackObservation& o = track.observations[k];
-      labels.push_back({matches.image_ids[o.image_index], o.point2D_idx, static_cast<bool>(inlier[k])});
+      labels.push_back(
+          {matches.image_ids[o.image_index], o.point2D_idx, static_cast<bool>(inlier[k])});
       local_stats.num_inliers += inlier[k];
     }
     ++local_stats.num_tracks;
@@ -120,7 +123,8 @@ void WritePhotoLabels(const std::vector<PhotoLabel>& labels, const std::string& 
   if (file == nullptr) throw Error("cannot create " + path);
   bool ok = true;
   for (const PhotoLabel& label : labels) {
-    ok = ok && std::fprintf(file, "%u %u %d\n", label.image_id, label.keypoint, label.inlier ? 1 : 0) > 0;
+    ok = ok &&
+         std::fprintf(file, "%u %u %d\n", label.image_id, label.keypoint, label.inlier ? 1 : 0) > 0;
   }
   ok = std::fclose(file) == 0 && ok;
   if (!ok) throw Error("cannot write " + path);

@@ -15,11 +15,23 @@ constexpr int kRoadEveryU = 4, kRoadEveryV = 5;
 constexpr double kRoadHalfWidth = 3.5, kHedgeWidth = 0.7;
 
 // Sub-keys of the seed, one per texture layer.
-enum Layer : uint64_t { kGrid = 1, kWater, kAsphalt, kParcel, kCropNoise, kSoilNoise, kMeadow,
-                        kBush, kTree, kRoofNoise, kBuilding };
+enum Layer : uint64_t {
+  kGrid = 1,
+  kWater,
+  kAsphalt,
+  kParcel,
+  kCropNoise,
+  kSoilNoise,
+  kMeadow,
+  kBush,
+  kTree,
+  kRoofNoise,
+  kBuilding
+};
 
 double Hash01(uint64_t key, int64_t i, int64_t j) {
-  return static_cast<double>(HashKey(key, static_cast<uint64_t>(i), static_cast<uint64_t>(j)) >> 11) *
+  return static_cast<double>(HashKey(key, static_cast<uint64_t>(i), static_cast<uint64_t>(j)) >>
+                             11) *
          (1.0 / 9007199254740992.0);
 }
 
@@ -118,8 +130,8 @@ Eigen::Vector3f ProceduralTexture::Ground(double x, double y) const {
     const double shade = 0.7 + 0.6 * ValueNoise(HashKey(seed_, kBush), x / 1.5, y / 1.5);
     return Rgb(0.22, 0.27, 0.13) * static_cast<float>(shade);
   }
-  const uint64_t key = HashKey(HashKey(seed_, kParcel), static_cast<uint64_t>(i),
-                               static_cast<uint64_t>(j));
+  const uint64_t key =
+      HashKey(HashKey(seed_, kParcel), static_cast<uint64_t>(i), static_cast<uint64_t>(j));
   const double pick = Hash01(key, 0, 0);
   const Parcel kind = pick < 0.40   ? Parcel::kCrop
                       : pick < 0.55 ? Parcel::kMeadow
@@ -143,11 +155,14 @@ Eigen::Vector3f ProceduralTexture::ParcelColor(Parcel kind, uint64_t key, double
   }
   switch (kind) {
     case Parcel::kCrop: {
-      static const double kPalette[5][3] = {{0.42, 0.55, 0.20}, {0.70, 0.62, 0.30},
-                                            {0.55, 0.45, 0.28}, {0.30, 0.45, 0.18},
+      static const double kPalette[5][3] = {{0.42, 0.55, 0.20},
+                                            {0.70, 0.62, 0.30},
+                                            {0.55, 0.45, 0.28},
+                                            {0.30, 0.45, 0.18},
                                             {0.62, 0.58, 0.38}};
       const double* base = kPalette[static_cast<int>(Hash01(key, 1, 0) * 5) % 5];
-      const double angle = (Hash01(key, 2, 0) < 0.5 ? 0.0 : 0.5 * kPi) + 0.1 * (Hash01(key, 3, 0) - 0.5);
+      const double angle =
+          (Hash01(key, 2, 0) < 0.5 ? 0.0 : 0.5 * kPi) + 0.1 * (Hash01(key, 3, 0) - 0.5);
       const double period = 1.2 + 1.2 * Hash01(key, 4, 0);
       const double w = lu * std::cos(angle) + lv * std::sin(angle);
       const double stripe = 0.5 + 0.5 * std::sin(2 * kPi * w / period);
@@ -175,7 +190,8 @@ Eigen::Vector3f ProceduralTexture::ParcelColor(Parcel kind, uint64_t key, double
       const CellBlob tree = BlobAt(HashKey(seed_, kTree), x, y, 4.5, 0.85, 0.36, 1.0, 1.6);
       if (tree.dome >= 0) {
         const double hue = Hash01(tree.key, 4, 0);
-        return Rgb(0.10 + 0.12 * hue, 0.22 + 0.12 * hue, 0.08) * static_cast<float>(0.55 + 0.6 * tree.dome);
+        return Rgb(0.10 + 0.12 * hue, 0.22 + 0.12 * hue, 0.08) *
+               static_cast<float>(0.55 + 0.6 * tree.dome);
       }
       return Rgb(0.16, 0.20, 0.11);
     }
@@ -194,8 +210,10 @@ Eigen::Vector3f ProceduralTexture::ParcelColor(Parcel kind, uint64_t key, double
 Eigen::Vector3f ProceduralTexture::Roof(int index, const Eigen::Vector3d& xyz) const {
   const Building& building = terrain_->buildings()[index];
   const uint64_t key = HashKey(HashKey(seed_, kBuilding), static_cast<uint64_t>(index));
-  static const double kPalette[5][3] = {{0.55, 0.25, 0.18}, {0.45, 0.45, 0.47},
-                                        {0.25, 0.25, 0.28}, {0.45, 0.32, 0.22},
+  static const double kPalette[5][3] = {{0.55, 0.25, 0.18},
+                                        {0.45, 0.45, 0.47},
+                                        {0.25, 0.25, 0.28},
+                                        {0.45, 0.32, 0.22},
                                         {0.75, 0.73, 0.70}};
   const double* base = kPalette[static_cast<int>(Hash01(key, 0, 0) * 5) % 5];
   const Eigen::Vector2d local = building.ToLocal(xyz.head<2>());
@@ -210,7 +228,8 @@ Eigen::Vector3f ProceduralTexture::Roof(int index, const Eigen::Vector3d& xyz) c
   for (int unit = 0; unit < 2; ++unit) {
     const double ux = (Hash01(key, 1, unit) - 0.5) * 1.6 * (building.half_size.x() - 1.0);
     const double uy = (Hash01(key, 2, unit) - 0.5) * 1.6 * (building.half_size.y() - 1.0);
-    if (std::abs(local.x() - ux) < 0.9 && std::abs(local.y() - uy) < 0.6) return Rgb(0.62, 0.62, 0.6);
+    if (std::abs(local.x() - ux) < 0.9 && std::abs(local.y() - uy) < 0.6)
+      return Rgb(0.62, 0.62, 0.6);
   }
   f *= 0.88 + 0.12 * (0.5 + 0.5 * std::sin(2 * kPi * along / 0.8));
   return Rgb(base[0], base[1], base[2]) * static_cast<float>(f);

@@ -62,7 +62,9 @@ class CounterRng {
   explicit CounterRng(uint64_t key) : key_(key) {}
   uint64_t Next() { return SplitMix64(key_ + 0x632be59bd9b4e019ULL * ++counter_); }
   // Uniform in (0, 1).
-  double Uniform01() { return (static_cast<double>(Next() >> 11) + 0.5) * (1.0 / 9007199254740992.0); }
+  double Uniform01() {
+    return (static_cast<double>(Next() >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+  }
   // Approximately standard normal (Irwin-Hall with 4 uniforms, rescaled).
   double ApproxNormal() {
     const uint64_t bits = Next();

@@ -4,17 +4,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <thread>
 
-#include <opencv2/imgcodecs.hpp>
-
+#include "colmap_ext/model_io.h"
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/util/logging.h"
-#include "colmap_ext/model_io.h"
+#include "colmap_ext/util/timer.h"
 #include "mapper/sim/drone_exif.h"
 #include "mapper/sim/renderer.h"
 #include "mapper/sim/simulation_options_io.h"
-#include "colmap_ext/util/timer.h"
 
 namespace deepaat::sim {
 namespace fs = std::filesystem;
@@ -52,7 +51,8 @@ void WriteImage(const SimulatedSurvey& survey, const SurveyRenderer& renderer, s
   const SimulatedImage& image = survey.images[i];
   const RenderedImage rendered = renderer.Render(i);
   const std::string path = (dir / "images" / image.name).string();
-  if (!cv::imwrite(path, rendered.bgr, {cv::IMWRITE_JPEG_QUALITY, survey.options.render.jpeg_quality})) {
+  if (!cv::imwrite(path, rendered.bgr,
+                   {cv::IMWRITE_JPEG_QUALITY, survey.options.render.jpeg_quality})) {
     throw Error("cannot write " + path);
   }
   WriteDroneExif(path, MakeExif(survey, image));
@@ -92,8 +92,8 @@ void WriteRenderedSurvey(const SimulatedSurvey& survey, const std::string& dir_s
     for (const SimulatedImage& image : survey.images) {
       const DroneExif exif = MakeExif(survey, image);
       char line[160];
-      std::snprintf(line, sizeof(line), "%s %.10f %.10f %.3f\n", image.name.c_str(), exif.latitude_deg,
-                    exif.longitude_deg, exif.altitude_m);
+      std::snprintf(line, sizeof(line), "%s %.10f %.10f %.3f\n", image.name.c_str(),
+                    exif.latitude_deg, exif.longitude_deg, exif.altitude_m);
       file << line;
     }
     if (!file) throw Error("cannot write " + (dir / "exif_gps.txt").string());
@@ -123,8 +123,7 @@ void WriteRenderedSurvey(const SimulatedSurvey& survey, const std::string& dir_s
       const size_t count = ++done;
       if (survey.options.verbose && (count % 20 == 0 || count == n)) {
         const std::lock_guard<std::mutex> lock(mutex);
-        const double seconds =
-            timer.ElapsedSeconds();
+        const double seconds = timer.ElapsedSeconds();
         char line[128];
         std::snprintf(line, sizeof(line),
                       "simulate: rendered %zu/%zu images (%.2f s per image per thread)", count, n,

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
 #include <opencv2/imgproc.hpp>
 
 #include "mapper/sim/random.h"
@@ -21,7 +20,10 @@ const Eigen::Vector3f kSky(0.78f, 0.80f, 0.85f);
 
 SceneRayCaster::SceneRayCaster(const Terrain& terrain) : terrain_(&terrain) {
   for (const Building& b : terrain.buildings()) {
-    boxes_.push_back({b.center, b.half_size.norm(), std::cos(b.yaw), std::sin(b.yaw),
+    boxes_.push_back({b.center,
+                      b.half_size.norm(),
+                      std::cos(b.yaw),
+                      std::sin(b.yaw),
                       {-b.half_size.x(), -b.half_size.y(), b.base_z},
                       {b.half_size.x(), b.half_size.y(), b.top_z}});
   }
@@ -34,8 +36,8 @@ double SceneRayCaster::IntersectBox(int index, const Eigen::Vector3d& origin,
   const double c = box.cos_yaw, s = box.sin_yaw;
   const double ox = origin.x() - box.center.x(), oy = origin.y() - box.center.y();
   const double p[3] = {c * ox + s * oy, -s * ox + c * oy, origin.z()};
-  const double d[3] = {c * direction.x() + s * direction.y(), -s * direction.x() + c * direction.y(),
-                       direction.z()};
+  const double d[3] = {c * direction.x() + s * direction.y(),
+                       -s * direction.x() + c * direction.y(), direction.z()};
   double t_enter = -kInfinity, t_exit = kInfinity;
   int enter_axis = -1;
   for (int axis = 0; axis < 3; ++axis) {
@@ -178,7 +180,8 @@ SurveyRenderer::SurveyRenderer(const SimulatedSurvey& survey)
                          std::cos(azimuth) * std::cos(elevation), std::sin(elevation));
   for (const SimulatedImage& image : survey.images) {
     buildings_in_view_.push_back(caster_.BuildingsInView(survey.camera, image.pose, 1.0));
-    buildings_shading_view_.push_back(caster_.BuildingsInView(survey.camera, image.pose, kShadowMarginM));
+    buildings_shading_view_.push_back(
+        caster_.BuildingsInView(survey.camera, image.pose, kShadowMarginM));
   }
   const Camera& camera = survey.camera;
   pixel_rays_.resize(camera.width * camera.height);
@@ -194,9 +197,15 @@ Eigen::Vector3f SurveyRenderer::Shade(const SurfaceHit& hit,
                                       const std::vector<int>& shading_buildings) const {
   Eigen::Vector3f albedo = Eigen::Vector3f::Zero();
   switch (hit.kind) {
-    case SurfaceKind::kGround: albedo = texture_.Ground(hit.xyz.x(), hit.xyz.y()); break;
-    case SurfaceKind::kRoof: albedo = texture_.Roof(hit.building, hit.xyz); break;
-    case SurfaceKind::kWall: albedo = texture_.Wall(hit.building, hit.xyz); break;
+    case SurfaceKind::kGround:
+      albedo = texture_.Ground(hit.xyz.x(), hit.xyz.y());
+      break;
+    case SurfaceKind::kRoof:
+      albedo = texture_.Roof(hit.building, hit.xyz);
+      break;
+    case SurfaceKind::kWall:
+      albedo = texture_.Wall(hit.building, hit.xyz);
+      break;
   }
   double light = std::max(0.0, hit.normal.dot(sun_));
   if (light > 0 && caster_.InBuildingShadow(hit.xyz + 0.01 * hit.normal, sun_, shading_buildings)) {
@@ -233,7 +242,8 @@ RenderedImage SurveyRenderer::Render(size_t image_index) const {
     }
   }
   // The camera: optics and motion blur, exposure, sensor noise, 8 bits.
-  CounterRng rng(HashKey(survey_->options.seed, static_cast<uint64_t>(RngStream::kRender), image_index));
+  CounterRng rng(
+      HashKey(survey_->options.seed, static_cast<uint64_t>(RngStream::kRender), image_index));
   const double blur = options.blur_px * (0.8 + 0.4 * rng.Uniform01());
   if (blur > 0) cv::GaussianBlur(linear, linear, cv::Size(0, 0), blur);
   const double gain = 255.0 * std::exp(options.exposure_std * rng.ApproxNormal());
@@ -255,8 +265,9 @@ bool SurveyRenderer::BackProject(size_t image_index, const Eigen::Vector2d& pixe
                                  Eigen::Vector3d* xyz) const {
   const CameraPose& pose = survey_->images[image_index].pose;
   const Eigen::Vector2d n = survey_->camera.ImageToCam(pixel);
-  const SurfaceHit hit = caster_.Cast(pose.Center(), pose.R.transpose() * Eigen::Vector3d(n.x(), n.y(), 1.0),
-                                      buildings_in_view_[image_index], 0.0);
+  const SurfaceHit hit =
+      caster_.Cast(pose.Center(), pose.R.transpose() * Eigen::Vector3d(n.x(), n.y(), 1.0),
+                   buildings_in_view_[image_index], 0.0);
   if (hit.depth <= 0) return false;
   *xyz = hit.xyz;
   return true;

@@ -81,9 +81,9 @@ class SurveyRenderer {
   const SimulatedSurvey* survey_;
   SceneRayCaster caster_;
   ProceduralTexture texture_;
-  Eigen::Vector3d sun_ = Eigen::Vector3d::UnitZ();  // towards the sun
-  std::vector<Eigen::Vector2f> pixel_rays_;  // undistorted (x, y) of each pixel centre
-  std::vector<std::vector<int>> buildings_in_view_;  // per image
+  Eigen::Vector3d sun_ = Eigen::Vector3d::UnitZ();        // towards the sun
+  std::vector<Eigen::Vector2f> pixel_rays_;               // undistorted (x, y) of each pixel centre
+  std::vector<std::vector<int>> buildings_in_view_;       // per image
   std::vector<std::vector<int>> buildings_shading_view_;  // per image: may cast shadows into it
 };
 

@@ -16,8 +16,9 @@ void ValidateTerrain(const TerrainOptions& terrain) {
   Check(terrain.hill_width_m > 0, "--Terrain.hill_width_m", "> 0");
   Check(terrain.roughness_m >= 0, "--Terrain.roughness_m", ">= 0");
   Check(terrain.building_density_per_ha >= 0, "--Terrain.building_density_per_ha", ">= 0");
-  Check(terrain.building_min_size_m > 0 && terrain.building_max_size_m >= terrain.building_min_size_m,
-        "--Terrain.building_min_size_m/max_size_m", "0 < min <= max");
+  Check(
+      terrain.building_min_size_m > 0 && terrain.building_max_size_m >= terrain.building_min_size_m,
+      "--Terrain.building_min_size_m/max_size_m", "0 < min <= max");
   Check(terrain.building_min_height_m > 0 &&
             terrain.building_max_height_m >= terrain.building_min_height_m,
         "--Terrain.building_min_height_m/max_height_m", "0 < min <= max");
@@ -99,8 +100,8 @@ void ValidateRender(const RenderOptions& render, const CameraOptions& camera) {
         "in [1, 100]");
   Check(render.blur_px >= 0 && render.exposure_std >= 0 && render.noise_std >= 0,
         "--Render.blur_px/exposure_std/noise_std", ">= 0");
-  Check(render.sun_elevation_deg > 0 && render.sun_elevation_deg <= 90, "--Render.sun_elevation_deg",
-        "in (0, 90]");
+  Check(render.sun_elevation_deg > 0 && render.sun_elevation_deg <= 90,
+        "--Render.sun_elevation_deg", "in (0, 90]");
   Check(render.sensor_width_mm > 0, "--Render.sensor_width_mm", "> 0");
   Check(!render.images || static_cast<double>(camera.width) * camera.height <= 25e6,
         "--Camera.width x height", "at most 25 megapixels with --Render.images 1");

@@ -4,17 +4,16 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
-
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
 #include "colmap_ext/util/logging.h"
-#include "mapper/sim/ground_truth.h"
+#include "colmap_ext/util/timer.h"
 #include "mapper/sim/gps_model.h"
+#include "mapper/sim/ground_truth.h"
 #include "mapper/sim/matching.h"
 #include "mapper/sim/observations.h"
 #include "mapper/sim/random.h"
-#include "colmap_ext/util/timer.h"
 
 namespace deepaat::sim {
 namespace {
@@ -41,10 +40,9 @@ void MakeCameras(const CameraOptions& options, std::mt19937_64& rng, Camera* cam
   camera->model = CameraModelId::kSimpleRadial;
   camera->width = options.width;
   camera->height = options.height;
-  camera->params = {options.focal_length_px,
-                    0.5 * options.width + Normal(rng, options.principal_point_std_px),
-                    0.5 * options.height + Normal(rng, options.principal_point_std_px),
-                    options.radial_k};
+  camera->params = {
+      options.focal_length_px, 0.5 * options.width + Normal(rng, options.principal_point_std_px),
+      0.5 * options.height + Normal(rng, options.principal_point_std_px), options.radial_k};
   camera->has_prior_focal_length = true;
   *prior = *camera;
   prior->params = {options.focal_length_px *
@@ -115,7 +113,8 @@ void FlyImages(const std::vector<PlannedImage>& plan, const Progress& progress,
     flights.push_back(plan[i].flight);
   }
   std::mt19937_64 gps_rng = MakeRng(options.seed, RngStream::kGps);
-  const std::vector<Eigen::Vector3d> gps = SimulateGps(centers, times, flights, options.gps, gps_rng);
+  const std::vector<Eigen::Vector3d> gps =
+      SimulateGps(centers, times, flights, options.gps, gps_rng);
   std::mt19937_64 outlier_rng = MakeRng(options.seed, RngStream::kGpsOutliers);
   const std::vector<GpsOutlierOffset> outliers =
       SimulateGpsOutliers(plan.size(), options.gps, outlier_rng);
@@ -252,8 +251,8 @@ TwoViewGeometry SurveyTwoViewGeometry(const SimulatedSurvey& survey, const Simul
   }
   const double threshold = 4.0 / camera.MeanFocalLength();
   cv::Mat e_mask, h_mask;
-  const cv::Mat E = cv::findEssentialMat(x1, x2, 1.0, cv::Point2d(0, 0), cv::RANSAC, 0.999,
-                                         threshold, e_mask);
+  const cv::Mat E =
+      cv::findEssentialMat(x1, x2, 1.0, cv::Point2d(0, 0), cv::RANSAC, 0.999, threshold, e_mask);
   const cv::Mat H = cv::findHomography(x1, x2, cv::RANSAC, threshold, h_mask, 2000, 0.999);
   // Where RANSAC finds no model, E and H stay zero (readers then estimate
   // their own).
@@ -278,7 +277,8 @@ FeatureMatches PutativeMatches(const SimulatedPair& pair) {
   std::vector<std::pair<uint32_t, uint32_t>> rows;
   rows.reserve(pair.verified.rows() + pair.rejected.rows());
   for (const FeatureMatches* matches : {&pair.verified, &pair.rejected}) {
-    for (Eigen::Index r = 0; r < matches->rows(); ++r) rows.emplace_back((*matches)(r, 0), (*matches)(r, 1));
+    for (Eigen::Index r = 0; r < matches->rows(); ++r)
+      rows.emplace_back((*matches)(r, 0), (*matches)(r, 1));
   }
   std::sort(rows.begin(), rows.end());
   FeatureMatches matches(rows.size(), 2);

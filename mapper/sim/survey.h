@@ -32,9 +32,9 @@ struct SimKeypoint {
   // Descriptor prototype: the 3D point's, the clutter texture's, or (for a
   // wrong match) the one of the keypoint it was matched with.
   uint64_t prototype_key = 0;
-  float x = 0.0f, y = 0.0f;  // pixels, COLMAP convention, with noise
-  float scale = 1.0f;        // pixels
-  float orientation = 0.0f;  // radians
+  float x = 0.0f, y = 0.0f;         // pixels, COLMAP convention, with noise
+  float scale = 1.0f;               // pixels
+  float orientation = 0.0f;         // radians
   uint32_t point_index = kNoPoint;  // into SimulatedSurvey::points if kPoint
   KeypointKind kind = KeypointKind::kClutter;
 };
@@ -47,7 +47,7 @@ struct SimulatedImage {
   uint32_t image_id = 0;
   std::string name;
   PlannedImage plan;
-  CameraPose pose;  // truth, world (ENU) -> camera
+  CameraPose pose;                                    // truth, world (ENU) -> camera
   Eigen::Vector3d gps_enu = Eigen::Vector3d::Zero();  // measured, outlier offset included
   GpsOutlierOffset gps_outlier;
   std::vector<SimKeypoint> keypoints;

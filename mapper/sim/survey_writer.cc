@@ -1,15 +1,16 @@
 #include "mapper/sim/survey_writer.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <thread>
-#include <unistd.h>
 
 #include "colmap_ext/database_writer.h"
+#include "colmap_ext/model_io.h"
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/util/logging.h"
-#include "colmap_ext/model_io.h"
 #include "mapper/sim/descriptors.h"
 #include "mapper/sim/flight_plan_plot.h"
 #include "mapper/sim/ground_truth.h"
@@ -109,7 +110,9 @@ void WriteDatabase(const SimulatedSurvey& survey, const std::string& path, bool 
   std::vector<TwoViewGeometry> geometries;
   InParallelBatches(
       survey.pairs.size(), num_threads, [&](size_t batch_size) { geometries.resize(batch_size); },
-      [&](size_t p, size_t slot) { geometries[slot] = SurveyTwoViewGeometry(survey, survey.pairs[p]); },
+      [&](size_t p, size_t slot) {
+        geometries[slot] = SurveyTwoViewGeometry(survey, survey.pairs[p]);
+      },
       [&](size_t p, size_t slot) {
         const SimulatedPair& pair = survey.pairs[p];
         writer.WriteMatches(survey.images[pair.image_index1].image_id,

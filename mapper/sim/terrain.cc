@@ -193,16 +193,16 @@ void Terrain::BuildCoarseGrid() {
   for (size_t b = 0; b < buildings_.size(); ++b) {
     const Building& building = buildings_[b];
     const double r = building.half_size.norm();
-    const int x0 = std::max(0, static_cast<int>((building.center.x() - r - extent_.min().x()) /
-                                                kCoarseCellM));
-    const int x1 = std::min(coarse_nx_ - 1, static_cast<int>((building.center.x() + r -
-                                                               extent_.min().x()) /
-                                                              kCoarseCellM));
-    const int y0 = std::max(0, static_cast<int>((building.center.y() - r - extent_.min().y()) /
-                                                kCoarseCellM));
-    const int y1 = std::min(coarse_ny_ - 1, static_cast<int>((building.center.y() + r -
-                                                               extent_.min().y()) /
-                                                              kCoarseCellM));
+    const int x0 =
+        std::max(0, static_cast<int>((building.center.x() - r - extent_.min().x()) / kCoarseCellM));
+    const int x1 =
+        std::min(coarse_nx_ - 1,
+                 static_cast<int>((building.center.x() + r - extent_.min().x()) / kCoarseCellM));
+    const int y0 =
+        std::max(0, static_cast<int>((building.center.y() - r - extent_.min().y()) / kCoarseCellM));
+    const int y1 =
+        std::min(coarse_ny_ - 1,
+                 static_cast<int>((building.center.y() + r - extent_.min().y()) / kCoarseCellM));
     for (int y = y0; y <= y1; ++y) {
       for (int x = x0; x <= x1; ++x) {
         const size_t cell = static_cast<size_t>(y) * coarse_nx_ + x;
@@ -227,9 +227,10 @@ void Terrain::BuildCoarseGrid() {
       }
       cell.max_height = m;
       float regional = -1e30f;
-      for (int yy = std::max(0, y - kRegionCells); yy <= std::min(coarse_ny_ - 1, y + kRegionCells); ++yy) {
-        for (int xx = std::max(0, x - kRegionCells); xx <= std::min(coarse_nx_ - 1, x + kRegionCells);
-             ++xx) {
+      for (int yy = std::max(0, y - kRegionCells); yy <= std::min(coarse_ny_ - 1, y + kRegionCells);
+           ++yy) {
+        for (int xx = std::max(0, x - kRegionCells);
+             xx <= std::min(coarse_nx_ - 1, x + kRegionCells); ++xx) {
           regional = std::max(regional, cell_max[static_cast<size_t>(yy) * coarse_nx_ + xx]);
         }
       }
@@ -298,8 +299,7 @@ bool Terrain::IsOccluded(const Eigen::Vector3d& from, const Eigen::Vector3d& to)
   return false;
 }
 
-std::vector<SurfacePoint> Terrain::SamplePoints(double density_per_m2,
-                                                std::mt19937_64& rng) const {
+std::vector<SurfacePoint> Terrain::SamplePoints(double density_per_m2, std::mt19937_64& rng) const {
   std::vector<SurfacePoint> points;
   points.reserve(static_cast<size_t>(density_per_m2 * extent_.volume() * 1.1));
   SampleGroundPoints(density_per_m2, rng, &points);
@@ -408,7 +408,8 @@ PointGrid::PointGrid(const std::vector<SurfacePoint>& points, const Eigen::Align
   for (size_t c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
   indices_.resize(points.size());
   std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-  for (size_t i = 0; i < points.size(); ++i) indices_[fill[cell_of[i]]++] = static_cast<uint32_t>(i);
+  for (size_t i = 0; i < points.size(); ++i)
+    indices_[fill[cell_of[i]]++] = static_cast<uint32_t>(i);
 }
 
 int PointGrid::CellX(double east) const {

@@ -15,7 +15,7 @@ namespace deepaat::sim {
 struct Building {
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
   Eigen::Vector2d half_size = Eigen::Vector2d::Ones();  // along its own axes
-  double yaw = 0.0;                                      // radians, axis x from east
+  double yaw = 0.0;                                     // radians, axis x from east
   double base_z = 0.0;
   double top_z = 0.0;
 
@@ -64,7 +64,7 @@ class Terrain {
 
  private:
   struct CoarseCell {
-    float max_height = 0.0f;  // ground and roofs in this cell and its neighbours
+    float max_height = 0.0f;           // ground and roofs in this cell and its neighbours
     float regional_max_height = 0.0f;  // the same within kRegionCells cells
     uint32_t first_building = 0;
     uint32_t num_buildings = 0;

@@ -2,10 +2,11 @@
 // (DIR/database.db + DIR/reference/) -- outlier Acc/Pre/Rec/F1, rotation and
 // position error against the GPS error, inference time and peak memory per
 // cluster -- and the forward time of the native and the libtorch pass on a
-// synthetic 130-image cluster of a given size. Used by scripts/bench_network.sh; not part of the product CLI.
-#include <CLI/CLI.hpp>
+// synthetic 130-image cluster of a given size. Used by scripts/bench_network.sh; not part of the
+// product CLI.
 #include <sys/resource.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +15,7 @@
 
 #include "colmap_ext/util/error.h"
 #include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/timer.h"
 #include "network/native_network.h"
 #include "network/tensors.h"
 #include "network/torch_inference.h"
@@ -21,7 +23,6 @@
 #include "network/torch_threads.h"
 #include "network/torch_weights.h"
 #include "network/training.h"
-#include "colmap_ext/util/timer.h"
 
 namespace deepaat {
 namespace {
@@ -46,7 +47,6 @@ double CpuSeconds() {
          1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
-
 // Metrics of a prediction (scores, centres, rotations) against a sample.
 Metrics Score(const ClusterPrediction& prediction, const TrainingSample& sample) {
   ModelOutput output;
@@ -62,7 +62,8 @@ Metrics Score(const ClusterPrediction& prediction, const TrainingSample& sample)
   const GpsNormalization& g = sample.input.gps_normalization;
   for (int64_t j = 0; j < m; ++j) {
     for (int c = 0; c < 4; ++c) output.quats[j][c] = prediction.qvecs[j][c];
-    const Eigen::Vector3d offset = g.Normalize(prediction.centers[j]) - g.Normalize(sample.input.gps_enu[j]);
+    const Eigen::Vector3d offset =
+        g.Normalize(prediction.centers[j]) - g.Normalize(sample.input.gps_enu[j]);
     for (int c = 0; c < 3; ++c) output.offsets[j][c] = offset[c];
   }
   Metrics metrics;
@@ -71,14 +72,15 @@ Metrics Score(const ClusterPrediction& prediction, const TrainingSample& sample)
 }
 
 void PrintMetrics(const char* what, const Metrics& m) {
-  std::printf("%s acc %.4f pre %.4f rec %.4f F1 %.4f (all-inlier F1 %.4f, inliers %.1f%%) "
-              "rot %.2f deg pos %.2f m gps %.2f m\n",
-              what, m.Accuracy(), m.Precision(), m.Recall(), m.F1(), m.AllInlierF1(),
-              100 * m.InlierFraction(), m.RotationErrorDeg(), m.PositionError(), m.GpsError());
+  std::printf(
+      "%s acc %.4f pre %.4f rec %.4f F1 %.4f (all-inlier F1 %.4f, inliers %.1f%%) "
+      "rot %.2f deg pos %.2f m gps %.2f m\n",
+      what, m.Accuracy(), m.Precision(), m.Recall(), m.F1(), m.AllInlierF1(),
+      100 * m.InlierFraction(), m.RotationErrorDeg(), m.PositionError(), m.GpsError());
 }
 
-void BenchBlock(const PoseNetwork& network, int num_threads, const std::string& dir, int num_clusters,
-                const SampleOptions& sample_options, uint64_t seed) {
+void BenchBlock(const PoseNetwork& network, int num_threads, const std::string& dir,
+                int num_clusters, const SampleOptions& sample_options, uint64_t seed) {
   const TrainingBlock block(dir, TrainingBlockOptions());
   std::mt19937_64 rng(seed);
   Metrics total;
@@ -96,20 +98,22 @@ void BenchBlock(const PoseNetwork& network, int num_threads, const std::string& 
     const double rss = PeakRssMb() - rss_before;
     const Metrics metrics = Score(prediction, sample);
     total.Add(metrics);
-    std::printf("  cluster %d: %zu images %zu points %zu observations, %.3f s (CPU %.3f s), peak +%.0f MB, "
-                "F1 %.4f rot %.2f deg pos %.2f m gps %.2f m\n",
-                c, sample.input.NumCameras(), sample.input.NumPoints(),
-                sample.input.NumObservations(), seconds, cpu, rss, metrics.F1(),
-                metrics.RotationErrorDeg(), metrics.PositionError(), metrics.GpsError());
+    std::printf(
+        "  cluster %d: %zu images %zu points %zu observations, %.3f s (CPU %.3f s), peak +%.0f MB, "
+        "F1 %.4f rot %.2f deg pos %.2f m gps %.2f m\n",
+        c, sample.input.NumCameras(), sample.input.NumPoints(), sample.input.NumObservations(),
+        seconds, cpu, rss, metrics.F1(), metrics.RotationErrorDeg(), metrics.PositionError(),
+        metrics.GpsError());
     max_seconds = std::max(max_seconds, seconds);
     sum_seconds += seconds;
     max_rss = std::max(max_rss, rss);
     max_nnz = std::max(max_nnz, sample.input.NumObservations());
   }
-  std::printf("block %s (%s reference): %d clusters, inference mean %.3f s max %.3f s "
-              "(max %zu observations), peak +%.0f MB\n",
-              dir.c_str(), block.simulated() ? "simulated ENU" : "COLMAP, GPS-aligned",
-              num_clusters, sum_seconds / num_clusters, max_seconds, max_nnz, max_rss);
+  std::printf(
+      "block %s (%s reference): %d clusters, inference mean %.3f s max %.3f s "
+      "(max %zu observations), peak +%.0f MB\n",
+      dir.c_str(), block.simulated() ? "simulated ENU" : "COLMAP, GPS-aligned", num_clusters,
+      sum_seconds / num_clusters, max_seconds, max_nnz, max_rss);
   PrintMetrics("  total", total);
   std::fflush(stdout);
 }
@@ -127,7 +131,8 @@ ClusterInput RandomCluster(int64_t nnz) {
   input.gps_normalization = ComputeGpsNormalization(input.gps_enu);
   for (int64_t p = 0; p < n; ++p) input.track_indices.push_back(p);
   for (int64_t i = 0; i < nnz; ++i) {
-    input.observations.push_back({static_cast<uint32_t>(rng() % m), static_cast<uint32_t>(rng() % n), 0, 0});
+    input.observations.push_back(
+        {static_cast<uint32_t>(rng() % m), static_cast<uint32_t>(rng() % n), 0, 0});
   }
   std::sort(input.observations.begin(), input.observations.end(),
             [](const ClusterObservation& a, const ClusterObservation& b) {

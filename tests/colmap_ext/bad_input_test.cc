@@ -6,8 +6,8 @@
 #include <functional>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
+#include "colmap_ext/util/error.h"
 #include "tests/colmap_ext/colmap_ext_test_util.h"
 
 namespace deepaat {
@@ -91,7 +91,8 @@ INSTANTIATE_TEST_SUITE_P(
         Corruption{"TruncatedKeypoints",
                    "UPDATE keypoints SET data = substr(data, 1, 100) WHERE image_id = 2",
                    "table keypoints, image_id 2: blob has 100 bytes, expected rows*cols*4 = 960"},
-        Corruption{"KeypointRowsTooLarge", "UPDATE keypoints SET rows = rows + 1 WHERE image_id = 1",
+        Corruption{"KeypointRowsTooLarge",
+                   "UPDATE keypoints SET rows = rows + 1 WHERE image_id = 1",
                    "table keypoints, image_id 1: blob has 1200 bytes"},
         Corruption{"KeypointsWithOddColumns", "UPDATE keypoints SET cols = 3 WHERE image_id = 1",
                    "table keypoints, image_id 1: invalid blob shape 50 x 3"},

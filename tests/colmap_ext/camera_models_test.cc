@@ -1,11 +1,12 @@
 // Camera models: COLMAP parameter order, projection formulas, iterative
 // undistortion round trips, bad model ids.
+#include "colmap_ext/camera_models.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <random>
 
-#include "colmap_ext/camera_models.h"
 #include "colmap_ext/util/error.h"
 
 namespace deepaat {
@@ -88,7 +89,8 @@ TEST(CameraModels, CalibrationMatrixIsTheDistortionFreeProjection) {
     const Eigen::Vector2d normalized(0.3, -0.2);
     const Eigen::Vector2d pixel =
         (camera.CalibrationMatrix() * normalized.homogeneous()).hnormalized();
-    EXPECT_LT((pixel - pinhole.CamToImage(normalized)).norm(), 1e-9) << CameraModelName(camera.model);
+    EXPECT_LT((pixel - pinhole.CamToImage(normalized)).norm(), 1e-9)
+        << CameraModelName(camera.model);
     EXPECT_EQ(camera.CalibrationMatrix().row(2), Eigen::RowVector3d(0, 0, 1));
   }
   EXPECT_EQ(AllModels()[1].CalibrationMatrix()(1, 1), 1020.0);  // PINHOLE fy
@@ -97,7 +99,8 @@ TEST(CameraModels, CalibrationMatrixIsTheDistortionFreeProjection) {
 TEST(CameraModels, UndistortDistortRoundTripsOverTheImage) {
   std::mt19937 rng(7);
   for (const Camera& camera : AllModels()) {
-    std::uniform_real_distribution<double> xs(0.5, camera.width - 0.5), ys(0.5, camera.height - 0.5);
+    std::uniform_real_distribution<double> xs(0.5, camera.width - 0.5),
+        ys(0.5, camera.height - 0.5);
     double max_pixel_error = 0, max_normalized_error = 0;
     for (int i = 0; i < 2000; ++i) {
       const Eigen::Vector2d pixel(xs(rng), ys(rng));

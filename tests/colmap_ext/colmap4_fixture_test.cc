@@ -69,8 +69,8 @@ TEST(Colmap4Fixture, MapsEveryImageAndLeavesTheDatabaseAsItWas) {
   EXPECT_EQ(ReadFileBytes(database_path), before);
   const SparseModel model = ReadModel(out + "/0");
   EXPECT_EQ(model.images.size(), 18u);
-  std::printf("[ figures  ] 4.1.1 database: %zu images, %zu points, %.3f px\n",
-              model.images.size(), model.points3D.size(), model.MeanReprojectionError());
+  std::printf("[ figures  ] 4.1.1 database: %zu images, %zu points, %.3f px\n", model.images.size(),
+              model.points3D.size(), model.MeanReprojectionError());
   // The database's frames and rig, as COLMAP 4 would pair them with it.
   EXPECT_TRUE(model.rigs_and_frames);
   std::map<uint32_t, uint32_t> frame_of;
@@ -116,13 +116,13 @@ TEST(Colmap4Fixture, RigsAndFramesWriterReproducesColmapsFiles) {
   }
   for (const char* name : {"cameras.bin", "images.bin", "points3D.bin"}) {
     EXPECT_EQ(ReadFileBytes(dir / (std::string("whole/") + name)),
-              ReadFileBytes(reference + "/" + name)) << name;
+              ReadFileBytes(reference + "/" + name))
+        << name;
   }
   // bundle_adjuster reads the whole model and keeps its rigs and frames.
   fs::create_directories(dir / "adjusted");
-  const CommandResult adjust =
-      RunCommand(test::DeepaatBinary() + " bundle_adjuster --input_path " + reference +
-                 " --output_path " + dir / "adjusted");
+  const CommandResult adjust = RunCommand(test::DeepaatBinary() + " bundle_adjuster --input_path " +
+                                          reference + " --output_path " + dir / "adjusted");
   ASSERT_EQ(adjust.exit_code, 0) << adjust.output;
   const SparseModel adjusted = ReadModel(dir / "adjusted");
   EXPECT_TRUE(adjusted.rigs_and_frames);

@@ -98,7 +98,8 @@ inline SyntheticDatabase WriteSyntheticDatabase(const std::string& path) {
     data.keypoints.push_back(keypoints);
     FeatureDescriptors descriptors(num_points, 128);
     for (int r = 0; r < num_points; ++r) {
-      for (int c = 0; c < 128; ++c) descriptors(r, c) = static_cast<uint8_t>((r * 7 + c * 3 + id) % 256);
+      for (int c = 0; c < 128; ++c)
+        descriptors(r, c) = static_cast<uint8_t>((r * 7 + c * 3 + id) % 256);
     }
     data.descriptors.push_back(descriptors);
   }
@@ -107,7 +108,8 @@ inline SyntheticDatabase WriteSyntheticDatabase(const std::string& path) {
     for (int i = 0; i < n; ++i) matches.row(i) << i, (i + offset) % 50;
     return matches;
   };
-  data.matches = {{1, 2, make_matches(30, 3)}, {1, 3, make_matches(20, 5)}, {2, 3, make_matches(0, 0)}};
+  data.matches = {
+      {1, 2, make_matches(30, 3)}, {1, 3, make_matches(20, 5)}, {2, 3, make_matches(0, 0)}};
   TwoViewGeometry geometry12;
   geometry12.image_id1 = 1;
   geometry12.image_id2 = 2;
@@ -161,11 +163,11 @@ inline const ColmapSample& GetColmapSample() {
       std::filesystem::copy_file(TestDataDir() + "/rendered_sample/images/" + name,
                                  s->image_path + "/" + name);
     }
-    const CommandResult extract = RunCommand(
-        "colmap feature_extractor --database_path " + s->database_path + " --image_path " +
-        s->image_path +
-        " --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads 2"
-        " --SiftExtraction.max_image_size 400 --SiftExtraction.max_num_features 600");
+    const CommandResult extract =
+        RunCommand("colmap feature_extractor --database_path " + s->database_path +
+                   " --image_path " + s->image_path +
+                   " --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads 2"
+                   " --SiftExtraction.max_image_size 400 --SiftExtraction.max_num_features 600");
     const CommandResult match =
         extract.exit_code == 0
             ? RunCommand("colmap exhaustive_matcher --database_path " + s->database_path +

@@ -108,7 +108,7 @@ TEST(DatabaseLayouts, EachLayoutIsDetectedAndGivesTheSameScene) {
       EXPECT_EQ(scene.images[i].camera_id, reference.images[i].camera_id);
       EXPECT_TRUE(scene.images[i].has_gps);
       EXPECT_EQ(scene.images[i].gps_enu, reference.images[i].gps_enu);  // same doubles
-      EXPECT_FALSE(scene.images[i].has_gps_covariance);                  // NaN, as EXIF
+      EXPECT_FALSE(scene.images[i].has_gps_covariance);                 // NaN, as EXIF
       EXPECT_EQ(scene.images[i].keypoints, reference.images[i].keypoints);
       // >= 3.12: the frame of each image is its own (frame id = image id).
       EXPECT_EQ(scene.images[i].frame_id,
@@ -128,8 +128,9 @@ TEST(DatabaseLayouts, EachLayoutIsDetectedAndGivesTheSameScene) {
 
 // Mean distance (m) of the model's camera centres from their priors, both
 // in the model's frame; `to_model` maps a prior's database position there.
-double MeanDistanceFromPriors(const std::string& model_dir, const std::string& database_path,
-                              const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& to_model) {
+double MeanDistanceFromPriors(
+    const std::string& model_dir, const std::string& database_path,
+    const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& to_model) {
   const SparseModel model = ReadModel(model_dir);
   const std::vector<DatabaseImage> images = Database(database_path).ReadAllImages();
   double sum = 0.0;
@@ -165,7 +166,8 @@ TEST(DatabaseLayouts, EachLayoutGivesTheSameModel) {
       continue;
     }
     EXPECT_EQ(model.images.size(), reference->images.size());
-    for (const ModelImage& image : reference->images) EXPECT_NE(model.FindImage(image.image_id), nullptr);
+    for (const ModelImage& image : reference->images)
+      EXPECT_NE(model.FindImage(image.image_id), nullptr);
     EXPECT_EQ(model.points3D.size(), reference->points3D.size());
     EXPECT_NEAR(model.MeanReprojectionError(), reference->MeanReprojectionError(), 0.001);
   }
@@ -228,12 +230,14 @@ TEST(DatabaseLayouts, PositionCovariancesWeighTheGpsPriors) {
     const EnuFrame frame = EnuFrame::Read(model_dir + "/origin.txt");
     return [frame](const Eigen::Vector3d& lla) { return frame.Wgs84ToEnu(lla); };
   };
-  const double loose = MeanDistanceFromPriors(dir / "out_loose/0", loose_path,
-                                              in_model(dir / "out_loose/0"));
-  const double tight_distance = MeanDistanceFromPriors(dir / "out_tight/0", tight_path,
-                                                       in_model(dir / "out_tight/0"));
-  std::printf("[ figures  ] centres from their priors: %.4f m with sigma 3 m, %.4f m with a "
-              "0.05 m covariance\n", loose, tight_distance);
+  const double loose =
+      MeanDistanceFromPriors(dir / "out_loose/0", loose_path, in_model(dir / "out_loose/0"));
+  const double tight_distance =
+      MeanDistanceFromPriors(dir / "out_tight/0", tight_path, in_model(dir / "out_tight/0"));
+  std::printf(
+      "[ figures  ] centres from their priors: %.4f m with sigma 3 m, %.4f m with a "
+      "0.05 m covariance\n",
+      loose, tight_distance);
   // EXIF GPS is noisier than 5 cm: the reprojection terms keep the block
   // from meeting every prior, but the covariance pulls it measurably closer
   // (measured 0.37 -> 0.21 m).
@@ -245,17 +249,18 @@ TEST(DatabaseLayouts, PositionCovariancesWeighTheGpsPriors) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const Eigen::Matrix3d nan_covariance = Eigen::Matrix3d::Constant(nan);
   const Eigen::Matrix3d indefinite = Eigen::Vector3d(1.0, -1.0, 1.0).asDiagonal();
-  ExecSql(mixed_path, "UPDATE pose_priors SET position_covariance = " +
-                          test::layout_internal::Blob(nan_covariance.data(), 9) +
-                          " WHERE pose_prior_id = 1; UPDATE pose_priors SET position_covariance = " +
-                          test::layout_internal::Blob(indefinite.data(), 9) +
-                          " WHERE pose_prior_id = 2;");
+  ExecSql(mixed_path,
+          "UPDATE pose_priors SET position_covariance = " +
+              test::layout_internal::Blob(nan_covariance.data(), 9) +
+              " WHERE pose_prior_id = 1; UPDATE pose_priors SET position_covariance = " +
+              test::layout_internal::Blob(indefinite.data(), 9) + " WHERE pose_prior_id = 2;");
   test::LogCapture capture;
   const Scene mixed = Load(mixed_path);
   const std::string log = capture.Stop();
-  const size_t warning = log.find("GPS priors: 16 weighted by their position_covariance; 1 "
-                                  "without one (NaN) and 1 not positive definite use "
-                                  "--DeepAAT.gps_prior_sigma_m");
+  const size_t warning = log.find(
+      "GPS priors: 16 weighted by their position_covariance; 1 "
+      "without one (NaN) and 1 not positive definite use "
+      "--DeepAAT.gps_prior_sigma_m");
   ASSERT_NE(warning, std::string::npos) << log;
   const size_t line_start = log.rfind('\n', warning);
   EXPECT_EQ(log[line_start == std::string::npos ? 0 : line_start + 1], 'W')
@@ -297,8 +302,9 @@ TEST(DatabaseLayouts, TwoCameraRigMapsEachCameraOnItsOwn) {
   EXPECT_EQ(rigs.front().camera_ids.size(), 2u);
   const CommandResult run = Map(dir, path, "rig", "--DeepAAT.write_rigs_and_frames 1");
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_NE(run.output.find("Rig " + std::to_string(rigs.front().rig_id) +
-                            " has 2 cameras"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("Rig " + std::to_string(rigs.front().rig_id) + " has 2 cameras"),
+            std::string::npos)
+      << run.output;
   const SparseModel model = ReadModel(dir / "out_rig/0");
   EXPECT_EQ(model.images.size(), 18u);
   EXPECT_EQ(model.cameras.size(), 2u);
@@ -319,19 +325,24 @@ struct MalformedCase {
 // Each a one-line error from database_info and the mapper, the file unchanged.
 TEST(DatabaseLayouts, MalformedTablesAreOneLineErrors) {
   const MalformedCase cases[] = {
-      {DatabaseLayout::kColmap40, "DELETE FROM frame_data WHERE data_id = 2", "has no frame_data row"},
-      {DatabaseLayout::kColmap312, "DELETE FROM frame_data WHERE data_id = 2", "has no frame_data row"},
-      {DatabaseLayout::kColmap40, "UPDATE pose_priors SET corr_data_id = 999 WHERE pose_prior_id = 1",
+      {DatabaseLayout::kColmap40, "DELETE FROM frame_data WHERE data_id = 2",
+       "has no frame_data row"},
+      {DatabaseLayout::kColmap312, "DELETE FROM frame_data WHERE data_id = 2",
+       "has no frame_data row"},
+      {DatabaseLayout::kColmap40,
+       "UPDATE pose_priors SET corr_data_id = 999 WHERE pose_prior_id = 1",
        "corr_data_id 999 of camera"},
       {DatabaseLayout::kColmap310, "UPDATE pose_priors SET image_id = 999 WHERE image_id = 1",
        "image (data) id 999, which is not in images"},
-      {DatabaseLayout::kColmap40, "UPDATE pose_priors SET position = X'0000' WHERE pose_prior_id = 1",
+      {DatabaseLayout::kColmap40,
+       "UPDATE pose_priors SET position = X'0000' WHERE pose_prior_id = 1",
        "position blob has 2 bytes, expected 24"},
       {DatabaseLayout::kColmap311, "UPDATE pose_priors SET position_covariance = zeroblob(16)",
        "position_covariance blob has 16 bytes, expected 72"},
       {DatabaseLayout::kColmap40, "UPDATE pose_priors SET coordinate_system = 7",
        "unknown coordinate_system 7"},
-      {DatabaseLayout::kColmap40, "UPDATE pose_priors SET corr_sensor_type = 5", "unknown sensor type 5"},
+      {DatabaseLayout::kColmap40, "UPDATE pose_priors SET corr_sensor_type = 5",
+       "unknown sensor type 5"},
       {DatabaseLayout::kColmap40, "UPDATE frame_data SET sensor_type = 3 WHERE data_id = 1",
        "unknown sensor type 3"},
       {DatabaseLayout::kColmap40, "UPDATE frames SET rig_id = 99 WHERE frame_id = 1",
@@ -353,9 +364,10 @@ TEST(DatabaseLayouts, MalformedTablesAreOneLineErrors) {
     const std::string path = Converted(dir, c.layout, {}, "bad" + std::to_string(i) + ".db");
     ExecSql(path, c.sql);
     const std::string before = ReadFileBytes(path);
-    ExpectOneLineError(
-        RunCommand(test::DeepaatBinary() + " database_info --database_path " + path), c.error);
-    if (i % 4 == 0) ExpectOneLineError(Map(dir, path, std::to_string(i)), c.error);  // the same reader
+    ExpectOneLineError(RunCommand(test::DeepaatBinary() + " database_info --database_path " + path),
+                       c.error);
+    if (i % 4 == 0)
+      ExpectOneLineError(Map(dir, path, std::to_string(i)), c.error);  // the same reader
     EXPECT_EQ(ReadFileBytes(path), before);
   }
 }

@@ -2,6 +2,8 @@
 // `colmap feature_extractor` + `exhaustive_matcher`, ours accepted by
 // `colmap database_merger` and `colmap exhaustive_matcher`, the >= 3.10 pose_priors
 // layout, and databases left unmodified by reading.
+#include "colmap_ext/database.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -10,7 +12,6 @@
 #include <set>
 #include <sstream>
 
-#include "colmap_ext/database.h"
 #include "colmap_ext/database_writer.h"
 #include "colmap_ext/util/error.h"
 #include "tests/colmap_ext/colmap_ext_test_util.h"
@@ -40,7 +41,8 @@ double SampsonDistance(const Eigen::Matrix3d& F, const Eigen::Vector2d& x1,
   const Eigen::Vector3d p1 = x1.homogeneous(), p2 = x2.homogeneous();
   const Eigen::Vector3d Fx1 = F * p1, Ftx2 = F.transpose() * p2;
   const double numerator = p2.dot(Fx1);
-  return std::abs(numerator) / std::sqrt(Fx1.head<2>().squaredNorm() + Ftx2.head<2>().squaredNorm());
+  return std::abs(numerator) /
+         std::sqrt(Fx1.head<2>().squaredNorm() + Ftx2.head<2>().squaredNorm());
 }
 
 TEST(PairIds, FollowColmapEncoding) {
@@ -61,7 +63,8 @@ TEST(ColmapDatabase, ReadsWhatColmapFeatureExtractorAndMatcherWrote) {
   EXPECT_FALSE(database.HasPosePriorsTable());
 
   const std::vector<Camera> cameras = database.ReadAllCameras();
-  ASSERT_EQ(std::to_string(cameras.size()), SqliteQuery(sample.database_path, "SELECT COUNT(*) FROM cameras"));
+  ASSERT_EQ(std::to_string(cameras.size()),
+            SqliteQuery(sample.database_path, "SELECT COUNT(*) FROM cameras"));
   std::map<uint32_t, const Camera*> camera_by_id;
   for (const Camera& camera : cameras) {
     camera_by_id[camera.camera_id] = &camera;
@@ -69,7 +72,7 @@ TEST(ColmapDatabase, ReadsWhatColmapFeatureExtractorAndMatcherWrote) {
     EXPECT_EQ(camera.width, 1000u);
     EXPECT_EQ(camera.height, 750u);
     EXPECT_TRUE(camera.has_prior_focal_length);  // from the EXIF focal length
-    EXPECT_DOUBLE_EQ(camera.params[1], 500.0);  // principal point at the centre
+    EXPECT_DOUBLE_EQ(camera.params[1], 500.0);   // principal point at the centre
     EXPECT_DOUBLE_EQ(camera.params[2], 375.0);
     EXPECT_GT(camera.params[0], 300.0);
   }
@@ -104,8 +107,9 @@ TEST(ColmapDatabase, ReadsWhatColmapFeatureExtractorAndMatcherWrote) {
     const FeatureKeypoints keypoints = database.ReadKeypoints(image.image_id);
     const FeatureDescriptors descriptors = database.ReadDescriptors(image.image_id);
     const std::string where = " WHERE image_id = " + std::to_string(image.image_id);
-    EXPECT_EQ(std::to_string(keypoints.rows()) + "|" + std::to_string(keypoints.cols()),
-              SqliteQuery(sample.database_path, "SELECT rows || '|' || cols FROM keypoints" + where));
+    EXPECT_EQ(
+        std::to_string(keypoints.rows()) + "|" + std::to_string(keypoints.cols()),
+        SqliteQuery(sample.database_path, "SELECT rows || '|' || cols FROM keypoints" + where));
     EXPECT_EQ(keypoints.cols(), 6);  // colmap 3.8 stores affine keypoints
     EXPECT_GT(keypoints.rows(), 100);
     EXPECT_EQ(descriptors.rows(), keypoints.rows());
@@ -120,7 +124,8 @@ TEST(ColmapDatabase, ReadsWhatColmapFeatureExtractorAndMatcherWrote) {
 
   // Raw matches: all 6 pairs of the exhaustive matcher.
   const std::vector<ImagePairMatches> matches = database.ReadAllMatches();
-  EXPECT_EQ(std::to_string(matches.size()), SqliteQuery(sample.database_path, "SELECT COUNT(*) FROM matches"));
+  EXPECT_EQ(std::to_string(matches.size()),
+            SqliteQuery(sample.database_path, "SELECT COUNT(*) FROM matches"));
   std::map<std::pair<uint32_t, uint32_t>, const FeatureMatches*> match_by_pair;
   for (const ImagePairMatches& pair : matches) {
     EXPECT_LT(pair.image_id1, pair.image_id2);
@@ -136,8 +141,9 @@ TEST(ColmapDatabase, ReadsWhatColmapFeatureExtractorAndMatcherWrote) {
   // the stored model: H for planar configurations (the nadir beach scene),
   // F otherwise. This checks the row-major matrix layout and column order.
   const std::vector<TwoViewGeometry> geometries = database.ReadTwoViewGeometries();
-  EXPECT_EQ(std::to_string(database.NumMatchedPairs()),
-            SqliteQuery(sample.database_path, "SELECT COUNT(*) FROM two_view_geometries WHERE rows > 0"));
+  EXPECT_EQ(
+      std::to_string(database.NumMatchedPairs()),
+      SqliteQuery(sample.database_path, "SELECT COUNT(*) FROM two_view_geometries WHERE rows > 0"));
   int num_checked = 0;
   for (const TwoViewGeometry& geometry : geometries) {
     if (geometry.inlier_matches.rows() == 0) continue;
@@ -263,7 +269,10 @@ TEST(DatabaseWriter, CreatesColmapDatabaseCreatorSchema) {
   const test::CommandResult created =
       RunCommand("colmap database_creator --database_path " + (dir / "colmap.db"));
   ASSERT_EQ(created.exit_code, 0) << created.output;
-  { DatabaseWriter writer(dir / "ours.db"); writer.Commit(); }
+  {
+    DatabaseWriter writer(dir / "ours.db");
+    writer.Commit();
+  }
   EXPECT_EQ(SqliteQuery(dir / "ours.db", ".schema"), SqliteQuery(dir / "colmap.db", ".schema"));
   EXPECT_EQ(SqliteQuery(dir / "ours.db", "PRAGMA user_version"),
             SqliteQuery(dir / "colmap.db", "PRAGMA user_version"));
@@ -294,11 +303,11 @@ TEST(DatabaseWriter, RefusesExistingFileAndLeavesNothingWithoutCommit) {
 TEST(DatabaseWriter, ColmapDatabaseMergerReadsOurDatabase) {
   TempDir dir;
   const test::SyntheticDatabase data = test::WriteSyntheticDatabase(dir / "ours.db");
-  ASSERT_EQ(RunCommand("colmap database_creator --database_path " + (dir / "empty.db")).exit_code, 0);
-  const test::CommandResult merged =
-      RunCommand("colmap database_merger --database_path1 " + (dir / "ours.db") +
-                 " --database_path2 " + (dir / "empty.db") + " --merged_database_path " +
-                 (dir / "merged.db"));
+  ASSERT_EQ(RunCommand("colmap database_creator --database_path " + (dir / "empty.db")).exit_code,
+            0);
+  const test::CommandResult merged = RunCommand(
+      "colmap database_merger --database_path1 " + (dir / "ours.db") + " --database_path2 " +
+      (dir / "empty.db") + " --merged_database_path " + (dir / "merged.db"));
   ASSERT_EQ(merged.exit_code, 0) << merged.output;
   const Database database(dir / "merged.db");
   ExpectSameContent(data, database, /*colmap_copy=*/true);

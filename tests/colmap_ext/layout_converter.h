@@ -70,8 +70,7 @@ inline std::vector<PriorRow> ReadPriorColumns(const std::string& path) {
     row.image_id = sqlite3_column_int64(stmt, 0);
     row.camera_id = sqlite3_column_int64(stmt, 1);
     if (sqlite3_column_type(stmt, 2) != SQLITE_NULL) {
-      row.position = Eigen::Vector3d(sqlite3_column_double(stmt, 2),
-                                     sqlite3_column_double(stmt, 3),
+      row.position = Eigen::Vector3d(sqlite3_column_double(stmt, 2), sqlite3_column_double(stmt, 3),
                                      sqlite3_column_double(stmt, 4));
     }
     rows.push_back(row);
@@ -137,7 +136,8 @@ inline std::string DescriptorsWithType(int type) {
   return "CREATE TABLE descriptors_new (image_id INTEGER PRIMARY KEY NOT NULL, type INTEGER NOT "
          "NULL, rows INTEGER NOT NULL, cols INTEGER NOT NULL, data BLOB, FOREIGN KEY(image_id) "
          "REFERENCES images(image_id) ON DELETE CASCADE);"
-         "INSERT INTO descriptors_new SELECT image_id, " + std::to_string(type) +
+         "INSERT INTO descriptors_new SELECT image_id, " +
+         std::to_string(type) +
          ", rows, cols, data FROM descriptors;"
          "DROP TABLE descriptors; ALTER TABLE descriptors_new RENAME TO descriptors;";
 }
@@ -169,13 +169,14 @@ inline void ConvertDatabaseLayout(const std::string& source, const std::string& 
   if (layout == DatabaseLayout::kColmap38) return;
   std::vector<PriorRow> rows = ReadPriorColumns(source);
   const bool rigs = layout >= DatabaseLayout::kColmap312;
-  std::string sql = "PRAGMA foreign_keys = OFF; BEGIN;" + NewImagesTable() +
-                    PosePriorsTable(layout);
+  std::string sql =
+      "PRAGMA foreign_keys = OFF; BEGIN;" + NewImagesTable() + PosePriorsTable(layout);
   if (rigs && options.two_camera_rig && rows.size() >= 2) {
     // A copy of the second image's camera for it alone.
-    sql += "INSERT INTO cameras(model, width, height, params, prior_focal_length) SELECT model, "
-           "width, height, params, prior_focal_length FROM cameras WHERE camera_id = " +
-           std::to_string(rows[1].camera_id) + ";";
+    sql +=
+        "INSERT INTO cameras(model, width, height, params, prior_focal_length) SELECT model, "
+        "width, height, params, prior_focal_length FROM cameras WHERE camera_id = " +
+        std::to_string(rows[1].camera_id) + ";";
     sql += "UPDATE images SET camera_id = (SELECT MAX(camera_id) FROM cameras) WHERE image_id = " +
            std::to_string(rows[1].image_id) + ";";
   }
@@ -195,9 +196,10 @@ inline void ConvertDatabaseLayout(const std::string& source, const std::string& 
       const double sensor_from_rig[7] = {1, 0, 0, 0, 0.1, 0, 0};
       sql += "DELETE FROM rigs WHERE rig_id = (SELECT camera_id FROM images WHERE image_id = " +
              second + ");";
-      sql += "INSERT INTO rig_sensors SELECT (SELECT camera_id FROM images WHERE image_id = " +
-             first + "), camera_id, 0, " + Blob(sensor_from_rig, 7) +
-             " FROM images WHERE image_id = " + second + ";";
+      sql +=
+          "INSERT INTO rig_sensors SELECT (SELECT camera_id FROM images WHERE image_id = " + first +
+          "), camera_id, 0, " + Blob(sensor_from_rig, 7) +
+          " FROM images WHERE image_id = " + second + ";";
       sql += "DELETE FROM frames WHERE frame_id = " + second + ";";
       sql += "UPDATE frame_data SET frame_id = " + first + " WHERE data_id = " + second + ";";
     }

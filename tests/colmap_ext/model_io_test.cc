@@ -1,11 +1,12 @@
 // Sparse model I/O against the real colmap: our files vs `colmap
 // model_converter`, and byte-identical write-back of a `colmap mapper` model.
+#include "colmap_ext/model_io.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "colmap_ext/util/error.h"
-#include "colmap_ext/model_io.h"
 #include "tests/test_util.h"
 
 namespace deepaat {
@@ -45,7 +46,8 @@ SparseModel MakeModel() {
     image.image_id = id * 3;  // non-consecutive ids
     image.camera_id = 1 + (id % 5);
     image.name = "DJI_00" + std::to_string(10 + id) + ".JPG";
-    image.qvec = Eigen::Vector4d(1, uniform(rng) * 0.1, uniform(rng) * 0.1, uniform(rng)).normalized();
+    image.qvec =
+        Eigen::Vector4d(1, uniform(rng) * 0.1, uniform(rng) * 0.1, uniform(rng)).normalized();
     image.tvec = Eigen::Vector3d(uniform(rng) * 100, 1e-17 * id, -12345.678901234567);
     for (int p = 0; p < 30; ++p) {
       ModelPoint2D point;

@@ -5,15 +5,16 @@
 // inlier logits within 1e-4, rotations within 0.01 deg, centres within
 // 1 mm. Also: the parameter table equals libtorch's, and `deepaat
 // convert_weights` turns a version-2 file into the same network.
+#include "network/native_network.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/geometry/pose.h"
-#include "network/native_network.h"
+#include "colmap_ext/util/error.h"
 #include "network/native_ops.h"
 #include "network/tensors.h"
 #include "network/torch_inference.h"
@@ -74,10 +75,10 @@ void ExpectEquivalent(const std::string& path, const ClusterInput& input, const 
         std::max(max_rotation, RotationAngleDeg(actual.rotations[m], expected.rotations[m]));
     max_centre = std::max(max_centre, (actual.centers[m] - expected.centers[m]).norm());
   }
-  std::printf("%s: %zu observations, max |logit diff| %.2e, %zu decisions flipped, rotation "
-              "%.2e deg, centre %.2e m\n",
-              what.c_str(), input.NumObservations(), max_logit, flipped, max_rotation,
-              max_centre);
+  std::printf(
+      "%s: %zu observations, max |logit diff| %.2e, %zu decisions flipped, rotation "
+      "%.2e deg, centre %.2e m\n",
+      what.c_str(), input.NumObservations(), max_logit, flipped, max_rotation, max_centre);
   EXPECT_LE(max_logit, kMaxLogitDifference);
   EXPECT_LE(max_rotation, kMaxRotationDeg);
   EXPECT_LE(max_centre, kMaxCentreM);
@@ -127,7 +128,8 @@ TEST_F(NativeNetworkTest, RandomWeightsOfEveryWidthAndDepth) {
       SaveWeights(DeepAATModel(options), WeightsMetadata(), path);
       ExpectEquivalent(path, synthetic, "synthetic " + options.Describe());
       ExpectEquivalent(path, simulated, "simulated " + options.Describe());
-      if (real_ != nullptr) ExpectEquivalent(path, Cluster(*real_), "brighton_beach " + options.Describe());
+      if (real_ != nullptr)
+        ExpectEquivalent(path, Cluster(*real_), "brighton_beach " + options.Describe());
     }
   }
 }
@@ -165,7 +167,8 @@ TEST_F(NativeNetworkTest, SixDRotationHead) {
 
 // The rotation head's camera moments (issue 20), with either head.
 TEST_F(NativeNetworkTest, CameraMoments) {
-  for (const RotationOutput rotation_output : {RotationOutput::kQuaternion, RotationOutput::kSixD}) {
+  for (const RotationOutput rotation_output :
+       {RotationOutput::kQuaternion, RotationOutput::kSixD}) {
     ModelOptions options;
     options.width = 48;
     options.rotation_output = rotation_output;
@@ -302,8 +305,9 @@ TEST(NativeNetworkConvert, Version2FileBecomesTheSameNetwork) {
   EXPECT_EQ(converted.train_step, 77);
   for (const auto& parameter : model->named_parameters()) {
     const torch::Tensor values = parameter.value().contiguous();
-    EXPECT_EQ(converted.Tensor(parameter.key()).values,
-              std::vector<float>(values.data_ptr<float>(), values.data_ptr<float>() + values.numel()))
+    EXPECT_EQ(
+        converted.Tensor(parameter.key()).values,
+        std::vector<float>(values.data_ptr<float>(), values.data_ptr<float>() + values.numel()))
         << parameter.key();
   }
   // A version-3 file given to the converter, and a missing one: one line each.

@@ -3,15 +3,16 @@
 // two independent columns, and over a full turn of heading of a nadir camera
 // the 6-D values move continuously while the quaternion flips sign (the
 // reason for the option); names and their one-line error.
+#include "network/rotation_representation.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/geometry/pose.h"
-#include "network/rotation_representation.h"
+#include "colmap_ext/util/error.h"
 
 namespace deepaat {
 namespace {
@@ -99,15 +100,16 @@ TEST(RotationRepresentation, SixDIsContinuousOverAFullTurnWhereTheQuaternionFlip
       const Eigen::Vector4d q = CanonicalQuaternion(after);
       continuous = (q - continuous).norm() < (q + continuous).norm() ? q : Eigen::Vector4d(-q);
     }
-    std::printf("tilt %4.1f deg: largest step per 0.1 deg of heading: 6-D %.5f, quaternion "
-                "(w >= 0) %.3f; continuous quaternion after a full turn . first = %.6f\n",
-                tilt, max_six_d_step, max_canonical_step, continuous.dot(first));
+    std::printf(
+        "tilt %4.1f deg: largest step per 0.1 deg of heading: 6-D %.5f, quaternion "
+        "(w >= 0) %.3f; continuous quaternion after a full turn . first = %.6f\n",
+        tilt, max_six_d_step, max_canonical_step, continuous.dot(first));
     // 0.1 deg moves two unit columns by 2 sin(0.05 deg) each: 0.00247 in all.
     EXPECT_LT(max_six_d_step, 0.003);
     EXPECT_LT(max_decode_error, 1e-12);
-    EXPECT_LT((SixDFromRotation(NadirCamera(360, tilt)) - SixDFromRotation(NadirCamera(0, tilt)))
-                  .norm(),
-              1e-12);
+    EXPECT_LT(
+        (SixDFromRotation(NadirCamera(360, tilt)) - SixDFromRotation(NadirCamera(0, tilt))).norm(),
+        1e-12);
     // The quaternion comes back negated after one turn, so the w >= 0 one
     // must jump somewhere (a flip: |q - (-q)| = 2 near w = 0).
     EXPECT_NEAR(continuous.dot(first), -1.0, 1e-9);

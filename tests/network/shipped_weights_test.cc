@@ -53,10 +53,11 @@ TEST(NetworkShippedWeights, BeatAllInlierBaselineOnHeldOutSurvey) {
   rotation_error /= n;
   position_error /= n;
   gps_error /= n;
-  std::printf("held-out survey: %zu images, %zu observations, F1 %.4f (all-inlier %.4f), "
-              "rotation %.2f deg, position %.2f m (GPS %.2f m)\n",
-              images.size(), sample.input.NumObservations(), f1, all_inlier_f1, rotation_error,
-              position_error, gps_error);
+  std::printf(
+      "held-out survey: %zu images, %zu observations, F1 %.4f (all-inlier %.4f), "
+      "rotation %.2f deg, position %.2f m (GPS %.2f m)\n",
+      images.size(), sample.input.NumObservations(), f1, all_inlier_f1, rotation_error,
+      position_error, gps_error);
   // Measured with the shipped weights (2026-12-20): F1 0.9579 against all-inlier 0.9188,
   // rotation 2.76 deg, position 4.62 m against the GPS' 4.71 m. The margins
   // (F1 0.009, rotation 0.54 deg, position 1 %) leave room for another

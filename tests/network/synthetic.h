@@ -29,8 +29,8 @@ inline TrainingSample SyntheticSample(int num_cameras, int num_points, int views
       cameras.insert(std::uniform_int_distribution<int>(0, num_cameras - 1)(rng));
     }
     for (const int m : cameras) {
-      input.observations.push_back({static_cast<uint32_t>(m), static_cast<uint32_t>(n),
-                                    static_cast<uint32_t>(n), 0});
+      input.observations.push_back(
+          {static_cast<uint32_t>(m), static_cast<uint32_t>(n), static_cast<uint32_t>(n), 0});
     }
   }
   std::sort(input.observations.begin(), input.observations.end(),
@@ -39,7 +39,8 @@ inline TrainingSample SyntheticSample(int num_cameras, int num_points, int views
             });
   std::vector<uint8_t> descriptors;
   for (size_t i = 0; i < input.observations.size(); ++i) {
-    const float x = static_cast<float>(0.5 * uniform(rng)), y = static_cast<float>(0.5 * uniform(rng));
+    const float x = static_cast<float>(0.5 * uniform(rng)),
+                y = static_cast<float>(0.5 * uniform(rng));
     input.measurements.push_back(x);
     input.measurements.push_back(y);
     for (int c = 0; c < 128; ++c) descriptors.push_back(static_cast<uint8_t>(rng() % 256));

@@ -1,5 +1,7 @@
 // The model's structure: permutation equivariance over cameras and points,
 // and that its gradients flow (a small model overfits one sample).
+#include "network/torch_model.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -10,7 +12,6 @@
 #include "network/rotation_representation.h"
 #include "network/rotation_tensors.h"
 #include "network/tensors.h"
-#include "network/torch_model.h"
 #include "network/training.h"
 #include "tests/network/synthetic.h"
 
@@ -156,7 +157,7 @@ TEST(NetworkModel, ViewGeometryFeaturesHoldTheCameraHeading) {
     const Eigen::Rotation2Dd world_to_image(-headings[m]);
     for (size_t n = 0; n < points.size(); ++n) {
       const Eigen::Vector2d ground = points[n] - centres[m];
-      if (ground.norm() > 0.7) continue;  // footprint
+      if (ground.norm() > 0.7) continue;                        // footprint
       const Eigen::Vector2d x = world_to_image * ground / 1.0;  // height 1
       cam_idx.push_back(int64_t(m));
       pt_idx.push_back(int64_t(n));
@@ -169,9 +170,9 @@ TEST(NetworkModel, ViewGeometryFeaturesHoldTheCameraHeading) {
                           int64_t(points.size()));
   std::vector<float> gps;
   for (const Eigen::Vector2d& c : centres) gps.insert(gps.end(), {float(c.x()), float(c.y()), 0.f});
-  const torch::Tensor features =
-      ViewGeometryFeatures(torch::tensor(xy).reshape({nnz, 2}),
-                           TowardTrack(torch::tensor(gps).reshape({int64_t(centres.size()), 3}), s));
+  const torch::Tensor features = ViewGeometryFeatures(
+      torch::tensor(xy).reshape({nnz, 2}),
+      TowardTrack(torch::tensor(gps).reshape({int64_t(centres.size()), 3}), s));
   const torch::Tensor mean = s.cameras.Mean(features).to(torch::kFloat64).contiguous();
   const double* f = mean.data_ptr<double>();
   // Interior cameras (their tracks' mean GPS is not biased by the edge).
@@ -242,7 +243,8 @@ TEST(NetworkModel, SixDHeadTensorsMatchTheEigenRepresentation) {
   const double angle = 20 * M_PI / 180;
   const torch::Tensor turn = torch::tensor({{std::cos(angle), -std::sin(angle), 0.0},
                                             {std::sin(angle), std::cos(angle), 0.0},
-                                            {0.0, 0.0, 1.0}}, torch::kFloat32);
+                                            {0.0, 0.0, 1.0}},
+                                           torch::kFloat32);
   const torch::Tensor turned = torch::matmul(turn, target);
   output.six_d = torch::cat({turned.select(2, 0), turned.select(2, 1)}, 1);
   EXPECT_NEAR(ComputeLoss(output, sample).rotation, std::sin(angle / 2), 1e-5);
@@ -270,8 +272,8 @@ TEST_P(SmallModelOverfits, OneSample) {
     loss.total.backward();
     optimizer.step();
   }
-  std::printf("overfit (%s): loss %.4f -> %.4f (%.1fx)\n",
-              RotationOutputName(GetParam()).c_str(), first, last, first / last);
+  std::printf("overfit (%s): loss %.4f -> %.4f (%.1fx)\n", RotationOutputName(GetParam()).c_str(),
+              first, last, first / last);
   EXPECT_LT(last, first / 10.0);
 }
 
@@ -300,12 +302,13 @@ TEST(NetworkTraining, ANonFiniteLossChangesNoWeight) {
   // A finite loss whose gradient is not: d sqrt(x) / dx at x = 0.
   const torch::Tensor weight = model->parameters()[0];
   const torch::Tensor finite_loss_infinite_gradient =
-      ComputeLoss(model->forward(input), sample).total + torch::sqrt(weight - weight.detach()).sum();
+      ComputeLoss(model->forward(input), sample).total +
+      torch::sqrt(weight - weight.detach()).sum();
   ASSERT_TRUE(std::isfinite(finite_loss_infinite_gradient.item<double>()));
   EXPECT_FALSE(OptimizerStepIfFinite(finite_loss_infinite_gradient, model, &optimizer));
   EXPECT_TRUE(unchanged(start));
-  EXPECT_TRUE(OptimizerStepIfFinite(ComputeLoss(model->forward(input), sample).total, model,
-                                    &optimizer));
+  EXPECT_TRUE(
+      OptimizerStepIfFinite(ComputeLoss(model->forward(input), sample).total, model, &optimizer));
   EXPECT_FALSE(unchanged(start));
   for (const torch::Tensor& parameter : model->parameters()) {
     EXPECT_TRUE(torch::isfinite(parameter).all().item<bool>());

@@ -1,6 +1,8 @@
 // The weights file: save -> load reproduces the outputs exactly (also via
 // the inference API); missing, corrupt, foreign or mismatched files are a
 // clear deepaat::Error naming the file.
+#include "network/torch_weights.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -9,7 +11,6 @@
 #include "colmap_ext/util/error.h"
 #include "network/tensors.h"
 #include "network/torch_inference.h"
-#include "network/torch_weights.h"
 #include "tests/network/synthetic.h"
 #include "tests/test_util.h"
 
@@ -72,12 +73,14 @@ TEST(NetworkWeights, SaveLoadGivesIdenticalOutputs) {
   for (size_t m = 0; m < sample.input.NumCameras(); ++m) {
     EXPECT_GE(prediction.qvecs[m][0], 0.0);
     EXPECT_NEAR(prediction.qvecs[m].norm(), 1.0, 1e-9);
-    EXPECT_NEAR(std::abs(prediction.qvecs[m].dot(Eigen::Vector4d(
-                    a.quats[m][0].item<float>(), a.quats[m][1].item<float>(),
-                    a.quats[m][2].item<float>(), a.quats[m][3].item<float>()))),
+    EXPECT_NEAR(std::abs(prediction.qvecs[m].dot(
+                    Eigen::Vector4d(a.quats[m][0].item<float>(), a.quats[m][1].item<float>(),
+                                    a.quats[m][2].item<float>(), a.quats[m][3].item<float>()))),
                 1.0, 1e-5);
     EXPECT_NEAR((prediction.rotations[m].transpose() * prediction.rotations[m] -
-                 Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-9);
+                 Eigen::Matrix3d::Identity())
+                    .norm(),
+                0.0, 1e-9);
     const GpsNormalization& g = sample.input.gps_normalization;
     const Eigen::Vector3d offset(a.offsets[m][0].item<float>(), a.offsets[m][1].item<float>(),
                                  a.offsets[m][2].item<float>());
@@ -89,7 +92,8 @@ TEST(NetworkWeights, SaveLoadGivesIdenticalOutputs) {
 TEST(NetworkWeights, MissingFileIsAnError) {
   test::TempDir dir;
   ExpectError([&] { LoadWeights(dir / "nope.pt"); }, dir / "nope.pt", "not found");
-  ExpectError([&] { TorchNetwork(NetworkOptions(), dir / "nope.pt"); }, dir / "nope.pt", "not found");
+  ExpectError([&] { TorchNetwork(NetworkOptions(), dir / "nope.pt"); }, dir / "nope.pt",
+              "not found");
 }
 
 TEST(NetworkWeights, CorruptFileIsAnError) {
@@ -180,8 +184,8 @@ TEST(NetworkWeights, InitializeFromWeightsTakesTheTensorsThatMatch) {
   EXPECT_EQ(some.taken.size() + some.widened.size() + some.left.size(),
             wider->named_parameters().size());
   for (const std::string& name : some.taken) {
-    EXPECT_TRUE(torch::equal(*wider->named_parameters().find(name),
-                             *source_parameters.find(name))) << name;
+    EXPECT_TRUE(torch::equal(*wider->named_parameters().find(name), *source_parameters.find(name)))
+        << name;
   }
 }
 
@@ -202,7 +206,8 @@ TEST(NetworkWeights, InitializeFromWeightsWidensNewInputColumnsWithZeros) {
   ASSERT_EQ(transfer.widened.size(), 1u) << transfer.Describe();
   EXPECT_EQ(transfer.widened[0].rfind("rot1.weight", 0), 0u) << transfer.widened[0];
   EXPECT_NE(transfer.Describe().find("widened, new input columns zero: rot1.weight"),
-            std::string::npos) << transfer.Describe();
+            std::string::npos)
+      << transfer.Describe();
   const torch::Tensor widened = *moments->named_parameters().find("rot1.weight");
   const torch::Tensor original = *source->named_parameters().find("rot1.weight");
   EXPECT_TRUE(torch::equal(widened.narrow(1, 0, original.size(1)), original));

@@ -1,6 +1,8 @@
 // Cluster inputs and training blocks on a freshly simulated survey: GPS
 // normalisation from GPS only, targets in the scene's ENU frame, labels
 // from labels.txt or, without one, consistent with the simulator's truth, FLANN sampling.
+#include "network/training_data.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -11,10 +13,9 @@
 #include <random>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/io/observation_labels.h"
-#include "network/training_data.h"
 #include "tests/test_util.h"
 
 namespace deepaat {
@@ -56,7 +57,8 @@ TEST(NetworkGps, NormalizationIsMeanAndMaxDistance) {
 std::vector<Eigen::Vector3d> Grid(int nx, int ny, double spacing) {
   std::vector<Eigen::Vector3d> gps;
   for (int i = 0; i < nx; ++i) {
-    for (int j = 0; j < ny; ++j) gps.emplace_back(i * spacing, j * spacing, 100 + 0.3 * ((i + j) % 3));
+    for (int j = 0; j < ny; ++j)
+      gps.emplace_back(i * spacing, j * spacing, 100 + 0.3 * ((i + j) % 3));
   }
   return gps;
 }
@@ -79,7 +81,8 @@ TEST(NetworkGps, CleanClustersKeepTheMeanAndMaxDistance) {
     const Eigen::Vector2d p(uniform(rng), uniform(rng));
     if (p.norm() <= 1) disc.emplace_back(150 * p.x(), 150 * p.y(), 3 * uniform(rng));
   }
-  for (const auto& gps : {Grid(10, 10, 20), Grid(1, 40, 15), Grid(2, 60, 25), Grid(12, 3, 30), disc}) {
+  for (const auto& gps :
+       {Grid(10, 10, 20), Grid(1, 40, 15), Grid(2, 60, 25), Grid(12, 3, 30), disc}) {
     const GpsNormalization plain = PlainMeanAndMaxDistance(gps);
     const GpsNormalization g = ComputeGpsNormalization(gps);
     EXPECT_EQ(g.centre, plain.centre);
@@ -103,9 +106,11 @@ TEST(NetworkGps, NormalizationIsNotDraggedByAGpsOutlier) {
     gps.front() += spike * away;
     const GpsNormalization g = ComputeGpsNormalization(gps);
     const GpsNormalization plain = PlainMeanAndMaxDistance(gps);
-    std::printf("spike %.0f m: scale %.1f m (clean %.1f, plain %.1f), centre moved %.2f m "
-                "(plain %.2f)\n", spike, g.scale, reference.scale, plain.scale,
-                (g.centre - reference.centre).norm(), (plain.centre - reference.centre).norm());
+    std::printf(
+        "spike %.0f m: scale %.1f m (clean %.1f, plain %.1f), centre moved %.2f m "
+        "(plain %.2f)\n",
+        spike, g.scale, reference.scale, plain.scale, (g.centre - reference.centre).norm(),
+        (plain.centre - reference.centre).norm());
     EXPECT_NEAR(g.scale, reference.scale, 0.02 * reference.scale);
     EXPECT_LT((g.centre - reference.centre).norm(), 0.015 * reference.scale);
     EXPECT_GT(plain.scale, 1.3 * reference.scale);  // what it guards against
@@ -222,7 +227,8 @@ TEST_F(NetworkDataTest, LabelsFileDecidesAndAReferenceWithoutPointsNeedsOne) {
   truth.begin()->second = 1 - truth.begin()->second;
   {
     std::ofstream file(copy + "/labels.txt");
-    for (const auto& [key, inlier] : truth) file << key.first << " " << key.second << " " << inlier << "\n";
+    for (const auto& [key, inlier] : truth)
+      file << key.first << " " << key.second << " " << inlier << "\n";
   }
   const LabelAgreement labels = CompareLabels(TrainingBlock(copy, TrainingBlockOptions()), truth);
   ASSERT_GT(labels.total, 1000u);
@@ -320,7 +326,8 @@ TEST_F(NetworkDataTest, SamplesAreGpsNeighbourhoodsWithConsistentTracks) {
     const TrackObservation& track_obs =
         block.scene().tracks[obs.track_index].observations[obs.observation_index];
     const uint32_t image_id = block.scene().images[track_obs.image_index].image_id;
-    if (!descriptors_of.count(image_id)) descriptors_of[image_id] = database.ReadDescriptors(image_id);
+    if (!descriptors_of.count(image_id))
+      descriptors_of[image_id] = database.ReadDescriptors(image_id);
     const FeatureDescriptors& image_descriptors = descriptors_of[image_id];
     ASSERT_TRUE(std::equal(input.Descriptor(i), input.Descriptor(i) + 128,
                            image_descriptors.row(track_obs.point2D_idx).data()))
@@ -333,8 +340,8 @@ TEST_F(NetworkDataTest, SamplesAreGpsNeighbourhoodsWithConsistentTracks) {
   EXPECT_EQ(nearest[0], centre);
   double farthest = 0;
   for (const uint32_t i : nearest) {
-    farthest = std::max(farthest, (block.scene().images[i].gps_enu -
-                                   block.scene().images[centre].gps_enu).norm());
+    farthest = std::max(
+        farthest, (block.scene().images[i].gps_enu - block.scene().images[centre].gps_enu).norm());
   }
   for (const uint32_t i : block.candidate_images()) {
     if (std::find(nearest.begin(), nearest.end(), i) != nearest.end()) continue;

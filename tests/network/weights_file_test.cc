@@ -5,6 +5,8 @@
 // option are each a one-line deepaat::Error naming the file. The bad files
 // are built here from the format's description (docs/formats.md), not
 // with the writer, so they can say what the writer would refuse to.
+#include "network/weights_file.h"
+
 #include <gtest/gtest.h>
 #include <openssl/sha.h>
 
@@ -15,7 +17,6 @@
 #include <random>
 
 #include "colmap_ext/util/error.h"
-#include "network/weights_file.h"
 #include "tests/test_util.h"
 
 namespace deepaat {
@@ -147,8 +148,7 @@ TEST(WeightsFile, EveryFlippedByteIsRejected) {
   // 40 random positions past the magic and version (which have their own
   // messages), among them header, payload and digest bytes.
   std::mt19937 rng(7);
-  std::vector<size_t> positions = {12, 20, 40, good.size() / 2, good.size() - 40,
-                                   good.size() - 1};
+  std::vector<size_t> positions = {12, 20, 40, good.size() / 2, good.size() - 40, good.size() - 1};
   while (positions.size() < 40) positions.push_back(12 + rng() % (good.size() - 12));
   const std::string path = dir / "flipped.weights";
   for (const size_t position : positions) {
@@ -199,8 +199,9 @@ TEST(WeightsFile, TensorTableMustMatchTheArchitecture) {
                if (entry["name"] == "head1.weight") entry["shape"] = {16, 8};
                return true;
              }));
-  ExpectRejected(shape, "weights tensor 'head1.weight' has shape [16, 8], the architecture "
-                        "expects [8, 16]");
+  ExpectRejected(shape,
+                 "weights tensor 'head1.weight' has shape [16, 8], the architecture "
+                 "expects [8, 16]");
 
   WeightsFile extra = weights;
   extra.tensors["blocks.1.skip.weight"] = weights.Tensor("head1.weight");

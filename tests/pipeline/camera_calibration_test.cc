@@ -4,6 +4,8 @@
 // -0.054, the database's k = 0 as COLMAP writes it) whose classical start
 // through k = 0 was degrees off: without the calibration the BA slid into a
 // wrong camera and block (a quarter of the images lost, the rest ~28 m off).
+#include "mapper/sfm/camera_calibration.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,9 +13,8 @@
 
 #include "colmap_ext/database.h"
 #include "mapper/io/sparse_model_conversion.h"
-#include "mapper/sfm/camera_calibration.h"
-#include "mapper/pipeline/mapper.h"
 #include "mapper/pipeline/evaluation.h"
+#include "mapper/pipeline/mapper.h"
 #include "mapper/sim/domain_randomization.h"
 #include "mapper/sim/survey.h"
 #include "mapper/sim/survey_writer.h"

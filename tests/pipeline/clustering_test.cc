@@ -1,4 +1,6 @@
 // Normalized-cut clustering of the image graph.
+#include "mapper/sfm/clustering.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,7 +9,6 @@
 #include <set>
 
 #include "colmap_ext/util/error.h"
-#include "mapper/sfm/clustering.h"
 #include "mapper/sfm/image_graph.h"
 
 namespace deepaat {
@@ -21,7 +22,8 @@ std::vector<ImagePair> TwoBlobs(uint32_t n, uint32_t strong, uint32_t weak) {
   std::vector<ImagePair> pairs;
   for (uint32_t blob = 0; blob < 2; ++blob) {
     for (uint32_t i = 0; i < n; ++i) {
-      for (uint32_t j = i + 1; j < n; ++j) pairs.push_back(Pair(blob * n + i, blob * n + j, strong));
+      for (uint32_t j = i + 1; j < n; ++j)
+        pairs.push_back(Pair(blob * n + i, blob * n + j, strong));
     }
   }
   for (uint32_t k = 0; k < 5; ++k) pairs.push_back(Pair(k, n + (k * 7) % n, weak));
@@ -149,7 +151,7 @@ TEST(Clustering, SurveyGridClustersAreBoundedBalancedAndCompact) {
 TEST(Clustering, DisconnectedComponentsNeverShareACluster) {
   std::mt19937 rng(3);
   std::vector<ImagePair> pairs = SurveyGrid(5, 30, &rng);  // 150 images
-  for (const ImagePair& p : SurveyGrid(3, 10, &rng)) {    // + 30 images
+  for (const ImagePair& p : SurveyGrid(3, 10, &rng)) {     // + 30 images
     pairs.push_back(Pair(p.image_index1 + 150, p.image_index2 + 150, p.num_inliers));
   }
   const size_t n = 150 + 30 + 2;  // + two isolated images
@@ -177,9 +179,8 @@ TEST(Clustering, SmallGraphsAndBadOptions) {
   ASSERT_EQ(one.size(), 1u);
   ClusteringOptions tiny;
   tiny.max_cluster_size = 2;
-  const auto pairs = ClusterImageGraph(ImageGraph(5, {Pair(0, 1, 5), Pair(1, 2, 5), Pair(2, 3, 5),
-                                                      Pair(3, 4, 5)}),
-                                       tiny);
+  const auto pairs = ClusterImageGraph(
+      ImageGraph(5, {Pair(0, 1, 5), Pair(1, 2, 5), Pair(2, 3, 5), Pair(3, 4, 5)}), tiny);
   ExpectPartition(pairs, 5);
   for (const auto& cluster : pairs) EXPECT_LE(cluster.size(), 2u);
   ClusteringOptions bad;

@@ -149,9 +149,9 @@ TEST(EvaluateCommandTest, ModelAgainstItselfAndAShiftedCopy) {
   const Reconstruction model = SmallModel();
   WriteModel(ToSparseModel(model), dir.path().string(), ModelFormat::kBinary);
   const std::string binary = test::DeepaatBinary();
-  test::CommandResult result = test::RunCommand(binary + " evaluate --model_path " +
-                                                dir.path().string() + " --reference_path " +
-                                                dir.path().string() + " --json");
+  test::CommandResult result =
+      test::RunCommand(binary + " evaluate --model_path " + dir.path().string() +
+                       " --reference_path " + dir.path().string() + " --json");
   ASSERT_EQ(result.exit_code, 0) << result.output;
   const nlohmann::json json = nlohmann::json::parse(result.output);
   EXPECT_EQ(json["common_images"], model.images.size());
@@ -167,8 +167,8 @@ TEST(EvaluateCommandTest, ModelAgainstItselfAndAShiftedCopy) {
   result = test::RunCommand(binary + " evaluate --model_path " + (dir / "moved") +
                             " --reference_path " + dir.path().string() + " --align 0 --json");
   ASSERT_EQ(result.exit_code, 0) << result.output;
-  EXPECT_NEAR(nlohmann::json::parse(result.output)["position_error_m"]["median"].get<double>(),
-              5.0, 1e-6);
+  EXPECT_NEAR(nlohmann::json::parse(result.output)["position_error_m"]["median"].get<double>(), 5.0,
+              1e-6);
   result = test::RunCommand(binary + " evaluate --model_path " + (dir / "moved") +
                             " --reference_path " + dir.path().string());
   ASSERT_EQ(result.exit_code, 0) << result.output;

@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-
 #include "mapper/sfm/observation_filters.h"
 #include "tests/sfm/synthetic_scene.h"
 

@@ -63,7 +63,8 @@ test::CommandResult Map(const std::string& database, const std::string& out,
 std::map<std::string, double> CentreErrors(const std::string& model_dir,
                                            const std::string& survey) {
   const EvaluationResult result =
-      Evaluate(ReadReconstruction(model_dir), ReadReconstruction(survey + "/reference"), EvaluationOptions());
+      Evaluate(ReadReconstruction(model_dir), ReadReconstruction(survey + "/reference"),
+               EvaluationOptions());
   std::map<std::string, double> errors;
   for (const ImageError& image : result.per_image) errors[image.name] = image.position_error;
   return errors;
@@ -107,23 +108,26 @@ class GpsOutlierSurveys : public ::testing::TestWithParam<double> {
   static void SetUpTestSuite() {
     if (temp_ != nullptr) return;
     temp_ = std::make_unique<test::TempDir>();
-    const std::string cache = test::CachedFolder("gps_outlier_clean_survey", [](const std::string& dir) {
-      Simulate(dir + "/survey", "");
-      const test::CommandResult run = Map(dir + "/survey/database.db", dir + "/out", kMapperArgs);
-      ASSERT_EQ(run.exit_code, 0) << run.output;
-      std::ofstream(dir + "/mapper.log") << run.output;
-    });
+    const std::string cache =
+        test::CachedFolder("gps_outlier_clean_survey", [](const std::string& dir) {
+          Simulate(dir + "/survey", "");
+          const test::CommandResult run =
+              Map(dir + "/survey/database.db", dir + "/out", kMapperArgs);
+          ASSERT_EQ(run.exit_code, 0) << run.output;
+          std::ofstream(dir + "/mapper.log") << run.output;
+        });
     clean_ = cache + "/survey";
     clean_out_ = cache + "/out";
     clean_errors_ = CentreErrors(clean_out_ + "/0", clean_);
     clean_median_m_ = MedianOf(clean_errors_);
     for (const auto& [name, error] : clean_errors_) clean_max_m_ = std::max(clean_max_m_, error);
     std::ifstream log(cache + "/mapper.log");
-    const std::string output((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
-    std::printf("[ figures  ] clean survey: %zu images, centre error median %.4f m, max %.4f m; "
-                "GPS outliers named %zu\n",
-                clean_errors_.size(), clean_median_m_, clean_max_m_,
-                NamedGpsOutliers(output).size());
+    const std::string output((std::istreambuf_iterator<char>(log)),
+                             std::istreambuf_iterator<char>());
+    std::printf(
+        "[ figures  ] clean survey: %zu images, centre error median %.4f m, max %.4f m; "
+        "GPS outliers named %zu\n",
+        clean_errors_.size(), clean_median_m_, clean_max_m_, NamedGpsOutliers(output).size());
   }
 
   static std::string Simulate(const std::string& dir, const std::string& gps_args) {
@@ -131,7 +135,8 @@ class GpsOutlierSurveys : public ::testing::TestWithParam<double> {
         test::DeepaatBinary() + " simulate --output_path " + dir + " --num_images " +
         std::to_string(kNumImages) +
         " --seed 17 --write_plot 0 --Features.num_keypoints 500 --Features.keypoint_noise_px 0.3"
-        " --Matching.max_num_neighbors 50 " + gps_args);
+        " --Matching.max_num_neighbors 50 " +
+        gps_args);
     EXPECT_EQ(sim.exit_code, 0) << sim.output;
     return dir;
   }
@@ -144,8 +149,7 @@ class GpsOutlierSurveys : public ::testing::TestWithParam<double> {
                                                const std::string& survey, size_t num_images,
                                                const std::set<std::string>& moved) {
     const std::map<std::string, double> errors = CentreErrors(model_dir, survey);
-    const std::map<std::string, double> deviations =
-        CentreDeviations(model_dir, clean_out_ + "/0");
+    const std::map<std::string, double> deviations = CentreDeviations(model_dir, clean_out_ + "/0");
     ASSERT_EQ(errors.size(), num_images);
     ASSERT_EQ(deviations.size(), num_images);
     double worst_error = 0.0, worst_deviation = 0.0;
@@ -158,9 +162,10 @@ class GpsOutlierSurveys : public ::testing::TestWithParam<double> {
     }
     EXPECT_LE(MedianOf(errors), 2.0 * clean_median_m_);
     EXPECT_LE(worst_error, 2.0 * clean_max_m_);
-    std::printf("[ figures  ] centre error median %.4f m, max %.4f m (clean run: %.4f, %.4f); "
-                "at most %.4f m from the clean run's centre\n",
-                MedianOf(errors), worst_error, clean_median_m_, clean_max_m_, worst_deviation);
+    std::printf(
+        "[ figures  ] centre error median %.4f m, max %.4f m (clean run: %.4f, %.4f); "
+        "at most %.4f m from the clean run's centre\n",
+        MedianOf(errors), worst_error, clean_median_m_, clean_max_m_, worst_deviation);
   }
 
   static constexpr const char* kMapperArgs =
@@ -218,8 +223,10 @@ TEST_F(GpsOutlierSurveys, AnImageWithTooFewObservationsIsLeftOutNotPlacedByItsGp
   fs::copy_file(clean_ + "/database.db", database);
   const long long kept_pair = 50LL * 2147483647 + 51;
   const test::CommandResult sql = test::RunCommand(
-      "sqlite3 " + database + " \"DELETE FROM two_view_geometries WHERE (pair_id / 2147483647 = "
-      "50 OR pair_id % 2147483647 = 50) AND pair_id != " + std::to_string(kept_pair) +
+      "sqlite3 " + database +
+      " \"DELETE FROM two_view_geometries WHERE (pair_id / 2147483647 = "
+      "50 OR pair_id % 2147483647 = 50) AND pair_id != " +
+      std::to_string(kept_pair) +
       "; UPDATE two_view_geometries SET rows = 12, data = substr(data, 1, 96) WHERE pair_id = " +
       std::to_string(kept_pair) +
       "; UPDATE images SET prior_tx = prior_tx + 0.00054 WHERE image_id = 50;\"");
@@ -248,10 +255,10 @@ TEST_P(GpsOutliersBrightonBeach, TwoMovedFixesAreNamedAndTheBlockKeepsItsShape) 
   test::TempDir temp;
   const std::string moved = temp / "moved.db";
   fs::copy_file(dir + "/database.db", moved);
-  const test::CommandResult sql = test::RunCommand(
-      "sqlite3 " + moved +
-      " \"UPDATE images SET prior_tx = prior_tx + 0.00054 WHERE image_id = 1; "
-      "UPDATE images SET prior_ty = prior_ty + 0.00079 WHERE image_id = 2;\"");
+  const test::CommandResult sql =
+      test::RunCommand("sqlite3 " + moved +
+                       " \"UPDATE images SET prior_tx = prior_tx + 0.00054 WHERE image_id = 1; "
+                       "UPDATE images SET prior_ty = prior_ty + 0.00079 WHERE image_id = 2;\"");
   ASSERT_EQ(sql.exit_code, 0) << sql.output;
   const std::string args = "--DeepAAT.pose_init " + pose_init;
   const test::CommandResult untouched = Map(dir + "/database.db", temp / "untouched", args);
@@ -280,9 +287,10 @@ TEST_P(GpsOutliersBrightonBeach, TwoMovedFixesAreNamedAndTheBlockKeepsItsShape) 
     worst = std::max(worst, distance);
     EXPECT_LT(distance, 0.5) << image.name;
   }
-  std::printf("[ figures  ] brighton_beach (%s), two fixes moved 60 m: named %zu, centres at "
-              "most %.3f m from the untouched run's\n",
-              pose_init.c_str(), named.size(), worst);
+  std::printf(
+      "[ figures  ] brighton_beach (%s), two fixes moved 60 m: named %zu, centres at "
+      "most %.3f m from the untouched run's\n",
+      pose_init.c_str(), named.size(), worst);
 }
 
 INSTANTIATE_TEST_SUITE_P(PoseStarts, GpsOutliersBrightonBeach,

@@ -1,13 +1,14 @@
 // GPS outliers judged by the images (gps_outliers.h) and the resection
 // that places an image by its own observations (resection.h), on synthetic
 // blocks.
+#include "mapper/pipeline/gps_outliers.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <random>
 
-#include "mapper/pipeline/gps_outliers.h"
 #include "mapper/sfm/resection.h"
 #include "mapper/sfm/similarity_alignment.h"
 #include "tests/sfm/synthetic_scene.h"
@@ -37,14 +38,14 @@ void GridWithGps(double noise_m, std::vector<Eigen::Vector3d>* centers,
 TEST(GpsResiduals, TheBlocksOwnScaleNamesTheMovedFixesOnly) {
   std::vector<Eigen::Vector3d> centers, gps;
   GridWithGps(1.0, &centers, &gps);
-  const std::vector<std::pair<size_t, double>> moved = {{0, 20.0}, {1, 20.0}, {17, 50.0},
-                                                        {30, 100.0}};
+  const std::vector<std::pair<size_t, double>> moved = {
+      {0, 20.0}, {1, 20.0}, {17, 50.0}, {30, 100.0}};
   for (const auto& [k, metres] : moved) gps[k] += Eigen::Vector3d(0.6, 0.8, 0.0) * metres;
   const GpsResidualJudgement judgement = JudgeGpsResiduals(GpsOutlierOptions(), centers, gps);
   ASSERT_TRUE(judgement.valid);
   for (size_t k = 0; k < centers.size(); ++k) {
-    const bool is_moved = std::any_of(moved.begin(), moved.end(),
-                                      [&](const auto& m) { return m.first == k; });
+    const bool is_moved =
+        std::any_of(moved.begin(), moved.end(), [&](const auto& m) { return m.first == k; });
     EXPECT_EQ(judgement.outlier[k] != 0, is_moved) << k << ": " << judgement.residual_m[k] << " m";
   }
   // The similarity was fitted without the moved fixes: their residuals are
@@ -58,7 +59,7 @@ TEST(GpsResiduals, TheBlocksOwnScaleNamesTheMovedFixesOnly) {
 
 TEST(GpsResiduals, TheFloorKeepsATightGpsFromNamingItsNoise) {
   std::vector<Eigen::Vector3d> centers, gps;
-  GridWithGps(0.02, &centers, &gps);  // RTK-grade
+  GridWithGps(0.02, &centers, &gps);          // RTK-grade
   gps[5] += Eigen::Vector3d(6.0, 0.0, 0.0);   // below the floor
   gps[9] += Eigen::Vector3d(0.0, 12.0, 0.0);  // above it
   GpsOutlierOptions options;
@@ -98,10 +99,12 @@ TEST(Resection, PlacesAnImageByItsObservationsDespiteWrongMatches) {
   ASSERT_TRUE(pose.success);
   // 0.5 px keypoint noise at f = 1000 px: centimetres and a few hundredths
   // of a degree (a pose pulled by the wrong third would be metres off).
-  EXPECT_LT((pose.cam_from_world.Center() - synthetic.poses[i].cam_from_world.Center()).norm(), 0.2);
-  EXPECT_LT(pose.cam_from_world.rotation.angularDistance(synthetic.poses[i].cam_from_world.rotation) *
-                180 / M_PI,
-            0.1);
+  EXPECT_LT((pose.cam_from_world.Center() - synthetic.poses[i].cam_from_world.Center()).norm(),
+            0.2);
+  EXPECT_LT(
+      pose.cam_from_world.rotation.angularDistance(synthetic.poses[i].cam_from_world.rotation) *
+          180 / M_PI,
+      0.1);
   EXPECT_GT(pose.num_inliers, points.size() / 2);
   EXPECT_LT(pose.num_inliers, points.size() * 3 / 4);
 }
@@ -113,7 +116,8 @@ TEST(Resection, TooFewCorrespondencesDetermineNoPose) {
   Correspondences(synthetic, 3, &pixels, &points);
   pixels.resize(20);
   points.resize(20);
-  EXPECT_FALSE(ResectCamera(synthetic.scene.cameras[0], pixels, points, ResectionOptions()).success);
+  EXPECT_FALSE(
+      ResectCamera(synthetic.scene.cameras[0], pixels, points, ResectionOptions()).success);
 }
 
 // The mapper's situation: two images start at their GPS, 60 m from where

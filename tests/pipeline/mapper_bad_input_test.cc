@@ -77,8 +77,8 @@ TEST_F(MapperBadInput, DatabaseWithoutGps) {
 }
 
 TEST_F(MapperBadInput, DatabaseWithoutMatches) {
-  const std::string db = ModifiedDatabase(
-      "no_matches.db", "DELETE FROM two_view_geometries; DELETE FROM matches;");
+  const std::string db =
+      ModifiedDatabase("no_matches.db", "DELETE FROM two_view_geometries; DELETE FROM matches;");
   ExpectError(db, "--DeepAAT.pose_init gps_rotavg", "no verified image pairs");
 }
 
@@ -107,9 +107,9 @@ TEST_F(MapperBadInput, OutputPathMissingOrHoldingAModel) {
   const std::string out = *temp_ / "has_model";
   fs::create_directories(out + "/0");
   std::ofstream(out + "/0/keep.txt") << "user data\n";
-  const test::CommandResult taken = test::RunCommand(
-      test::DeepaatBinary() + " mapper --database_path " + survey_ + "/database.db --output_path " +
-      out + " --DeepAAT.pose_init gps");
+  const test::CommandResult taken =
+      test::RunCommand(test::DeepaatBinary() + " mapper --database_path " + survey_ +
+                       "/database.db --output_path " + out + " --DeepAAT.pose_init gps");
   EXPECT_EQ(taken.exit_code, 1);
   EXPECT_NE(taken.output.find("already holds a model folder 0"), std::string::npos) << taken.output;
   EXPECT_EQ(test::ReadFileBytes(out + "/0/keep.txt"), "user data\n");
@@ -171,14 +171,14 @@ TEST_F(MapperBadInput, DisconnectedImagesAreLeftOutWithAReason) {
   const Reconstruction truth = ReadReconstruction(survey_ + "/reference");
   const uint32_t id = truth.images[5].image_id;
   const std::string db = ModifiedDatabase(
-      "isolated.db", "DELETE FROM two_view_geometries WHERE pair_id / 2147483647 = " +
-                         std::to_string(id) + " OR pair_id % 2147483647 = " + std::to_string(id) +
-                         ";");
+      "isolated.db",
+      "DELETE FROM two_view_geometries WHERE pair_id / 2147483647 = " + std::to_string(id) +
+          " OR pair_id % 2147483647 = " + std::to_string(id) + ";");
   const std::string out = *temp_ / "out_isolated";
   fs::create_directories(out);
-  const test::CommandResult run = test::RunCommand(
-      test::DeepaatBinary() + " mapper --database_path " + db + " --output_path " + out +
-      " --DeepAAT.pose_init gps_rotavg");
+  const test::CommandResult run =
+      test::RunCommand(test::DeepaatBinary() + " mapper --database_path " + db + " --output_path " +
+                       out + " --DeepAAT.pose_init gps_rotavg");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("image " + truth.images[5].name + " left unregistered"),
             std::string::npos)

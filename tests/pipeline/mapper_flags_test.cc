@@ -6,9 +6,9 @@
 #include "mapper/cli/mapper_flags.h"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -101,8 +101,8 @@ TEST(MapperFlags, AZeroThresholdIsRejectedPointingToTheSkipFlag) {
   EXPECT_EQ(old.rfind("--DeepAAT.max_rotation_disagreement must be", 0), 0u) << old;
   EXPECT_NE(old.find("skip_rotation_guard"), std::string::npos) << old;
   // With the skip flag the threshold is not looked at.
-  const MapperOptions skipped = Parse(
-      {"--DeepAAT.max_pair_rotation_disagreement_deg", "0", "--DeepAAT.skip_pair_rotation_check", "1"});
+  const MapperOptions skipped = Parse({"--DeepAAT.max_pair_rotation_disagreement_deg", "0",
+                                       "--DeepAAT.skip_pair_rotation_check", "1"});
   EXPECT_FALSE(skipped.checks.PairRotationCheckOn());
 }
 
@@ -199,7 +199,8 @@ TEST(MapperFlags, DeprecatedSpellingsSetTheSameField) {
     if (help.rfind(marker, 0) != 0) continue;
     ++num_deprecated;
     const std::string old_flag = option->get_name();
-    const std::string flag = help.substr(marker.size(), help.find(' ', marker.size()) - marker.size());
+    const std::string flag =
+        help.substr(marker.size(), help.find(' ', marker.size()) - marker.size());
     const bool inverted = help.find("inverted") != std::string::npos;
     const CLI::Option* current = app.get_option(flag);
     const std::string value = AnotherValue(current->get_default_str());
@@ -221,11 +222,10 @@ TEST(MapperFlags, HelpShowsTheSkipFlagsAndCallsTheOldSpellingsDeprecated) {
   MapperFlags flags(MapperMode::kMapper);
   AddMapperFlags(&app, &flags);
   const std::string help = app.help();
-  for (const char* flag :
-       {"--DeepAAT.skip_rotation_guard", "--DeepAAT.skip_coarse_adjustment",
-        "--DeepAAT.skip_pair_rotation_check", "--DeepAAT.skip_gps_outliers",
-        "--DeepAAT.skip_camera_calibration", "--DeepAAT.skip_classical_restart",
-        "--DeepAAT.skip_outlier_readmission", "--DeepAAT.skip_gps_prior"}) {
+  for (const char* flag : {"--DeepAAT.skip_rotation_guard", "--DeepAAT.skip_coarse_adjustment",
+                           "--DeepAAT.skip_pair_rotation_check", "--DeepAAT.skip_gps_outliers",
+                           "--DeepAAT.skip_camera_calibration", "--DeepAAT.skip_classical_restart",
+                           "--DeepAAT.skip_outlier_readmission", "--DeepAAT.skip_gps_prior"}) {
     EXPECT_NE(help.find(flag), std::string::npos) << flag;
   }
   for (const char* old :

@@ -16,8 +16,8 @@
 #include "colmap_ext/database.h"
 #include "colmap_ext/util/error.h"
 #include "mapper/io/sparse_model_conversion.h"
-#include "mapper/pipeline/mapper.h"
 #include "mapper/pipeline/evaluation.h"
+#include "mapper/pipeline/mapper.h"
 #include "mapper/sim/survey.h"
 #include "mapper/sim/survey_writer.h"
 #include "network/pose_network.h"
@@ -94,11 +94,12 @@ class MapperIntegration : public ::testing::Test {
     absolute.align = false;
     const EvaluationResult in_enu = Evaluate(model, truth, absolute);
     const EvaluationResult shape = Evaluate(model, truth, EvaluationOptions());
-    std::printf("[ figures  ] %zu images, %zu points, %.3f px; centres %.3f m (ENU, GPS-bias "
-                "limited), %.3f m aligned; rotations %.3f deg (max %.3f)\n",
-                model.images.size(), model.points3D.size(), in_enu.mean_reprojection_error_px,
-                in_enu.position_error_m.mean, shape.position_error_m.mean,
-                shape.rotation_error_deg.mean, shape.rotation_error_deg.max);
+    std::printf(
+        "[ figures  ] %zu images, %zu points, %.3f px; centres %.3f m (ENU, GPS-bias "
+        "limited), %.3f m aligned; rotations %.3f deg (max %.3f)\n",
+        model.images.size(), model.points3D.size(), in_enu.mean_reprojection_error_px,
+        in_enu.position_error_m.mean, shape.position_error_m.mean, shape.rotation_error_deg.mean,
+        shape.rotation_error_deg.max);
     EXPECT_EQ(in_enu.common_images, 160u);
     EXPECT_LE(in_enu.mean_reprojection_error_px, bounds.max_reprojection_px);
     // Georeferenced by the GPS prior alone: within the simulated GPS bias.
@@ -110,8 +111,8 @@ class MapperIntegration : public ::testing::Test {
 
   // A model of Solve (the scene's ENU frame) in the reference's frame.
   Reconstruction InReferenceFrame(Reconstruction model, const Scene& scene) {
-    TransformModel(test::EnuToEnu(scene.enu_frame, EnuFrame::Read(survey_ + "/reference/origin.txt")),
-                   &model);
+    TransformModel(
+        test::EnuToEnu(scene.enu_frame, EnuFrame::Read(survey_ + "/reference/origin.txt")), &model);
     model.RebuildIndex();
     return model;
   }
@@ -128,9 +129,9 @@ class MapperIntegration : public ::testing::Test {
     EXPECT_LE(ours, 0.6);
     const std::string adjusted = model_dir + "_colmap_ba";
     fs::create_directories(adjusted);
-    const test::CommandResult ba = test::RunCommand(
-        "colmap bundle_adjuster --input_path " + model_dir + " --output_path " + adjusted +
-        " --BundleAdjustment.max_num_iterations 20");
+    const test::CommandResult ba =
+        test::RunCommand("colmap bundle_adjuster --input_path " + model_dir + " --output_path " +
+                         adjusted + " --BundleAdjustment.max_num_iterations 20");
     ASSERT_EQ(ba.exit_code, 0) << ba.output;
     const test::CommandResult after = test::RunCommand("colmap model_analyzer --path " + adjusted);
     const double theirs = test::ParseAnalyzerReprojectionError(after.output);
@@ -268,10 +269,10 @@ TEST_F(MapperIntegration, NetworkRunNeverLoadsLibtorch) {
   const std::string out = *temp_ / "out_no_torch";
   const std::string log = *temp_ / "loader";
   fs::create_directories(out);
-  const test::CommandResult run = test::RunCommand(
-      "LD_DEBUG=files LD_DEBUG_OUTPUT=" + log + " " + test::DeepaatBinary() +
-      " mapper --database_path " + survey_ + "/database.db --output_path " + out +
-      " --DeepAAT.max_cluster_size 60 --DeepAAT.pose_init network");
+  const test::CommandResult run =
+      test::RunCommand("LD_DEBUG=files LD_DEBUG_OUTPUT=" + log + " " + test::DeepaatBinary() +
+                       " mapper --database_path " + survey_ + "/database.db --output_path " + out +
+                       " --DeepAAT.max_cluster_size 60 --DeepAAT.pose_init network");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("DeepAAT network"), std::string::npos) << run.output;
   std::string opened;
@@ -281,7 +282,8 @@ TEST_F(MapperIntegration, NetworkRunNeverLoadsLibtorch) {
     }
   }
   // The log is the loader's: it names what deepaat does link.
-  ASSERT_NE(opened.find("file=libGeographicLib"), std::string::npos) << "no loader log at " << log << ".*";
+  ASSERT_NE(opened.find("file=libGeographicLib"), std::string::npos)
+      << "no loader log at " << log << ".*";
   EXPECT_EQ(opened.find("libtorch"), std::string::npos);
   EXPECT_EQ(opened.find("libdeepaat_torch"), std::string::npos);
 }
@@ -377,16 +379,16 @@ TEST_F(MapperIntegration, CommandWritesModelsAndReport) {
 
   // The report: every documented key (docs/formats.md), figures as logged.
   const nlohmann::json report = nlohmann::json::parse(test::ReadFileBytes(report_path));
-  for (const char* key : {"format", "version", "summary", "timings", "models", "images",
-                          "clusters", "gps_outliers", "bundle_adjustments"}) {
+  for (const char* key : {"format", "version", "summary", "timings", "models", "images", "clusters",
+                          "gps_outliers", "bundle_adjustments"}) {
     EXPECT_TRUE(report.contains(key)) << key;
   }
   EXPECT_EQ(report["format"], "deepaat_mapper_report");
   EXPECT_EQ(report["summary"]["num_registered_images"], 160);
   EXPECT_EQ(report["summary"]["num_images"], 160);
-  for (const char* key : {"read_s", "clustering_s", "pose_init_s", "triangulation_s",
-                          "bundle_adjustment_s", "image_checks_s", "point_colors_s", "write_s",
-                          "total_s"}) {
+  for (const char* key :
+       {"read_s", "clustering_s", "pose_init_s", "triangulation_s", "bundle_adjustment_s",
+        "image_checks_s", "point_colors_s", "write_s", "total_s"}) {
     EXPECT_TRUE(report["timings"].contains(key)) << key;
   }
   ASSERT_EQ(report["models"].size(), 1u);

@@ -19,18 +19,18 @@
 #include <random>
 #include <thread>
 
-#include "colmap_ext/util/error.h"
-#include "mapper/io/sparse_model_conversion.h"
 #include "colmap_ext/geometry/pose.h"
+#include "colmap_ext/util/error.h"
+#include "mapper/io/model_writer.h"
+#include "mapper/io/point_colors.h"
+#include "mapper/io/sparse_model_conversion.h"
 #include "mapper/pipeline/gps_pose_initializer.h"
 #include "mapper/pipeline/image_checks.h"
 #include "mapper/pipeline/initial_reconstruction.h"
-#include "mapper/io/model_writer.h"
 #include "mapper/pipeline/model_split.h"
-#include "mapper/io/point_colors.h"
 #include "mapper/pipeline/pose_initializer.h"
-#include "mapper/sfm/relative_pose.h"
 #include "mapper/pipeline/rotation_guard.h"
+#include "mapper/sfm/relative_pose.h"
 #include "tests/sfm/synthetic_scene.h"
 #include "tests/test_util.h"
 
@@ -112,15 +112,16 @@ enum class StoredGeometry { kNone, kEssential, kHomography, kDamaged };
 // The true two-view geometry of images i, j as a matcher stores it: E (x_j^T
 // E x_i = 0 on ImageToCam points), or the pixel homography of the ground
 // plane z = ground_z.
-void StoreTrueGeometry(const test::SyntheticScene& synthetic, StoredGeometry kind,
-                       double ground_z, ImagePair* pair) {
+void StoreTrueGeometry(const test::SyntheticScene& synthetic, StoredGeometry kind, double ground_z,
+                       ImagePair* pair) {
   const ImagePose& a = synthetic.poses[pair->image_index1];
   const ImagePose& b = synthetic.poses[pair->image_index2];
-  const Eigen::Matrix3d R = b.cam_from_world.RotationMatrix() * a.cam_from_world.RotationMatrix().transpose();
+  const Eigen::Matrix3d R =
+      b.cam_from_world.RotationMatrix() * a.cam_from_world.RotationMatrix().transpose();
   const Eigen::Vector3d t = b.cam_from_world.translation - R * a.cam_from_world.translation;
   if (kind == StoredGeometry::kDamaged) {  // NaN E, singular H: unusable rows
-    pair->config = pair->image_index1 % 2 ? TwoViewConfig::kCalibrated
-                                          : TwoViewConfig::kPlanarOrPanoramic;
+    pair->config =
+        pair->image_index1 % 2 ? TwoViewConfig::kCalibrated : TwoViewConfig::kPlanarOrPanoramic;
     pair->E.setConstant(std::numeric_limits<double>::quiet_NaN());
     pair->H.setZero();
     pair->H(0, 0) = 1.0;
@@ -131,8 +132,9 @@ void StoreTrueGeometry(const test::SyntheticScene& synthetic, StoredGeometry kin
     pair->E = EssentialMatrixFromPose(R, t);
   } else {
     pair->config = TwoViewConfig::kPlanarOrPanoramic;
-    const Eigen::Vector3d n = a.cam_from_world.rotation * Eigen::Vector3d::UnitZ();  // plane normal, camera a
-    const double d = ground_z + n.dot(a.cam_from_world.translation);                    // n^T X_a = d on the plane
+    const Eigen::Vector3d n =
+        a.cam_from_world.rotation * Eigen::Vector3d::UnitZ();         // plane normal, camera a
+    const double d = ground_z + n.dot(a.cam_from_world.translation);  // n^T X_a = d on the plane
     const Eigen::Matrix3d K = synthetic.scene.cameras.front().CalibrationMatrix();
     pair->H = K * (R + t * n.transpose() / d) * K.inverse();
   }
@@ -151,9 +153,8 @@ Scene SceneWithPairs(const test::SyntheticScene& synthetic,
   for (uint32_t i = 0; i < scene.images.size(); ++i) {
     for (uint32_t j = i + 1; j < scene.images.size(); ++j) {
       std::vector<uint32_t> common;
-      std::set_intersection(image_tracks[i].begin(), image_tracks[i].end(),
-                            image_tracks[j].begin(), image_tracks[j].end(),
-                            std::back_inserter(common));
+      std::set_intersection(image_tracks[i].begin(), image_tracks[i].end(), image_tracks[j].begin(),
+                            image_tracks[j].end(), std::back_inserter(common));
       if (common.size() < 50) continue;
       ImagePair pair;
       const bool reversed = scene.image_pairs.size() % 2 == 1;
@@ -175,8 +176,11 @@ std::vector<double> PairRotationErrors(const test::SyntheticScene& synthetic,
   std::vector<uint32_t> cluster(scene.images.size());
   std::iota(cluster.begin(), cluster.end(), 0u);
   std::vector<double> errors;
-  for (const RelativePose& edge : EstimateClusterRelativePoses(scene, image_tracks, cluster, options)) {
-    const Eigen::Matrix3d truth = synthetic.poses[edge.j].cam_from_world.RotationMatrix() * synthetic.poses[edge.i].cam_from_world.RotationMatrix().transpose();
+  for (const RelativePose& edge :
+       EstimateClusterRelativePoses(scene, image_tracks, cluster, options)) {
+    const Eigen::Matrix3d truth =
+        synthetic.poses[edge.j].cam_from_world.RotationMatrix() *
+        synthetic.poses[edge.i].cam_from_world.RotationMatrix().transpose();
     errors.push_back(RotationAngleDeg(edge.R_ij, truth));
   }
   return errors;
@@ -296,7 +300,8 @@ TEST(RotationGuard, ARotationMostOfItsPairsContradictIsUnsupported) {
   // Images 0-4, pairs (k, k+1) and (k, k+2) from the true rotations.
   std::vector<Eigen::Matrix3d> truth;
   for (int k = 0; k < 5; ++k) {
-    truth.push_back(Eigen::AngleAxisd(0.1 * k, Eigen::Vector3d(0.2, 0.3, 1).normalized()).toRotationMatrix());
+    truth.push_back(
+        Eigen::AngleAxisd(0.1 * k, Eigen::Vector3d(0.2, 0.3, 1).normalized()).toRotationMatrix());
   }
   std::vector<RelativePose> edges;
   for (uint32_t i = 0; i < 5; ++i) {
@@ -324,17 +329,19 @@ TEST(RotationGuard, AlignsEachComponentToTheTargetsFrameIgnoringOutliers) {
   // Two components whose averaged frames differ from the targets' by Q0, Q1
   // (a common offset must not count as disagreement), one gross outlier
   // target, and one image no pair reached.
-  const Eigen::Matrix3d Q0 = Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d Q0 =
+      Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   const Eigen::Matrix3d Q1 = Eigen::AngleAxisd(-0.08, Eigen::Vector3d(0, 1, 0)).toRotationMatrix();
   std::vector<Eigen::Matrix3d> averaged, target;
   std::vector<int> component;
   for (int k = 0; k < 9; ++k) {
-    averaged.push_back(Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d(k % 3, 1, 0.5).normalized())
-                           .toRotationMatrix());
+    averaged.push_back(
+        Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d(k % 3, 1, 0.5).normalized()).toRotationMatrix());
     component.push_back(k < 5 ? 0 : (k < 8 ? 1 : -1));
     target.push_back(averaged.back() * (k < 5 ? Q0 : Q1));
   }
-  const Eigen::Matrix3d outlier = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d outlier =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   target[2] = outlier * target[2];  // 40 degrees off
   target[8] = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
 
@@ -356,8 +363,7 @@ class RecordingInitializer : public PoseInitializer {
  public:
   std::string Describe() const override { return "recording"; }
   void Prepare(const Scene&) override { ++prepared; }
-  ClusterInitialization InitializeCluster(const Scene& scene,
-                                          const std::vector<uint32_t>& cluster,
+  ClusterInitialization InitializeCluster(const Scene& scene, const std::vector<uint32_t>& cluster,
                                           int num_threads) const override {
     const int now = ++active_;
     int seen = max_active.load();
@@ -411,7 +417,7 @@ TEST(PoseInitialisation, ClustersRunSideBySideAndTheirResultsAreMerged) {
   RecordingInitializer initializer;
   const InitialPoses initial = InitializePoses(synthetic.scene, clusters, 2, &initializer);
   EXPECT_EQ(initializer.prepared, 1);
-  EXPECT_EQ(initializer.max_active.load(), 2);   // two workers ...
+  EXPECT_EQ(initializer.max_active.load(), 2);    // two workers ...
   EXPECT_EQ(initializer.threads_seen.load(), 1);  // ... of one thread each
   EXPECT_EQ(initial.num_scored_observations, 30u);
   size_t outliers = 0;
@@ -440,10 +446,9 @@ TEST(PoseInitialisation, AFailingClusterFailsTheRun) {
   const test::SyntheticScene synthetic = SmallBlock(10.0);
   RecordingInitializer initializer;
   initializer.fail_on_image = 5;
-  EXPECT_THROW(
-      InitializePoses(synthetic.scene, ClustersOfFive(synthetic.scene.images.size()), 2,
-                      &initializer),
-      Error);
+  EXPECT_THROW(InitializePoses(synthetic.scene, ClustersOfFive(synthetic.scene.images.size()), 2,
+                               &initializer),
+               Error);
 }
 
 TEST(PoseInitialisation, GpsRotationAveragingGivesTheSameClustersOnOneOrTwoThreads) {
@@ -452,14 +457,22 @@ TEST(PoseInitialisation, GpsRotationAveragingGivesTheSameClustersOnOneOrTwoThrea
   const auto clusters = ClustersOfFive(scene.images.size());
   PoseInitOptions options;
   options.type = PoseInitType::kGpsRotationAveraging;
-  const InitialPoses one = InitializePoses(scene, clusters, 1, CreatePoseInitializer(options).get());
-  const InitialPoses two = InitializePoses(scene, clusters, 2, CreatePoseInitializer(options).get());
+  const InitialPoses one =
+      InitializePoses(scene, clusters, 1, CreatePoseInitializer(options).get());
+  const InitialPoses two =
+      InitializePoses(scene, clusters, 2, CreatePoseInitializer(options).get());
   for (size_t i = 0; i < scene.images.size(); ++i) {
     ASSERT_TRUE(one.poses[i].registered && two.poses[i].registered) << i;
-    EXPECT_EQ(one.poses[i].cam_from_world.RotationMatrix(), two.poses[i].cam_from_world.RotationMatrix()) << i;
-    EXPECT_EQ(one.poses[i].cam_from_world.translation, two.poses[i].cam_from_world.translation) << i;
+    EXPECT_EQ(one.poses[i].cam_from_world.RotationMatrix(),
+              two.poses[i].cam_from_world.RotationMatrix())
+        << i;
+    EXPECT_EQ(one.poses[i].cam_from_world.translation, two.poses[i].cam_from_world.translation)
+        << i;
     // And they are the truth's rotations, up to the pairs' accuracy.
-    EXPECT_LT(RotationAngleDeg(one.poses[i].cam_from_world.RotationMatrix(), synthetic.poses[i].cam_from_world.RotationMatrix()), 2.0) << i;
+    EXPECT_LT(RotationAngleDeg(one.poses[i].cam_from_world.RotationMatrix(),
+                               synthetic.poses[i].cam_from_world.RotationMatrix()),
+              2.0)
+        << i;
   }
 }
 
@@ -470,7 +483,8 @@ InitialPoses PosesAFewPixelsOff(const test::SyntheticScene& synthetic) {
   initial.poses = synthetic.poses;
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 0.3);
-  for (ImagePose& pose : initial.poses) pose.cam_from_world.translation += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  for (ImagePose& pose : initial.poses)
+    pose.cam_from_world.translation += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
   for (const Track& track : synthetic.scene.tracks) {
     initial.keep.emplace_back(track.observations.size(), 1);
   }
@@ -570,7 +584,7 @@ TEST(ImageChecks, PairsAreJudgedThroughTheModelsRefinedCameras) {
   block.terrain_amplitude_m = 15.0;
   block.tilt_deg = 20.0;
   const test::SyntheticScene synthetic = test::MakeSyntheticScene(block);
-  Scene scene = SceneWithPairs(synthetic);  // no stored geometry: RANSAC
+  Scene scene = SceneWithPairs(synthetic);                     // no stored geometry: RANSAC
   scene.cameras.front().params = {1300.0, 500.0, 375.0, 0.0};  // the prior (truth 1000, -0.02)
   const auto image_tracks = BuildImageTrackIndex(scene);
   std::vector<uint32_t> cluster(scene.images.size());
@@ -580,8 +594,11 @@ TEST(ImageChecks, PairsAreJudgedThroughTheModelsRefinedCameras) {
   const Camera& refined = synthetic.ground_truth.cameras.front();
   int prior_off = 0;
   std::vector<double> refit_errors;
-  for (RelativePose edge : EstimateClusterRelativePoses(scene, image_tracks, cluster, options.pairs)) {
-    const Eigen::Matrix3d truth = synthetic.poses[edge.j].cam_from_world.RotationMatrix() * synthetic.poses[edge.i].cam_from_world.RotationMatrix().transpose();
+  for (RelativePose edge :
+       EstimateClusterRelativePoses(scene, image_tracks, cluster, options.pairs)) {
+    const Eigen::Matrix3d truth =
+        synthetic.poses[edge.j].cam_from_world.RotationMatrix() *
+        synthetic.poses[edge.i].cam_from_world.RotationMatrix().transpose();
     prior_off += RotationAngleDeg(edge.R_ij, truth) > options.max_pair_rotation_disagreement_deg;
     ASSERT_TRUE(RefitRelativePose(scene, image_tracks, edge.i, edge.j, refined, refined,
                                   options.pairs, &edge));
@@ -669,8 +686,7 @@ TEST(PointColors, MeanOfBilinearSamplesOverTheTrackAsColmap) {
     for (int x = 0; x < ramp.cols; ++x) ramp.at<cv::Vec3b>(y, x) = cv::Vec3b(10 * x, 20 * y, 100);
   }
   ASSERT_TRUE(cv::imwrite(temp / "img1.png", ramp));
-  ASSERT_TRUE(cv::imwrite(temp / "img2.png",
-                          cv::Mat(10, 20, CV_8UC3, cv::Scalar(50, 60, 70))));
+  ASSERT_TRUE(cv::imwrite(temp / "img2.png", cv::Mat(10, 20, CV_8UC3, cv::Scalar(50, 60, 70))));
   Scene scene;
   Reconstruction model = TwoComponentModel();  // images img1..img5, 2 points2D each
   for (const Image& image : model.images) {

@@ -3,9 +3,9 @@
 // the reference's ENU frame.
 #include <string>
 
-#include "mapper/scene/reconstruction.h"
 #include "mapper/io/sparse_model_conversion.h"
 #include "mapper/scene/enu_frame.h"
+#include "mapper/scene/reconstruction.h"
 #include "mapper/sfm/similarity_alignment.h"
 #include "tests/test_util.h"
 

@@ -49,12 +49,13 @@ TEST_P(MapperRealData, MatchesColmapReference) {
   // Errors are in the reference's arbitrary units; the alignment's scale
   // maps our metres to them, so dividing by it reads metres.
   const double metres = result.position_error_m.mean / result.model_to_reference.scale;
-  std::printf("[ figures  ] %s (%s): registered %zu (COLMAP %zu), points %zu (COLMAP %zu), "
-              "reprojection %.3f px (COLMAP %.3f), centres %.3f m mean after sim3, "
-              "rotations %.3f deg\n",
-              param.name, param.pose_init, model.images.size(), reference.images.size(),
-              model.points3D.size(), reference.points3D.size(), model.MeanReprojectionError(),
-              reference_error, metres, result.rotation_error_deg.mean);
+  std::printf(
+      "[ figures  ] %s (%s): registered %zu (COLMAP %zu), points %zu (COLMAP %zu), "
+      "reprojection %.3f px (COLMAP %.3f), centres %.3f m mean after sim3, "
+      "rotations %.3f deg\n",
+      param.name, param.pose_init, model.images.size(), reference.images.size(),
+      model.points3D.size(), reference.points3D.size(), model.MeanReprojectionError(),
+      reference_error, metres, result.rotation_error_deg.mean);
   EXPECT_GE(model.images.size(), reference.images.size());
   EXPECT_LE(model.MeanReprojectionError(), reference_error + 0.05);
   EXPECT_EQ(result.common_images, reference.images.size());
@@ -62,22 +63,20 @@ TEST_P(MapperRealData, MatchesColmapReference) {
   EXPECT_LT(result.rotation_error_deg.mean, 2.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Sets, MapperRealData,
-    ::testing::Values(RealSetCase{"brighton_beach", "gps_rotavg"},
-                      RealSetCase{"odm_test_data", "gps_rotavg"},
-                      RealSetCase{"testerarm", "gps_rotavg"},
-                      RealSetCase{"brighton_beach", "network"},
-                      RealSetCase{"odm_test_data", "network"},
-                      RealSetCase{"testerarm", "network"}),
-    [](const ::testing::TestParamInfo<RealSetCase>& info) {
-      return std::string(info.param.name) + "_" + info.param.pose_init;
-    });
+INSTANTIATE_TEST_SUITE_P(Sets, MapperRealData,
+                         ::testing::Values(RealSetCase{"brighton_beach", "gps_rotavg"},
+                                           RealSetCase{"odm_test_data", "gps_rotavg"},
+                                           RealSetCase{"testerarm", "gps_rotavg"},
+                                           RealSetCase{"brighton_beach", "network"},
+                                           RealSetCase{"odm_test_data", "network"},
+                                           RealSetCase{"testerarm", "network"}),
+                         [](const ::testing::TestParamInfo<RealSetCase>& info) {
+                           return std::string(info.param.name) + "_" + info.param.pose_init;
+                         });
 
 // COLMAP's own figure for a model, from `colmap model_analyzer`.
 double ColmapMeanReprojectionError(const std::string& model_dir) {
-  const test::CommandResult result =
-      test::RunCommand("colmap model_analyzer --path " + model_dir);
+  const test::CommandResult result = test::RunCommand("colmap model_analyzer --path " + model_dir);
   std::smatch match;
   const std::regex pattern("Mean reprojection error: ([0-9.]+)px");
   if (result.exit_code != 0 || !std::regex_search(result.output, match, pattern)) return -1.0;
@@ -92,8 +91,8 @@ TEST(GlobalRefinementRealDataTest, OdmReferenceDoesNotGetWorse) {
   ASSERT_GT(colmap_error, 0.0) << "colmap model_analyzer failed on " << reference_dir;
 
   GlobalRefinementOptions options;
-  const GlobalRefinementSummary summary = RefineGlobally(options, nullptr, nullptr, nullptr,
-                                                         &model);
+  const GlobalRefinementSummary summary =
+      RefineGlobally(options, nullptr, nullptr, nullptr, &model);
   ASSERT_FALSE(summary.adjustments.empty());
   EXPECT_TRUE(summary.adjustments.back().success);
   std::cout << summary.adjustments.back().ToString() << "\n"

@@ -1,12 +1,13 @@
 // Reconstruction <-> SparseModel at the file edge: a `colmap mapper` model
 // read, converted to the mapper's Reconstruction and back, writes the same
 // bytes.
+#include "mapper/io/sparse_model_conversion.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "colmap_ext/model_io.h"
-#include "mapper/io/sparse_model_conversion.h"
 #include "tests/test_util.h"
 
 namespace deepaat {

@@ -100,8 +100,7 @@ TEST(TracksTest, ConflictingComponentIsSplitAtTheWeakestLink) {
 TEST(TracksTest, ConflictInsideOnePairIsSplit) {
   // Two keypoints of image 1 both matched to 0:3 (a pair-internal conflict).
   const std::vector<size_t> num_keypoints = {200, 200, 200};
-  std::vector<FeatureMatches> matches = {Matches({{3, 4}, {3, 5}}, 20),
-                                         Matches({{5, 8}}, 20)};
+  std::vector<FeatureMatches> matches = {Matches({{3, 4}, {3, 5}}, 20), Matches({{5, 8}}, 20)};
   std::vector<ImagePair> pairs = {Pair(0, 1, matches[0]), Pair(1, 2, matches[1])};
   TrackBuilderStats stats;
   const std::vector<Track> tracks =

@@ -1,5 +1,4 @@
 #include "mapper/sfm/bundle_adjustment.h"
-#include "mapper/sfm/observation_filters.h"
 
 #include <gtest/gtest.h>
 
@@ -11,6 +10,7 @@
 #include "colmap_ext/util/error.h"
 #include "mapper/io/sparse_model_conversion.h"
 #include "mapper/pipeline/evaluation.h"
+#include "mapper/sfm/observation_filters.h"
 #include "mapper/sfm/similarity_alignment.h"
 #include "tests/sfm/synthetic_scene.h"
 #include "tests/test_util.h"
@@ -71,9 +71,9 @@ TEST_F(BundleAdjustmentTest, ConvergesFromPerturbedGroundTruth) {
   // a trivial loss).
   const PoseErrors to_truth = CompareToTruth(optimum, synthetic_.ground_truth, true);
   std::cout << summary.ToString() << "\nto optimum " << to_optimum.max_position_m << " m "
-            << to_optimum.max_rotation_deg << " deg; optimum to truth "
-            << to_truth.max_position_m << " m " << to_truth.max_rotation_deg << " deg; f "
-            << model.cameras[0].params[0] << " k " << model.cameras[0].params[3] << std::endl;
+            << to_optimum.max_rotation_deg << " deg; optimum to truth " << to_truth.max_position_m
+            << " m " << to_truth.max_rotation_deg << " deg; f " << model.cameras[0].params[0]
+            << " k " << model.cameras[0].params[3] << std::endl;
   EXPECT_LT(to_truth.max_position_m, 0.25);
   EXPECT_LT(to_truth.max_rotation_deg, 0.3);
   EXPECT_NEAR(model.cameras[0].params[0], 1000.0, 5.0);
@@ -99,10 +99,11 @@ TEST_F(BundleAdjustmentTest, SubsetStrategyMatchesFullAdjustment) {
   // against 0.13 m / 0.16 deg with all points).
   const PoseErrors subset_errors = CompareToTruth(subset, synthetic_.ground_truth, true);
   const PoseErrors full_errors = CompareToTruth(full, synthetic_.ground_truth, true);
-  std::cout << subset_summary.ToString() << "\n" << full_summary.ToString()
-            << "\nto truth: subset " << subset_errors.max_position_m << " m, "
-            << subset_errors.max_rotation_deg << " deg; full " << full_errors.max_position_m
-            << " m, " << full_errors.max_rotation_deg << " deg" << std::endl;
+  std::cout << subset_summary.ToString() << "\n"
+            << full_summary.ToString() << "\nto truth: subset " << subset_errors.max_position_m
+            << " m, " << subset_errors.max_rotation_deg << " deg; full "
+            << full_errors.max_position_m << " m, " << full_errors.max_rotation_deg << " deg"
+            << std::endl;
   EXPECT_LT(subset_errors.max_position_m, 2.5 * full_errors.max_position_m);
   EXPECT_LT(subset_errors.max_rotation_deg, 2.5 * full_errors.max_rotation_deg);
 }

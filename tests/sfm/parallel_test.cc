@@ -1,5 +1,3 @@
-#include "colmap_ext/util/threading.h"
-
 #include <gtest/gtest.h>
 
 #include <mutex>
@@ -7,6 +5,8 @@
 #include <thread>
 #include <utility>
 #include <vector>
+
+#include "colmap_ext/util/threading.h"
 
 namespace deepaat {
 namespace {

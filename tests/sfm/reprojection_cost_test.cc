@@ -3,9 +3,8 @@
 // path against the residual with Jacobians.
 #include "mapper/sfm/reprojection_cost.h"
 
-#include <gtest/gtest.h>
-
 #include <ceres/rotation.h>
+#include <gtest/gtest.h>
 
 #include <random>
 
@@ -77,8 +76,7 @@ TEST(ReprojectionCost, AnalyticJacobiansMatchAutomaticDifferentiation) {
   ExpectSameJacobians<4>(CameraModelId::kPinhole, {800, 820, 400, 300});
   ExpectSameJacobians<4>(CameraModelId::kSimpleRadial, {800, 400, 300, -0.05});
   ExpectSameJacobians<5>(CameraModelId::kRadial, {800, 400, 300, -0.05, 0.01});
-  ExpectSameJacobians<8>(CameraModelId::kOpenCV,
-                         {800, 820, 400, 300, -0.05, 0.01, 0.001, -0.002});
+  ExpectSameJacobians<8>(CameraModelId::kOpenCV, {800, 820, 400, 300, -0.05, 0.01, 0.001, -0.002});
 }
 
 }  // namespace

@@ -58,8 +58,10 @@ TEST(SimilarityAlignmentTest, RobustVariantIgnoresOutliers) {
   std::vector<Eigen::Vector3d> dst;
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 0.05);
-  for (const auto& x : src) dst.push_back(truth.Apply(x) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
-  for (size_t i = 0; i < src.size(); i += 3) dst[i] += Eigen::Vector3d(30, -20, 15);  // 1/3 outliers
+  for (const auto& x : src)
+    dst.push_back(truth.Apply(x) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  for (size_t i = 0; i < src.size(); i += 3)
+    dst[i] += Eigen::Vector3d(30, -20, 15);  // 1/3 outliers
 
   Sim3 plain;
   ASSERT_TRUE(EstimateSim3(src, dst, &plain));

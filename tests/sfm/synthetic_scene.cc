@@ -8,8 +8,8 @@ namespace deepaat::test {
 namespace {
 
 double Terrain(const SyntheticSceneOptions& options, double x, double y) {
-  return options.terrain_amplitude_m * (0.6 * std::sin(x / 23.0) * std::cos(y / 31.0) +
-                                        0.4 * std::sin((x + 2.0 * y) / 13.0));
+  return options.terrain_amplitude_m *
+         (0.6 * std::sin(x / 23.0) * std::cos(y / 31.0) + 0.4 * std::sin((x + 2.0 * y) / 13.0));
 }
 
 }  // namespace
@@ -47,8 +47,8 @@ SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options) {
       const Eigen::Matrix3d world_from_cam =
           nadir * Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).matrix();
       ImagePose pose;
-      pose.cam_from_world =
-          Rigid3d(Eigen::Matrix3d(world_from_cam.transpose()), -world_from_cam.transpose() * center);
+      pose.cam_from_world = Rigid3d(Eigen::Matrix3d(world_from_cam.transpose()),
+                                    -world_from_cam.transpose() * center);
       pose.registered = true;
       SceneImage image;
       image.image_id = static_cast<uint32_t>(scene.images.size() + 1);
@@ -65,9 +65,8 @@ SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options) {
 
   // Points over the covered area (with a margin of half a footprint).
   const double margin = 0.4 * options.altitude_m;
-  std::uniform_real_distribution<double> ux(-margin,
-                                            (options.images_per_strip - 1) * options.spacing_m +
-                                                margin);
+  std::uniform_real_distribution<double> ux(
+      -margin, (options.images_per_strip - 1) * options.spacing_m + margin);
   std::uniform_real_distribution<double> uy(-margin,
                                             (options.num_strips - 1) * options.spacing_m + margin);
   std::vector<Eigen::Vector3d> points;

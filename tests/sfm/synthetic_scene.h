@@ -14,7 +14,7 @@ namespace deepaat::test {
 struct SyntheticSceneOptions {
   int num_strips = 5;
   int images_per_strip = 6;
-  double spacing_m = 30.0;   // between images and between strips
+  double spacing_m = 30.0;  // between images and between strips
   double altitude_m = 100.0;
   double terrain_amplitude_m = 8.0;
   // Cameras pitched forward / backward by this much in turn (0: nadir). A
@@ -27,10 +27,10 @@ struct SyntheticSceneOptions {
 };
 
 struct SyntheticScene {
-  Scene scene;                     // noisy keypoints, one track per point
-  Reconstruction ground_truth;        // true poses, cameras, points (ids Point3DIdOfTrack)
-  std::vector<ImagePose> poses;    // true poses, indexed like scene.images
-  GpsPriors true_centers;          // image_id -> true camera centre (as a prior)
+  Scene scene;                   // noisy keypoints, one track per point
+  Reconstruction ground_truth;   // true poses, cameras, points (ids Point3DIdOfTrack)
+  std::vector<ImagePose> poses;  // true poses, indexed like scene.images
+  GpsPriors true_centers;        // image_id -> true camera centre (as a prior)
 };
 
 SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options);

@@ -101,7 +101,8 @@ TEST(TriangulationTest, RobustRefinementDownweightsAnOutlierObservation) {
   const Eigen::Vector3d X(5.0, -3.0, 1.0);
   std::vector<TriangulationView> views;
   for (int i = 0; i < 6; ++i) {
-    views.push_back(View(camera, NadirPose(Eigen::Vector3d(-20.0 + 8.0 * i, 3.0 * (i % 2), 80.0)), X));
+    views.push_back(
+        View(camera, NadirPose(Eigen::Vector3d(-20.0 + 8.0 * i, 3.0 * (i % 2), 80.0)), X));
   }
   views[2].pixel += Eigen::Vector2d(40.0, -25.0);
   Eigen::Vector3d robust = X + Eigen::Vector3d(0.5, 0.5, -0.5), plain = robust;
@@ -191,7 +192,8 @@ TEST(TriangulationTest, TriangulateSceneBuildsTheModel) {
   keep[masked_track][0] = 0;
 
   TriangulationStats stats;
-  const Reconstruction model = TriangulateScene(scene, poses, &keep, TriangulationOptions(), &stats);
+  const Reconstruction model =
+      TriangulateScene(scene, poses, &keep, TriangulationOptions(), &stats);
   EXPECT_EQ(model.images.size(), scene.images.size() - 1);
   EXPECT_EQ(model.cameras.size(), 1u);
   EXPECT_EQ(stats.num_points, model.points3D.size());
@@ -231,8 +233,8 @@ TEST(TriangulationTest, RetriangulateSceneRecoversDroppedObservations) {
   test::SyntheticSceneOptions scene_options;
   scene_options.num_points = 300;
   const test::SyntheticScene synthetic = test::MakeSyntheticScene(scene_options);
-  Reconstruction model = TriangulateScene(synthetic.scene, synthetic.poses, nullptr,
-                                          TriangulationOptions());
+  Reconstruction model =
+      TriangulateScene(synthetic.scene, synthetic.poses, nullptr, TriangulationOptions());
   const size_t num_observations = model.NumObservations();
   // Unlink half of the points entirely.
   for (size_t p = 0; p < model.points3D.size(); p += 2) {

@@ -64,8 +64,8 @@ TEST(SimulatorIntegration, ColmapMapperRecoversTheTrueCameraCentres) {
   std::cout << "colmap mapper: " << seconds << " s, " << colmap_model.images.size() << "/"
             << survey.images.size() << " images, " << colmap_model.points3D.size()
             << " points; camera centres after sim3: RMS " << rms << " m, max " << max_error
-            << " m; GSD " << gsd << " m, GSD x H/B " << bound << " m (RMS = "
-            << rms / bound << " of it); per axis (E, N, U) " << axis_squared.cwiseSqrt().transpose()
+            << " m; GSD " << gsd << " m, GSD x H/B " << bound << " m (RMS = " << rms / bound
+            << " of it); per axis (E, N, U) " << axis_squared.cwiseSqrt().transpose()
             << " m; focal " << colmap_model.cameras[0].params[0] << " (true "
             << survey.camera.params[0] << ", prior " << survey.prior_camera.params[0] << ")"
             << std::endl;

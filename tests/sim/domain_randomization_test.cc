@@ -4,6 +4,8 @@
 // each draw is a valid SimulationOptions, the same seed gives the same
 // options; the mixed heading mode flies strips of both kinds; a randomised
 // survey simulates.
+#include "mapper/sim/domain_randomization.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,7 +15,6 @@
 #include <set>
 
 #include "colmap_ext/util/error.h"
-#include "mapper/sim/domain_randomization.h"
 #include "mapper/sim/flight_plan.h"
 #include "mapper/sim/simulation_options_io.h"
 #include "mapper/sim/survey.h"
@@ -29,7 +30,8 @@ constexpr int kSeeds = 600;
 std::vector<SimulationOptions> DrawMany() {
   std::vector<SimulationOptions> drawn;
   for (int seed = 1; seed <= kSeeds; ++seed) {
-    drawn.push_back(sim::RandomizeSimulation(SimulationOptions(), DomainRandomizationOptions(), seed));
+    drawn.push_back(
+        sim::RandomizeSimulation(SimulationOptions(), DomainRandomizationOptions(), seed));
   }
   return drawn;
 }
@@ -37,7 +39,8 @@ std::vector<SimulationOptions> DrawMany() {
 // Every value of `field` over the draws where it applies lies in `range`
 // and reaches within 5 % of the span of both ends.
 void ExpectCovers(const std::vector<SimulationOptions>& drawn, const Range& range,
-                  const std::string& name, const std::function<double(const SimulationOptions&)>& field,
+                  const std::string& name,
+                  const std::function<double(const SimulationOptions&)>& field,
                   const std::function<bool(const SimulationOptions&)>& applies = nullptr) {
   SCOPED_TRACE(name);
   double lo = INFINITY, hi = -INFINITY;
@@ -70,41 +73,52 @@ TEST(DomainRandomization, DrawsCoverEveryRange) {
   const std::vector<SimulationOptions> drawn = DrawMany();
   ExpectCovers(drawn, r.num_images, "num_images", [](auto& o) { return o.num_images; });
   ExpectCovers(drawn, r.heading_deg, "heading", [](auto& o) { return o.flight.heading_deg; });
-  ExpectCovers(drawn, r.altitude_agl_m, "altitude", [](auto& o) { return o.flight.altitude_agl_m; });
+  ExpectCovers(drawn, r.altitude_agl_m, "altitude",
+               [](auto& o) { return o.flight.altitude_agl_m; });
   ExpectCovers(drawn, r.horizontal_fov_deg, "field of view", [](auto& o) {
     return 2 * std::atan(0.5 * o.camera.width / o.camera.focal_length_px) * 180 / M_PI;
   });
   ExpectCovers(drawn, r.radial_k, "radial_k", [](auto& o) { return o.camera.radial_k; });
   ExpectCovers(drawn, r.roll_pitch_jitter_deg, "tilt jitter",
                [](auto& o) { return o.flight.roll_pitch_jitter_deg; });
-  ExpectCovers(drawn, r.yaw_jitter_deg, "yaw jitter", [](auto& o) { return o.flight.yaw_jitter_deg; });
-  ExpectCovers(drawn, r.oblique_angle_deg, "oblique", [](auto& o) { return o.flight.oblique_angle_deg; },
-               [](auto& o) { return o.flight.oblique_angle_deg > 0; });
+  ExpectCovers(drawn, r.yaw_jitter_deg, "yaw jitter",
+               [](auto& o) { return o.flight.yaw_jitter_deg; });
+  ExpectCovers(
+      drawn, r.oblique_angle_deg, "oblique", [](auto& o) { return o.flight.oblique_angle_deg; },
+      [](auto& o) { return o.flight.oblique_angle_deg > 0; });
   ExpectCovers(drawn, r.hill_height_m, "hills", [](auto& o) { return o.terrain.hill_height_m; });
   ExpectCovers(drawn, r.hill_width_m, "hill width", [](auto& o) { return o.terrain.hill_width_m; });
   ExpectCovers(drawn, r.building_density_per_ha, "buildings",
                [](auto& o) { return o.terrain.building_density_per_ha; });
   ExpectCovers(drawn, r.forward_overlap, "forward overlap",
                [](auto& o) { return o.flight.forward_overlap; });
-  ExpectCovers(drawn, r.side_overlap, "side overlap", [](auto& o) { return o.flight.side_overlap; });
+  ExpectCovers(drawn, r.side_overlap, "side overlap",
+               [](auto& o) { return o.flight.side_overlap; });
   ExpectCovers(drawn, r.gps_bias_horizontal_m, "GPS bias h",
                [](auto& o) { return o.gps.bias_horizontal_m; });
-  ExpectCovers(drawn, r.gps_bias_vertical_m, "GPS bias v", [](auto& o) { return o.gps.bias_vertical_m; });
+  ExpectCovers(drawn, r.gps_bias_vertical_m, "GPS bias v",
+               [](auto& o) { return o.gps.bias_vertical_m; });
   ExpectCovers(drawn, r.gps_noise_fraction, "GPS noise / bias",
                [](auto& o) { return o.gps.noise_horizontal_m / o.gps.bias_horizontal_m; });
-  ExpectCovers(drawn, r.start_offset_m, "start offset", [](auto& o) { return o.gps.start_offset_m; },
-               [](auto& o) { return o.gps.start_offset_images > 0; });
-  ExpectCovers(drawn, r.start_offset_images, "start offset images",
-               [](auto& o) { return o.gps.start_offset_images; },
-               [](auto& o) { return o.gps.start_offset_images > 0; });
-  ExpectCovers(drawn, r.spike_fraction, "spike fraction", [](auto& o) { return o.gps.spike_fraction; },
-               [](auto& o) { return o.gps.spike_fraction > 0; });
-  ExpectCovers(drawn, r.spike_m, "spike", [](auto& o) { return o.gps.spike_m; },
-               [](auto& o) { return o.gps.spike_fraction > 0; });
-  ExpectCovers(drawn, r.num_keypoints, "keypoints", [](auto& o) { return o.features.num_keypoints; });
+  ExpectCovers(
+      drawn, r.start_offset_m, "start offset", [](auto& o) { return o.gps.start_offset_m; },
+      [](auto& o) { return o.gps.start_offset_images > 0; });
+  ExpectCovers(
+      drawn, r.start_offset_images, "start offset images",
+      [](auto& o) { return o.gps.start_offset_images; },
+      [](auto& o) { return o.gps.start_offset_images > 0; });
+  ExpectCovers(
+      drawn, r.spike_fraction, "spike fraction", [](auto& o) { return o.gps.spike_fraction; },
+      [](auto& o) { return o.gps.spike_fraction > 0; });
+  ExpectCovers(
+      drawn, r.spike_m, "spike", [](auto& o) { return o.gps.spike_m; },
+      [](auto& o) { return o.gps.spike_fraction > 0; });
+  ExpectCovers(drawn, r.num_keypoints, "keypoints",
+               [](auto& o) { return o.features.num_keypoints; });
   ExpectCovers(drawn, r.keypoint_noise_px, "keypoint noise",
                [](auto& o) { return o.features.keypoint_noise_px; });
-  ExpectCovers(drawn, r.outlier_ratio, "match outliers", [](auto& o) { return o.matching.outlier_ratio; });
+  ExpectCovers(drawn, r.outlier_ratio, "match outliers",
+               [](auto& o) { return o.matching.outlier_ratio; });
 
   ExpectShare(drawn, r.held_heading_probability, "held heading",
               [](auto& o) { return sim::HeadingMode(o.flight) == "held"; });
@@ -112,12 +126,15 @@ TEST(DomainRandomization, DrawsCoverEveryRange) {
               [](auto& o) { return sim::HeadingMode(o.flight) == "mixed"; });
   ExpectShare(drawn, 1 - r.held_heading_probability - r.mixed_heading_probability, "follow",
               [](auto& o) { return sim::HeadingMode(o.flight) == "follow"; });
-  ExpectShare(drawn, r.oblique_probability, "oblique", [](auto& o) { return o.flight.oblique_angle_deg > 0; });
-  ExpectShare(drawn, r.crossing_grid_probability, "crossing", [](auto& o) { return o.flight.crossing_grid; });
+  ExpectShare(drawn, r.oblique_probability, "oblique",
+              [](auto& o) { return o.flight.oblique_angle_deg > 0; });
+  ExpectShare(drawn, r.crossing_grid_probability, "crossing",
+              [](auto& o) { return o.flight.crossing_grid; });
   ExpectShare(drawn, r.rtk_probability, "rtk", [](auto& o) { return o.gps.rtk; });
   ExpectShare(drawn, r.start_offset_probability, "start offset",
               [](auto& o) { return o.gps.start_offset_images > 0; });
-  ExpectShare(drawn, r.spike_probability, "spikes", [](auto& o) { return o.gps.spike_fraction > 0; });
+  ExpectShare(drawn, r.spike_probability, "spikes",
+              [](auto& o) { return o.gps.spike_fraction > 0; });
   std::map<std::pair<int, int>, int> sensors;
   for (const SimulationOptions& o : drawn) ++sensors[{o.camera.width, o.camera.height}];
   EXPECT_EQ(sensors.size(), 5u);

@@ -57,9 +57,9 @@ void MakeColmapPhotoSurvey(const SimulationOptions& options, bool match, ColmapP
   out->log = extract.output;
   ASSERT_EQ(extract.exit_code, 0) << extract.output;
   if (!match) return;
-  const test::CommandResult matcher = test::RunCommand(
-      "colmap exhaustive_matcher --database_path " + out->database_path +
-      " --SiftMatching.use_gpu 0 --SiftMatching.num_threads 2");
+  const test::CommandResult matcher =
+      test::RunCommand("colmap exhaustive_matcher --database_path " + out->database_path +
+                       " --SiftMatching.use_gpu 0 --SiftMatching.num_threads 2");
   out->log += matcher.output;
   ASSERT_EQ(matcher.exit_code, 0) << matcher.output;
 }
@@ -94,8 +94,9 @@ TEST(RenderedPhotos, ColmapReadsTheExifGpsAndFocalLengthAndFindsSift) {
   ASSERT_EQ(images.size(), 4u);
   for (size_t i = 0; i < images.size(); ++i) {
     // colmap numbers the images in the order its threads finish them.
-    const auto found = std::find_if(photos.survey.images.begin(), photos.survey.images.end(),
-                                    [&](const sim::SimulatedImage& image) { return image.name == images[i].name; });
+    const auto found = std::find_if(
+        photos.survey.images.begin(), photos.survey.images.end(),
+        [&](const sim::SimulatedImage& image) { return image.name == images[i].name; });
     ASSERT_NE(found, photos.survey.images.end()) << images[i].name;
     const sim::SimulatedImage& truth = *found;
     ASSERT_TRUE(images[i].position_prior.has_value()) << photos.log;
@@ -133,8 +134,8 @@ TEST(RenderedPhotos, SameSeedSameBytesOtherSeedOtherImage) {
 }
 
 // Midpoint triangulation of two true rays: independent of the rendered depth.
-Eigen::Vector3d Triangulate(const sim::SimulatedSurvey& survey, size_t i1, const Eigen::Vector2d& x1,
-                            size_t i2, const Eigen::Vector2d& x2) {
+Eigen::Vector3d Triangulate(const sim::SimulatedSurvey& survey, size_t i1,
+                            const Eigen::Vector2d& x1, size_t i2, const Eigen::Vector2d& x2) {
   const auto ray = [&](size_t i, const Eigen::Vector2d& x) {
     const Eigen::Vector2d n = survey.camera.ImageToCam(x);
     return (survey.images[i].pose.R.transpose() * Eigen::Vector3d(n.x(), n.y(), 1)).normalized();
@@ -169,7 +170,8 @@ TEST(PhotoLabels, LabelsOfARenderedPairAgreeWithTheGeometry) {
   // Per match, the two labels agree; inliers triangulate (true poses, no
   // depth) onto the rendered surface and reproject within 2 px; outliers do not.
   std::map<std::pair<uint32_t, uint32_t>, bool> label_of;
-  for (const sim::PhotoLabel& label : labels) label_of[{label.image_id, label.keypoint}] = label.inlier;
+  for (const sim::PhotoLabel& label : labels)
+    label_of[{label.image_id, label.keypoint}] = label.inlier;
   // COLMAP numbers the images in the order its extractor threads finish, so
   // the pair's images are looked up, not assumed to be the survey's 0 and 1.
   const size_t m1 = matches.pairs[0].image_index1, m2 = matches.pairs[0].image_index2;
@@ -225,7 +227,8 @@ namespace {
 std::set<std::string> ListFiles(const std::string& root) {
   std::set<std::string> files;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
-    if (entry.is_regular_file()) files.insert(std::filesystem::relative(entry.path(), root).string());
+    if (entry.is_regular_file())
+      files.insert(std::filesystem::relative(entry.path(), root).string());
   }
   return files;
 }
@@ -233,16 +236,17 @@ std::set<std::string> ListFiles(const std::string& root) {
 TEST(BundledSample, RegeneratesByteForByte) {
   const std::string sample = test::TestDataDir() + "/rendered_sample";
   test::TempDir dir;
-  const test::CommandResult made = test::RunCommand("DEEPAAT_BIN=" + test::DeepaatBinary() + " " +
-                                                    test::SourceDir() + "/scripts/make_sample.sh " +
-                                                    (dir / "sample"));
+  const test::CommandResult made =
+      test::RunCommand("DEEPAAT_BIN=" + test::DeepaatBinary() + " " + test::SourceDir() +
+                       "/scripts/make_sample.sh " + (dir / "sample"));
   ASSERT_EQ(made.exit_code, 0) << made.output;
   std::set<std::string> bundled = ListFiles(sample);
   bundled.erase("README.md");
   EXPECT_EQ(ListFiles(dir / "sample"), bundled);
   EXPECT_EQ(bundled.count("images/IMG_00012.JPG"), 1u);
   for (const std::string& file : bundled) {
-    EXPECT_TRUE(test::ReadFileBytes(sample + "/" + file) == test::ReadFileBytes(dir / ("sample/" + file)))
+    EXPECT_TRUE(test::ReadFileBytes(sample + "/" + file) ==
+                test::ReadFileBytes(dir / ("sample/" + file)))
         << file << " differs from scripts/make_sample.sh's";
   }
 }

@@ -7,8 +7,8 @@
 #include <numeric>
 
 #include "mapper/sim/descriptors.h"
-#include "mapper/sim/ground_truth.h"
 #include "mapper/sim/gps_model.h"
+#include "mapper/sim/ground_truth.h"
 #include "mapper/sim/matching.h"
 #include "mapper/sim/random.h"
 #include "tests/sim/sim_test_util.h"
@@ -146,7 +146,7 @@ TEST(SurveyStatistics, GpsErrorHasTheConfiguredBiasPlusSlowNoise) {
   EXPECT_NEAR(stats.std.x(), h, 0.15 * h);
   EXPECT_NEAR(stats.std.y(), h, 0.15 * h);
   EXPECT_NEAR(stats.std.z(), v, 0.15 * v);
-  EXPECT_GT(stats.max_norm, 8.0);   // the tail reaches the ~10 m the paper reports
+  EXPECT_GT(stats.max_norm, 8.0);  // the tail reaches the ~10 m the paper reports
   EXPECT_LT(stats.max_norm, 25.0);
   EXPECT_GT(stats.lag1_correlation, 0.8);  // slowly varying, not white
 }
@@ -254,7 +254,8 @@ TEST(SurveyStatistics, LabelledOutliersViolateTheTruthAndInliersDoNot) {
   const SimulatedSurvey& survey = test::DefaultSurvey();
   Components c;
   c.offsets.push_back(0);
-  for (const auto& image : survey.images) c.offsets.push_back(c.offsets.back() + image.keypoints.size());
+  for (const auto& image : survey.images)
+    c.offsets.push_back(c.offsets.back() + image.keypoints.size());
   c.parent.resize(c.offsets.back());
   std::iota(c.parent.begin(), c.parent.end(), 0u);
   for (const auto& pair : survey.pairs) {
@@ -280,7 +281,8 @@ TEST(SurveyStatistics, LabelledOutliersViolateTheTruthAndInliersDoNot) {
       Eigen::Vector2d projection;
       ASSERT_TRUE(survey.Project(i, survey.points[keypoint.point_index].xyz, &projection));
       ++inliers;
-      if ((projection - Eigen::Vector2d(keypoint.x, keypoint.y)).norm() < 5 * noise) ++inliers_close;
+      if ((projection - Eigen::Vector2d(keypoint.x, keypoint.y)).norm() < 5 * noise)
+        ++inliers_close;
     }
   }
   EXPECT_EQ(disagreeing, 0u);
@@ -294,8 +296,7 @@ TEST(SurveyStatistics, LabelledOutliersViolateTheTruthAndInliersDoNot) {
       const uint32_t point = component_point[c.Find(c.offsets[i] + k)];
       Eigen::Vector2d projection;
       if (point == sim::kNoPoint || !survey.Project(i, survey.points[point].xyz, &projection) ||
-          (projection - Eigen::Vector2d(image.keypoints[k].x, image.keypoints[k].y)).norm() >
-              3.0) {
+          (projection - Eigen::Vector2d(image.keypoints[k].x, image.keypoints[k].y)).norm() > 3.0) {
         ++outliers_far;
       }
     }
@@ -318,18 +319,18 @@ TEST(SurveyStatistics, VerifiedOutliersPassTheEpipolarCheckAndRejectedOnesFail) 
       const auto& a = k1[pair.verified(r, 0)];
       const auto& b = k2[pair.verified(r, 1)];
       ++verified;
-      verified_ok += sim::EpipolarDistancePx(survey, pair.image_index1, Eigen::Vector2d(a.x, a.y),
-                                             pair.image_index2, Eigen::Vector2d(b.x, b.y)) <
-                     max_error;
+      verified_ok +=
+          sim::EpipolarDistancePx(survey, pair.image_index1, Eigen::Vector2d(a.x, a.y),
+                                  pair.image_index2, Eigen::Vector2d(b.x, b.y)) < max_error;
     }
     if (pair.verified.rows() == 0) continue;
     for (Eigen::Index r = 0; r < pair.rejected.rows(); ++r) {
       const auto& a = k1[pair.rejected(r, 0)];
       const auto& b = k2[pair.rejected(r, 1)];
       ++rejected;
-      rejected_far += sim::EpipolarDistancePx(survey, pair.image_index1, Eigen::Vector2d(a.x, a.y),
-                                              pair.image_index2, Eigen::Vector2d(b.x, b.y)) >
-                      max_error;
+      rejected_far +=
+          sim::EpipolarDistancePx(survey, pair.image_index1, Eigen::Vector2d(a.x, a.y),
+                                  pair.image_index2, Eigen::Vector2d(b.x, b.y)) > max_error;
     }
   }
   ASSERT_GT(verified, 1000u);
@@ -363,12 +364,14 @@ TEST(SurveyStatistics, DescriptorsOfTrueMatchesAreCloserThanRandomAndWrongMatche
     const auto& k2 = survey.images[pair.image_index2].keypoints;
     for (Eigen::Index r = 0; r < pair.verified.rows(); ++r) {
       const double d = DescriptorDistance(d1, pair.verified(r, 0), d2, pair.verified(r, 1));
-      const bool correct = k1[pair.verified(r, 0)].kind == KeypointKind::kPoint &&
-                           k2[pair.verified(r, 1)].kind == KeypointKind::kPoint &&
-                           k1[pair.verified(r, 0)].point_index == k2[pair.verified(r, 1)].point_index;
+      const bool correct =
+          k1[pair.verified(r, 0)].kind == KeypointKind::kPoint &&
+          k2[pair.verified(r, 1)].kind == KeypointKind::kPoint &&
+          k1[pair.verified(r, 0)].point_index == k2[pair.verified(r, 1)].point_index;
       (correct ? true_sum : wrong_sum) += d;
       ++(correct ? true_n : wrong_n);
-      const Eigen::Index random = std::uniform_int_distribution<Eigen::Index>(0, d2.rows() - 1)(rng);
+      const Eigen::Index random =
+          std::uniform_int_distribution<Eigen::Index>(0, d2.rows() - 1)(rng);
       random_sum += DescriptorDistance(d1, pair.verified(r, 0), d2, random);
       ++random_n;
     }
@@ -427,9 +430,10 @@ TEST(SurveyStatistics, TwoViewGeometryIsEstimatedFromTheMatchesAsAMatcherWould) 
       }
     }
   }
-  std::printf("[ figures  ] %zu calibrated, %zu planar pairs; true matches: median Sampson "
-              "%.2f px, median planar transfer %.2f px\n",
-              calibrated, planar, Median(sampson_px), transfer_px.empty() ? 0.0 : Median(transfer_px));
+  std::printf(
+      "[ figures  ] %zu calibrated, %zu planar pairs; true matches: median Sampson "
+      "%.2f px, median planar transfer %.2f px\n",
+      calibrated, planar, Median(sampson_px), transfer_px.empty() ? 0.0 : Median(transfer_px));
   EXPECT_GT(calibrated + planar, 100u);
   EXPECT_EQ(identical_to_truth, 0u);
   EXPECT_GT(sampson_px.size(), 5000u);
@@ -467,7 +471,8 @@ TEST(SurveyStatistics, ObliqueAndCrossingGridOptionsChangeTheFlight) {
   }
   EXPECT_EQ(grids[0], 8);
   EXPECT_EQ(grids[1], 8);
-  const Eigen::Vector2d f0 = survey.images.front().plan.forward, f1 = survey.images.back().plan.forward;
+  const Eigen::Vector2d f0 = survey.images.front().plan.forward,
+                        f1 = survey.images.back().plan.forward;
   EXPECT_NEAR(f0.dot(f1), 0.0, 1e-9);  // crossing strips are perpendicular
   EXPECT_GT(survey.stats.num_verified_pairs, 0u);
 }
@@ -508,7 +513,8 @@ TEST(SurveyStatistics, BuildingsOccludeTheGroundBehindThem) {
   // A ground point 1 m outside the +x wall, cameras on both sides.
   const Eigen::Vector2d local_dir = b.ToWorld(Eigen::Vector2d(1, 0)) - b.center;
   const Eigen::Vector2d foot = b.ToWorld(Eigen::Vector2d(b.half_size.x() + 1.0, 0.0));
-  const Eigen::Vector3d ground(foot.x(), foot.y(), survey.terrain.GroundHeight(foot.x(), foot.y()) + 0.05);
+  const Eigen::Vector3d ground(foot.x(), foot.y(),
+                               survey.terrain.GroundHeight(foot.x(), foot.y()) + 0.05);
   const double height = b.top_z - ground.z();
   const Eigen::Vector2d behind = foot - local_dir * (3.0 * b.half_size.x() + 2.0 * height);
   const Eigen::Vector2d front = foot + local_dir * (2.0 * height);

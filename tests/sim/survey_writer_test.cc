@@ -1,4 +1,6 @@
 // The files `deepaat simulate` writes, read back with colmap_ext and colmap.
+#include "mapper/sim/survey_writer.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -6,10 +8,9 @@
 #include <sstream>
 
 #include "colmap_ext/database.h"
-#include "colmap_ext/util/error.h"
 #include "colmap_ext/model_io.h"
+#include "colmap_ext/util/error.h"
 #include "mapper/sim/descriptors.h"
-#include "mapper/sim/survey_writer.h"
 #include "tests/sim/sim_test_util.h"
 #include "tests/test_util.h"
 
@@ -104,7 +105,8 @@ TEST(SurveyWriter, ColmapModelAnalyzerReadsTheReference) {
   const test::CommandResult result =
       test::RunCommand("colmap model_analyzer --path " + (temp / "survey") + "/reference");
   ASSERT_EQ(result.exit_code, 0) << result.output;
-  EXPECT_NE(result.output.find("Images: " + std::to_string(survey.images.size())), std::string::npos)
+  EXPECT_NE(result.output.find("Images: " + std::to_string(survey.images.size())),
+            std::string::npos)
       << result.output;
 }
 
@@ -160,8 +162,7 @@ TEST(SimulateCommand, WritesASurveyAndRefusesToOverwriteIt) {
   const test::CommandResult first = test::RunCommand(command);
   ASSERT_EQ(first.exit_code, 0) << first.output;
   for (const char* file : {"database.db", "labels.txt", "gps.txt", "gps_outliers.txt",
-                           "flight_plan.png",
-                           "reference/cameras.bin", "reference/images.bin",
+                           "flight_plan.png", "reference/cameras.bin", "reference/images.bin",
                            "reference/points3D.bin", "reference/origin.txt"}) {
     EXPECT_TRUE(fs::exists(temp.path() / "s" / file)) << file;
   }

@@ -12,6 +12,7 @@ endfunction()
 
 deepaat_add_script_test(workflow_usage usage_test.sh)
 deepaat_add_script_test(workflow_library_logging library_logging_test.sh)
+deepaat_add_script_test(workflow_format format_test.sh SKIP_RETURN_CODE 77)
 deepaat_add_script_test(workflow_reconstruct_sample reconstruct_sample_test.sh
                         FIXTURES_SETUP sample_workspace)
 deepaat_add_script_test(workflow_batch batch_test.sh
