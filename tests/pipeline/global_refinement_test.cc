@@ -10,16 +10,7 @@
 namespace deepaat {
 namespace {
 
-class GlobalRefinementTest : public ::testing::Test {
- protected:
-  // Tilted views (as many UAV surveys fly) make focal length observable.
-  void SetUp() override {
-    test::SyntheticSceneOptions options;
-    options.tilt_deg = 10.0;
-    synthetic_ = test::MakeSyntheticScene(options);
-  }
-  test::SyntheticScene synthetic_;
-};
+using GlobalRefinementTest = test::TiltedSyntheticSceneTest;
 
 TEST_F(GlobalRefinementTest, FiltersAndRefinesGlobally) {
   const Reconstruction start = test::PerturbModel(synthetic_.ground_truth, 1.0, 1.0, 0.5, 9);

@@ -32,16 +32,7 @@ PoseErrors CompareToTruth(const Reconstruction& model, const Reconstruction& tru
   return {result.position_error_m.max, result.rotation_error_deg.max};
 }
 
-class BundleAdjustmentTest : public ::testing::Test {
- protected:
-  // Tilted views (as many UAV surveys fly) make focal length observable.
-  void SetUp() override {
-    test::SyntheticSceneOptions options;
-    options.tilt_deg = 10.0;
-    synthetic_ = test::MakeSyntheticScene(options);
-  }
-  test::SyntheticScene synthetic_;
-};
+using BundleAdjustmentTest = test::TiltedSyntheticSceneTest;
 
 TEST_F(BundleAdjustmentTest, ConvergesFromPerturbedGroundTruth) {
   BundleAdjustmentOptions options;

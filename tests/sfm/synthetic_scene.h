@@ -2,6 +2,8 @@
 // A synthetic nadir survey for the geometry tests: a grid of cameras (strips
 // flown in alternating directions) over a bumpy terrain, points observed
 // with Gaussian pixel noise. Self-contained (no dependency on mapper/sim).
+#include <gtest/gtest.h>
+
 #include <cstdint>
 
 #include "mapper/scene/reconstruction.h"
@@ -40,5 +42,17 @@ SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options);
 // about point_m (Gaussian, deterministic in `seed`).
 Reconstruction PerturbModel(const Reconstruction& model, double rotation_deg, double translation_m,
                             double point_m, uint64_t seed);
+
+// A test fixture on the synthetic survey with tilted views (as many UAV
+// surveys fly), which make the focal length observable.
+class TiltedSyntheticSceneTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    SyntheticSceneOptions options;
+    options.tilt_deg = 10.0;
+    synthetic_ = MakeSyntheticScene(options);
+  }
+  SyntheticScene synthetic_;
+};
 
 }  // namespace deepaat::test
