@@ -11,7 +11,6 @@
 
 #include "colmap_ext/geometry/pose.h"
 #include "colmap_ext/util/error.h"
-#include "colmap_ext/util/math.h"
 
 namespace deepaat {
 namespace {
@@ -29,7 +28,11 @@ ErrorStatistics ComputeErrorStatistics(std::vector<double> values) {
   double sum = 0.0;
   for (double v : values) sum += v;
   stats.mean = sum / values.size();
-  stats.median = Median(values);
+  // The reported median is the conventional one (the mean of the two middle
+  // values for an even count), as COLMAP and numpy report it; the robust
+  // scales inside the mapper use util's rank-n/2 Median.
+  const size_t n = values.size();
+  stats.median = n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
   stats.max = values.back();
   return stats;
 }
